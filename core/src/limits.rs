@@ -1,0 +1,184 @@
+//! Every capacity of the core, in one place.
+//!
+//! The default profile is the flight profile: sized for the problems the Planning Reactor generates on
+//! board (only the relevant objects, paper section 4.2), the GOTCHA rover missions of `p01-g5`, and the
+//! IPC-2002 rovers instances up to 10. The `large` feature is the ground profile: every benchmark file,
+//! including the standalone `p00-seed` files that list a fully connected 49-waypoint grid (7074 initial
+//! facts and values). Running out of any capacity is a [`Limit`] in a typed error, never a crash.
+
+use core::fmt;
+
+#[cfg(not(feature = "large"))]
+mod profile {
+    pub const TYPES: usize = 32;
+    pub const OBJECTS: usize = 160;
+    pub const PREDICATES: usize = 64;
+    pub const FUNCTIONS: usize = 32;
+    pub const ACTIONS: usize = 32;
+    pub const DOMAIN_PARAMS: usize = 256;
+    pub const DOMAIN_TERMS: usize = 1024;
+    pub const CONDITIONS: usize = 256;
+    pub const EFFECTS: usize = 256;
+    pub const DOMAIN_EXPRS: usize = 256;
+    pub const INIT_FACTS: usize = 512;
+    pub const INIT_VALUES: usize = 768;
+    pub const TIMED_LITERALS: usize = 64;
+    pub const GOALS: usize = 96;
+    pub const PREFERENCES: usize = 32;
+    pub const PROBLEM_TERMS: usize = 3072;
+    pub const PROBLEM_EXPRS: usize = 64;
+}
+
+#[cfg(feature = "large")]
+mod profile {
+    pub const TYPES: usize = 64;
+    pub const OBJECTS: usize = 1024;
+    pub const PREDICATES: usize = 128;
+    pub const FUNCTIONS: usize = 64;
+    pub const ACTIONS: usize = 64;
+    pub const DOMAIN_PARAMS: usize = 512;
+    pub const DOMAIN_TERMS: usize = 2048;
+    pub const CONDITIONS: usize = 512;
+    pub const EFFECTS: usize = 512;
+    pub const DOMAIN_EXPRS: usize = 512;
+    pub const INIT_FACTS: usize = 8192;
+    pub const INIT_VALUES: usize = 8192;
+    pub const TIMED_LITERALS: usize = 256;
+    pub const GOALS: usize = 512;
+    pub const PREFERENCES: usize = 128;
+    pub const PROBLEM_TERMS: usize = 32768;
+    pub const PROBLEM_EXPRS: usize = 256;
+}
+
+/// Declared types, `object` included.
+pub const MAX_TYPES: usize = profile::TYPES;
+/// Domain constants plus problem objects.
+pub const MAX_OBJECTS: usize = profile::OBJECTS;
+pub const MAX_PREDICATES: usize = profile::PREDICATES;
+pub const MAX_FUNCTIONS: usize = profile::FUNCTIONS;
+pub const MAX_ACTIONS: usize = profile::ACTIONS;
+/// Typed parameters of all predicates, functions and actions of a domain together.
+pub const MAX_DOMAIN_PARAMS: usize = profile::DOMAIN_PARAMS;
+/// Arguments of all atoms written in a domain.
+pub const MAX_DOMAIN_TERMS: usize = profile::DOMAIN_TERMS;
+/// Condition literals of all actions together.
+pub const MAX_CONDITIONS: usize = profile::CONDITIONS;
+/// Effects of all actions together.
+pub const MAX_EFFECTS: usize = profile::EFFECTS;
+/// Numeric expression nodes of a domain (durations, comparisons, effect values).
+pub const MAX_DOMAIN_EXPRS: usize = profile::DOMAIN_EXPRS;
+/// Initial facts of a problem.
+pub const MAX_INIT_FACTS: usize = profile::INIT_FACTS;
+/// Initial fluent values of a problem.
+pub const MAX_INIT_VALUES: usize = profile::INIT_VALUES;
+pub const MAX_TIMED_LITERALS: usize = profile::TIMED_LITERALS;
+/// Goal literals, hard and preferred.
+pub const MAX_GOALS: usize = profile::GOALS;
+pub const MAX_PREFERENCES: usize = profile::PREFERENCES;
+/// Arguments of all atoms written in a problem.
+pub const MAX_PROBLEM_TERMS: usize = profile::PROBLEM_TERMS;
+/// Numeric expression nodes of a problem (metric, numeric goals).
+pub const MAX_PROBLEM_EXPRS: usize = profile::PROBLEM_EXPRS;
+
+/// Parameters of one predicate, function or action (and so arguments of one atom).
+pub const MAX_ARITY: usize = 8;
+/// Nesting of parentheses inside one condition, effect or expression; bounds the parser's recursion.
+pub const MAX_DEPTH: usize = 24;
+
+/// A capacity that can run out, named in errors.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[non_exhaustive]
+pub enum Limit {
+    Types,
+    Objects,
+    Predicates,
+    Functions,
+    Actions,
+    DomainParams,
+    DomainTerms,
+    Conditions,
+    Effects,
+    DomainExprs,
+    InitFacts,
+    InitValues,
+    TimedLiterals,
+    Goals,
+    Preferences,
+    ProblemTerms,
+    ProblemExprs,
+    Arity,
+    Depth,
+}
+
+impl Limit {
+    /// The constant's name in this module.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Limit::Types => "MAX_TYPES",
+            Limit::Objects => "MAX_OBJECTS",
+            Limit::Predicates => "MAX_PREDICATES",
+            Limit::Functions => "MAX_FUNCTIONS",
+            Limit::Actions => "MAX_ACTIONS",
+            Limit::DomainParams => "MAX_DOMAIN_PARAMS",
+            Limit::DomainTerms => "MAX_DOMAIN_TERMS",
+            Limit::Conditions => "MAX_CONDITIONS",
+            Limit::Effects => "MAX_EFFECTS",
+            Limit::DomainExprs => "MAX_DOMAIN_EXPRS",
+            Limit::InitFacts => "MAX_INIT_FACTS",
+            Limit::InitValues => "MAX_INIT_VALUES",
+            Limit::TimedLiterals => "MAX_TIMED_LITERALS",
+            Limit::Goals => "MAX_GOALS",
+            Limit::Preferences => "MAX_PREFERENCES",
+            Limit::ProblemTerms => "MAX_PROBLEM_TERMS",
+            Limit::ProblemExprs => "MAX_PROBLEM_EXPRS",
+            Limit::Arity => "MAX_ARITY",
+            Limit::Depth => "MAX_DEPTH",
+        }
+    }
+
+    /// The capacity in the profile this build was compiled with.
+    pub const fn capacity(self) -> usize {
+        match self {
+            Limit::Types => MAX_TYPES,
+            Limit::Objects => MAX_OBJECTS,
+            Limit::Predicates => MAX_PREDICATES,
+            Limit::Functions => MAX_FUNCTIONS,
+            Limit::Actions => MAX_ACTIONS,
+            Limit::DomainParams => MAX_DOMAIN_PARAMS,
+            Limit::DomainTerms => MAX_DOMAIN_TERMS,
+            Limit::Conditions => MAX_CONDITIONS,
+            Limit::Effects => MAX_EFFECTS,
+            Limit::DomainExprs => MAX_DOMAIN_EXPRS,
+            Limit::InitFacts => MAX_INIT_FACTS,
+            Limit::InitValues => MAX_INIT_VALUES,
+            Limit::TimedLiterals => MAX_TIMED_LITERALS,
+            Limit::Goals => MAX_GOALS,
+            Limit::Preferences => MAX_PREFERENCES,
+            Limit::ProblemTerms => MAX_PROBLEM_TERMS,
+            Limit::ProblemExprs => MAX_PROBLEM_EXPRS,
+            Limit::Arity => MAX_ARITY,
+            Limit::Depth => MAX_DEPTH,
+        }
+    }
+}
+
+impl fmt::Display for Limit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} = {}", self.name(), self.capacity())
+    }
+}
+
+// Ids are u8/u16 in the AST; the profiles must fit them.
+const _: () = assert!(MAX_TYPES <= u8::MAX as usize);
+const _: () = assert!(MAX_PREDICATES <= u8::MAX as usize);
+const _: () = assert!(MAX_FUNCTIONS <= u8::MAX as usize);
+const _: () = assert!(MAX_ACTIONS <= u8::MAX as usize);
+const _: () = assert!(MAX_PREFERENCES <= u8::MAX as usize);
+const _: () = assert!(MAX_OBJECTS < 0x8000);
+const _: () = assert!(MAX_DOMAIN_TERMS <= u16::MAX as usize);
+const _: () = assert!(MAX_PROBLEM_TERMS <= u16::MAX as usize);
+const _: () = assert!(MAX_CONDITIONS <= u16::MAX as usize);
+const _: () = assert!(MAX_EFFECTS <= u16::MAX as usize);
+const _: () = assert!(MAX_DOMAIN_EXPRS <= u16::MAX as usize);
+const _: () = assert!(MAX_PROBLEM_EXPRS <= u16::MAX as usize);
+const _: () = assert!(MAX_DOMAIN_PARAMS <= u16::MAX as usize);

@@ -1,0 +1,54 @@
+//! memory-budget.md is the single source of truth for the size of every static structure.
+//! It is the default (flight) profile's budget: with `--features large` the test is compiled out.
+#![cfg(not(feature = "large"))]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
+
+use core::mem::size_of;
+use gotcha_core::pddl::{Domain, Problem};
+
+/// Every top-level static structure, by the name its row gives in backticks.
+const STRUCTURES: &[(&str, usize)] = &[("pddl::Domain", size_of::<Domain>()), ("pddl::Problem", size_of::<Problem>())];
+
+/// (type, budgeted bytes) of each structure row, and the total row's bytes.
+fn budget() -> (Vec<(String, usize)>, usize) {
+    let text = include_str!("../../memory-budget.md");
+    let mut rows = Vec::new();
+    let mut total = None;
+    for line in text.lines().filter(|l| l.starts_with('|')) {
+        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+        let Some(bytes) = cells.get(2).and_then(|b| b.parse::<usize>().ok()) else { continue };
+        if cells[0] == "**total**" {
+            total = Some(bytes);
+        } else {
+            rows.push((cells[1].trim_matches('`').to_string(), bytes));
+        }
+    }
+    (rows, total.expect("memory-budget.md has no **total** row"))
+}
+
+#[test]
+fn no_structure_exceeds_its_row() {
+    let (rows, _) = budget();
+    for &(name, size) in STRUCTURES {
+        let Some((_, budget)) = rows.iter().find(|(n, _)| n == name) else {
+            panic!("{name} ({size} bytes) has no row in memory-budget.md");
+        };
+        assert!(size <= *budget, "{name} is {size} bytes, over its budget of {budget} in memory-budget.md");
+    }
+    for (name, _) in &rows {
+        assert!(
+            STRUCTURES.iter().any(|(n, _)| n == name),
+            "memory-budget.md lists {name}, which the test does not know"
+        );
+    }
+}
+
+#[test]
+fn total_is_the_sum_of_the_rows() {
+    let (rows, total) = budget();
+    assert_eq!(
+        rows.iter().map(|(_, b)| b).sum::<usize>(),
+        total,
+        "the **total** row of memory-budget.md is not the sum"
+    );
+}
