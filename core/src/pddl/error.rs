@@ -117,6 +117,10 @@ pub enum ErrorKind {
     Capacity(Limit),
     /// Text after the closing parenthesis of the definition.
     TrailingInput,
+    /// A section or action keyword that may appear once appears again.
+    Repeated,
+    /// Something required is absent (`:duration` of a durative action, `:goal` of a problem).
+    Missing(&'static str),
 }
 
 impl fmt::Display for ErrorKind {
@@ -128,9 +132,7 @@ impl fmt::Display for ErrorKind {
             ErrorKind::Unsupported(u) => write!(f, "unsupported: {}", u.what()),
             ErrorKind::Undeclared(k) => write!(f, "undeclared {}", k.what()),
             ErrorKind::Duplicate(k) => write!(f, "duplicate {}", k.what()),
-            ErrorKind::WrongArity { expected, found } => {
-                write!(f, "wrong number of arguments: expected {expected}, found {found}")
-            }
+            ErrorKind::WrongArity { expected, found } => write!(f, "expected {expected} arguments, given {found}"),
             ErrorKind::ArgumentType => f.write_str("argument of the wrong type"),
             ErrorKind::TypeCycle => f.write_str("type is its own ancestor"),
             ErrorKind::Number(e) => e.fmt(f),
@@ -139,6 +141,8 @@ impl fmt::Display for ErrorKind {
             ErrorKind::InvalidName => f.write_str("invalid name"),
             ErrorKind::Capacity(limit) => write!(f, "capacity exceeded: {limit}"),
             ErrorKind::TrailingInput => f.write_str("text after the end of the definition"),
+            ErrorKind::Repeated => f.write_str("given twice"),
+            ErrorKind::Missing(what) => write!(f, "missing {what}"),
         }
     }
 }

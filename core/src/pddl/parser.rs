@@ -72,11 +72,13 @@ enum Typed<'s> {
 struct Parser<'s> {
     lexer: Lexer<'s>,
     peeked: Option<(Tok<'s>, SourceSpan)>,
+    /// The span of the last token consumed.
+    last: SourceSpan,
 }
 
 impl<'s> Parser<'s> {
     fn new(src: &'s str) -> Self {
-        Parser { lexer: Lexer::new(src), peeked: None }
+        Parser { lexer: Lexer::new(src), peeked: None, last: SourceSpan::default() }
     }
 
     fn peek_full(&mut self) -> (Tok<'s>, SourceSpan) {
@@ -95,10 +97,12 @@ impl<'s> Parser<'s> {
     }
 
     fn bump(&mut self) -> (Tok<'s>, SourceSpan) {
-        match self.peeked.take() {
+        let t = match self.peeked.take() {
             Some(t) => t,
             None => self.lexer.next_token(),
-        }
+        };
+        self.last = t.1;
+        t
     }
 
     /// An error about the next token, which is not `expected`.
@@ -149,13 +153,14 @@ impl<'s> Parser<'s> {
         }
     }
 
-    fn keyword(&mut self, keyword: &'static str) -> Result<SourceSpan> {
+    /// The word `keyword`; `quoted` names it in the error.
+    fn keyword(&mut self, keyword: &'static str, quoted: &'static str) -> Result<SourceSpan> {
         match self.peek_full() {
             (Tok::Word(w), span) if w.eq_ignore_ascii_case(keyword) => {
                 self.bump();
                 Ok(span)
             }
-            _ => self.unexpected(keyword),
+            _ => self.unexpected(quoted),
         }
     }
 
@@ -173,11 +178,11 @@ impl<'s> Parser<'s> {
     }
 
     /// `(define (KIND NAME)`.
-    fn header(&mut self, kind: &'static str) -> Result<&'s str> {
+    fn header(&mut self, kind: &'static str, quoted: &'static str) -> Result<&'s str> {
         self.open("'(define'")?;
-        self.keyword("define")?;
+        self.keyword("define", "'define'")?;
         self.open("'('")?;
-        self.keyword(kind)?;
+        self.keyword(kind, quoted)?;
         let (name, _) = self.name("name")?;
         self.close()?;
         Ok(name)
@@ -237,6 +242,9 @@ impl<'s> Parser<'s> {
                 }
                 (Tok::Word(w), span) => {
                     self.bump();
+                    if variables && !w.starts_with('?') {
+                        return error(ErrorKind::Unexpected { expected: "variable" }, span);
+                    }
                     let ok = if variables { is_variable(w) } else { is_name(w) };
                     if !ok {
                         return error(ErrorKind::InvalidName, span);
@@ -261,8 +269,12 @@ impl<'s> Parser<'s> {
         let Domain { params, types, .. } = domain;
         self.typed_list(true, |item| match item {
             Typed::Name(name, span) => {
-                if params.get(start..).unwrap_or_default().iter().any(|p| p.name.eq_ignore_ascii_case(name)) {
+                let listed = params.get(start..).unwrap_or_default();
+                if listed.iter().any(|p| p.name.eq_ignore_ascii_case(name)) {
                     return error(ErrorKind::Duplicate(NameKind::Variable), span);
+                }
+                if listed.len() >= MAX_ARITY {
+                    return error(ErrorKind::Capacity(Limit::Arity), span);
                 }
                 push(params, Param { name, ty: TypeId::OBJECT }, Limit::DomainParams, span).map(drop)
             }
@@ -273,12 +285,7 @@ impl<'s> Parser<'s> {
                 Ok(())
             }
         })?;
-        let span = span_from(start, domain.params.len());
-        if usize::from(span.len) > MAX_ARITY {
-            let (_, at) = self.peek_full();
-            return error(ErrorKind::Capacity(Limit::Arity), at);
-        }
-        Ok(span)
+        Ok(span_from(start, domain.params.len()))
     }
 
     /// Reads the objects of a typed list into `table` (constants or problem objects).
@@ -307,10 +314,15 @@ impl<'s> Parser<'s> {
     // ----- domain -----
 
     fn domain(&mut self, d: &mut Domain<'s>) -> Result<()> {
-        d.name = self.header("domain")?;
+        d.name = self.header("domain", "'domain'")?;
         declare(&mut d.types, "object", TypeId::OBJECT, NameKind::Type, Limit::Types, SourceSpan::default())?;
+        let mut seen = Seen::default();
         while let Some((kw, span)) = self.section()? {
-            match kw.to_ascii_lowercase_key() {
+            let key = kw.to_ascii_lowercase_key();
+            if !matches!(key, Key::Action | Key::DurativeAction) {
+                seen.once(key, span)?;
+            }
+            match key {
                 Key::Requirements => d.requirements = self.requirements()?,
                 Key::Types => self.types(d)?,
                 Key::Constants => {
@@ -426,9 +438,12 @@ impl<'s> Parser<'s> {
             conditions: Span::default(),
             effects: Span::default(),
         };
+        let mut seen = Seen::default();
         while !self.at_close() {
             let (kw, span) = self.word("action keyword")?;
-            match kw.to_ascii_lowercase_key() {
+            let key = kw.to_ascii_lowercase_key();
+            seen.once(key, span)?;
+            match key {
                 Key::Parameters => action.params = self.params(d)?,
                 Key::Duration if durative => action.duration = self.duration(d, action.params)?,
                 Key::Condition if durative => action.conditions = self.conditions(d, &action)?,
@@ -436,6 +451,9 @@ impl<'s> Parser<'s> {
                 Key::Effect => action.effects = self.effects(d, &action)?,
                 _ => return error(ErrorKind::Unexpected { expected: "action keyword" }, span),
             }
+        }
+        if durative && !seen.has(Key::Duration) {
+            return error(ErrorKind::Missing(":duration"), name_span);
         }
         declare(&mut d.actions, name, action, NameKind::Action, Limit::Actions, name_span).map(drop)
     }
@@ -463,9 +481,10 @@ impl<'s> Parser<'s> {
     /// `OP ?duration EXPR)`, after its `(`.
     fn duration_bound(&mut self, scope: &mut ActionScope<'_, 's>, bounds: &mut Vec<DurationBound, 2>) -> Result<()> {
         let (op, span) = self.word("comparison")?;
-        let op =
-            comparison(op).ok_or(PddlError { kind: ErrorKind::Unexpected { expected: "'=', '<=' or '>='" }, span })?;
-        self.keyword("?duration")?;
+        let op = comparison(op)
+            .filter(|op| matches!(op, Comparison::Equal | Comparison::LessEq | Comparison::GreaterEq))
+            .ok_or(PddlError { kind: ErrorKind::Unexpected { expected: "'=', '<=' or '>='" }, span })?;
+        self.keyword("?duration", "'?duration'")?;
         let value = self.expr(scope, 0)?;
         self.close()?;
         bounds
@@ -514,14 +533,22 @@ impl<'s> Parser<'s> {
 
     /// The time specifier starting with `head`: `at start`, `at end`, or (for conditions) `over all`.
     fn timing(&mut self, head: &str, span: SourceSpan, over_all: bool) -> Result<Timing> {
-        let (second, _) = self.word("'start', 'end' or 'all'")?;
-        let is = |a: &str, b: &str| head.eq_ignore_ascii_case(a) && second.eq_ignore_ascii_case(b);
-        if is("at", "start") {
-            Ok(Timing::AtStart)
-        } else if is("at", "end") {
-            Ok(Timing::AtEnd)
-        } else if over_all && is("over", "all") {
-            Ok(Timing::OverAll)
+        if head.eq_ignore_ascii_case("at") {
+            let (second, sspan) = self.word("'start' or 'end'")?;
+            if second.eq_ignore_ascii_case("start") {
+                Ok(Timing::AtStart)
+            } else if second.eq_ignore_ascii_case("end") {
+                Ok(Timing::AtEnd)
+            } else {
+                error(ErrorKind::Unexpected { expected: "'start' or 'end'" }, sspan)
+            }
+        } else if over_all && head.eq_ignore_ascii_case("over") {
+            let (second, sspan) = self.word("'all'")?;
+            if second.eq_ignore_ascii_case("all") {
+                Ok(Timing::OverAll)
+            } else {
+                error(ErrorKind::Unexpected { expected: "'all'" }, sspan)
+            }
         } else {
             let expected = if over_all { "'at start', 'over all' or 'at end'" } else { "'at start' or 'at end'" };
             error(ErrorKind::Unexpected { expected }, span)
@@ -636,11 +663,11 @@ impl<'s> Parser<'s> {
     ) -> Result<Span> {
         let start = scope.terms_len();
         let mut found: usize = 0;
-        let end = loop {
+        loop {
             match self.peek_full() {
-                (Tok::Close, span) => {
+                (Tok::Close, _) => {
                     self.bump();
-                    break span;
+                    break;
                 }
                 (Tok::Word(w), span) => {
                     self.bump();
@@ -653,11 +680,11 @@ impl<'s> Parser<'s> {
                 }
                 _ => return self.unexpected("argument or ')'"),
             }
-        };
+        }
         if found != declared.len() {
             let expected = declared.len() as u8;
             let found = u8::try_from(found).unwrap_or(u8::MAX);
-            return error(ErrorKind::WrongArity { expected, found }, SourceSpan { start: head.start, end: end.end });
+            return error(ErrorKind::WrongArity { expected, found }, head);
         }
         Ok(span_from(start, scope.terms_len()))
     }
@@ -671,11 +698,18 @@ impl<'s> Parser<'s> {
         }
         let (head, span) = self.word("effect")?;
         let key = head.to_ascii_lowercase_key();
-        if key == Key::And {
-            while !self.at_close() {
-                self.effect(scope, depth + 1, timed)?;
+        match key {
+            Key::And => {
+                while !self.at_close() {
+                    self.effect(scope, depth + 1, timed)?;
+                }
+                return Ok(());
             }
-            return Ok(());
+            Key::When => return error(ErrorKind::Unsupported(Unsupported::ConditionalEffect), span),
+            Key::Forall | Key::Exists => return error(ErrorKind::Unsupported(Unsupported::Quantifier), span),
+            // An update with no time specifier in a durative action is PDDL 2.1's continuous effect.
+            Key::Update(_) if timed => return error(ErrorKind::Unsupported(Unsupported::ContinuousEffect), span),
+            _ => {}
         }
         if timed {
             scope.timing = self.timing(head, span, false)?;
@@ -698,8 +732,6 @@ impl<'s> Parser<'s> {
                 self.close()?;
                 EffectKind::Update { op, fluent, value }
             }
-            Key::When => return error(ErrorKind::Unsupported(Unsupported::ConditionalEffect), span),
-            Key::Forall | Key::Exists => return error(ErrorKind::Unsupported(Unsupported::Quantifier), span),
             _ => EffectKind::Add(self.atom_after_head(scope, head, span)?),
         };
         let timing = if scope.durative { scope.timing } else { Timing::AtStart };
@@ -709,7 +741,9 @@ impl<'s> Parser<'s> {
     /// A numeric expression.
     fn expr<S: Scope<'s>>(&mut self, scope: &mut S, depth: usize) -> Result<ExprId> {
         let (tok, span) = self.bump();
-        check_depth(depth, span)?;
+        if tok == Tok::Open {
+            check_depth(depth, span)?;
+        }
         let node = match tok {
             Tok::Word(w) if looks_numeric(w) => {
                 let x = Fixed::parse(w).map_err(|e| PddlError { kind: ErrorKind::Number(e), span })?;
@@ -782,18 +816,21 @@ impl<'s> Parser<'s> {
     // ----- problem -----
 
     fn problem(&mut self, p: &mut Problem<'s>, d: &Domain<'s>) -> Result<()> {
-        p.name = self.header("problem")?;
+        p.name = self.header("problem", "'problem'")?;
         p.first_object = u16::try_from(d.constants.len()).unwrap_or(u16::MAX);
         self.open("'(:domain'")?;
-        self.keyword(":domain")?;
+        self.keyword(":domain", "':domain'")?;
         let (name, span) = self.name("domain name")?;
         if !name.eq_ignore_ascii_case(d.name) {
             return error(ErrorKind::DomainMismatch, span);
         }
         p.domain_name = name;
         self.close()?;
+        let mut seen = Seen::default();
         while let Some((kw, span)) = self.section()? {
-            match kw.to_ascii_lowercase_key() {
+            let key = kw.to_ascii_lowercase_key();
+            seen.once(key, span)?;
+            match key {
                 Key::Requirements => p.requirements = self.requirements()?,
                 Key::Objects => {
                     let constants = &d.constants;
@@ -820,6 +857,9 @@ impl<'s> Parser<'s> {
                 Key::Constraints => return error(ErrorKind::Unsupported(Unsupported::Constraints), span),
                 _ => return error(ErrorKind::Unexpected { expected: "problem section" }, span),
             }
+        }
+        if !seen.has(Key::Goal) {
+            return error(ErrorKind::Missing("(:goal ...)"), self.last);
         }
         self.end()
     }
@@ -1064,6 +1104,28 @@ impl<'s> Scope<'s> for ProblemScope<'_, 's> {
     }
 }
 
+/// The section or action keywords met so far, to refuse a repeated one.
+#[derive(Default)]
+struct Seen(u64);
+
+impl Seen {
+    fn bit(key: Key) -> u64 {
+        KEYS.iter().position(|&(_, k)| k == key).map_or(0, |i| 1 << i)
+    }
+
+    fn has(&self, key: Key) -> bool {
+        self.0 & Self::bit(key) != 0
+    }
+
+    fn once(&mut self, key: Key, span: SourceSpan) -> Result<()> {
+        if self.has(key) {
+            return error(ErrorKind::Repeated, span);
+        }
+        self.0 |= Self::bit(key);
+        Ok(())
+    }
+}
+
 /// Keywords and operators, matched without allocating a lowercase copy.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Key {
@@ -1103,58 +1165,59 @@ enum Key {
     Other,
 }
 
+const KEYS: [(&str, Key); 44] = [
+    (":requirements", Key::Requirements),
+    (":types", Key::Types),
+    (":constants", Key::Constants),
+    (":predicates", Key::Predicates),
+    (":functions", Key::Functions),
+    (":durative-action", Key::DurativeAction),
+    (":action", Key::Action),
+    (":derived", Key::Derived),
+    (":constraints", Key::Constraints),
+    (":parameters", Key::Parameters),
+    (":duration", Key::Duration),
+    (":condition", Key::Condition),
+    (":precondition", Key::Precondition),
+    (":effect", Key::Effect),
+    (":objects", Key::Objects),
+    (":init", Key::Init),
+    (":goal", Key::Goal),
+    (":metric", Key::Metric),
+    ("minimize", Key::Minimize),
+    ("maximize", Key::Maximize),
+    ("and", Key::And),
+    ("not", Key::Not),
+    ("or", Key::Or),
+    ("imply", Key::Imply),
+    ("forall", Key::Forall),
+    ("exists", Key::Exists),
+    ("when", Key::When),
+    ("preference", Key::Preference),
+    ("total-time", Key::TotalTime),
+    ("is-violated", Key::IsViolated),
+    ("<", Key::Compare(Comparison::Less)),
+    ("<=", Key::Compare(Comparison::LessEq)),
+    ("=", Key::Compare(Comparison::Equal)),
+    (">=", Key::Compare(Comparison::GreaterEq)),
+    (">", Key::Compare(Comparison::Greater)),
+    ("+", Key::Arith(BinaryOp::Add)),
+    ("-", Key::Arith(BinaryOp::Sub)),
+    ("*", Key::Arith(BinaryOp::Mul)),
+    ("/", Key::Arith(BinaryOp::Div)),
+    ("assign", Key::Update(UpdateOp::Assign)),
+    ("increase", Key::Update(UpdateOp::Increase)),
+    ("decrease", Key::Update(UpdateOp::Decrease)),
+    ("scale-up", Key::Update(UpdateOp::ScaleUp)),
+    ("scale-down", Key::Update(UpdateOp::ScaleDown)),
+];
+
 trait ToKey {
     fn to_ascii_lowercase_key(&self) -> Key;
 }
 
 impl ToKey for str {
     fn to_ascii_lowercase_key(&self) -> Key {
-        const KEYS: [(&str, Key); 44] = [
-            (":requirements", Key::Requirements),
-            (":types", Key::Types),
-            (":constants", Key::Constants),
-            (":predicates", Key::Predicates),
-            (":functions", Key::Functions),
-            (":durative-action", Key::DurativeAction),
-            (":action", Key::Action),
-            (":derived", Key::Derived),
-            (":constraints", Key::Constraints),
-            (":parameters", Key::Parameters),
-            (":duration", Key::Duration),
-            (":condition", Key::Condition),
-            (":precondition", Key::Precondition),
-            (":effect", Key::Effect),
-            (":objects", Key::Objects),
-            (":init", Key::Init),
-            (":goal", Key::Goal),
-            (":metric", Key::Metric),
-            ("minimize", Key::Minimize),
-            ("maximize", Key::Maximize),
-            ("and", Key::And),
-            ("not", Key::Not),
-            ("or", Key::Or),
-            ("imply", Key::Imply),
-            ("forall", Key::Forall),
-            ("exists", Key::Exists),
-            ("when", Key::When),
-            ("preference", Key::Preference),
-            ("total-time", Key::TotalTime),
-            ("is-violated", Key::IsViolated),
-            ("<", Key::Compare(Comparison::Less)),
-            ("<=", Key::Compare(Comparison::LessEq)),
-            ("=", Key::Compare(Comparison::Equal)),
-            (">=", Key::Compare(Comparison::GreaterEq)),
-            (">", Key::Compare(Comparison::Greater)),
-            ("+", Key::Arith(BinaryOp::Add)),
-            ("-", Key::Arith(BinaryOp::Sub)),
-            ("*", Key::Arith(BinaryOp::Mul)),
-            ("/", Key::Arith(BinaryOp::Div)),
-            ("assign", Key::Update(UpdateOp::Assign)),
-            ("increase", Key::Update(UpdateOp::Increase)),
-            ("decrease", Key::Update(UpdateOp::Decrease)),
-            ("scale-up", Key::Update(UpdateOp::ScaleUp)),
-            ("scale-down", Key::Update(UpdateOp::ScaleDown)),
-        ];
         KEYS.iter().find(|(k, _)| k.eq_ignore_ascii_case(self)).map_or(Key::Other, |&(_, key)| key)
     }
 }

@@ -1,0 +1,16 @@
+; text after the definition: an action written after the ')' that closes the domain
+; expect: 14:1: error: text after the end of the definition, found '('
+(define (domain rover)
+  (:requirements :strips :typing)
+  (:types rover waypoint)
+  (:predicates
+    (rover_at ?r - rover ?w - waypoint)
+    (can_traverse ?r - rover ?from - waypoint ?to - waypoint))
+  (:action navigate
+    :parameters (?r - rover ?from - waypoint ?to - waypoint)
+    :precondition (and (rover_at ?r ?from) (can_traverse ?r ?from ?to))
+    :effect (and (not (rover_at ?r ?from)) (rover_at ?r ?to))))
+
+(:action wait
+  :parameters (?r - rover)
+  :effect (and))

@@ -1,0 +1,12 @@
+; undeclared variable in an action effect (?dest is not a parameter)
+; expect: 12:57: error: undeclared variable, found '?dest'
+(define (domain rover)
+  (:requirements :strips :typing)
+  (:types rover waypoint)
+  (:predicates
+    (rover_at ?r - rover ?w - waypoint)
+    (can_traverse ?r - rover ?from - waypoint ?to - waypoint))
+  (:action navigate
+    :parameters (?r - rover ?from - waypoint ?to - waypoint)
+    :precondition (and (rover_at ?r ?from) (can_traverse ?r ?from ?to))
+    :effect (and (not (rover_at ?r ?from)) (rover_at ?r ?dest))))

@@ -1,0 +1,15 @@
+; unsupported: a continuous effect written the PDDL 2.1 way, with no time specifier
+; expect: 14:8: error: unsupported: continuous effect (#t), found 'decrease'
+(define (domain rover)
+  (:requirements :strips :typing :durative-actions :fluents)
+  (:types rover waypoint)
+  (:predicates (rover_at ?r - rover ?w - waypoint))
+  (:functions (battery ?r - rover) (drive_time ?from ?to - waypoint))
+  (:durative-action navigate
+    :parameters (?r - rover ?from - waypoint ?to - waypoint)
+    :duration (= ?duration (drive_time ?from ?to))
+    :condition (at start (rover_at ?r ?from))
+    :effect (and
+      (at start (not (rover_at ?r ?from)))
+      (decrease (battery ?r) (* #t 0.5))
+      (at end (rover_at ?r ?to)))))
