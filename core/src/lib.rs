@@ -5,7 +5,19 @@
 #![no_std]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
 
+pub mod ground;
+pub mod hash;
 pub mod limits;
 pub mod num;
 pub mod pddl;
+pub mod task;
 pub mod time;
+
+/// Types whose all-zero bit pattern is a valid, empty value (what `new()` returns, up to fields that
+/// `clear()` resets anyway). Large structures are then placed in zeroed memory (`.bss`, a buffer the C
+/// caller provides, a zeroed heap block) instead of being built on a small stack and moved.
+///
+/// # Safety
+/// Implementors guarantee that every field is an integer, a bool, an array of those, an enum whose
+/// zero discriminant exists, or a `heapless::Vec` (empty at length 0), recursively; no references.
+pub unsafe trait Zeroable {}

@@ -27,6 +27,15 @@ mod profile {
     pub const PREFERENCES: usize = 32;
     pub const PROBLEM_TERMS: usize = 3072;
     pub const PROBLEM_EXPRS: usize = 64;
+    pub const FACTS: usize = 512;
+    pub const VARS: usize = 64;
+    pub const GROUND_ARGS: usize = 4096;
+    pub const GROUND_ACTIONS: usize = 512;
+    pub const TASK_LITS: usize = 4096;
+    pub const NUM_CONDITIONS: usize = 512;
+    pub const NUM_EFFECTS: usize = 512;
+    pub const LINEARS: usize = 256;
+    pub const LINEAR_TERMS: usize = 512;
 }
 
 #[cfg(feature = "large")]
@@ -48,6 +57,15 @@ mod profile {
     pub const PREFERENCES: usize = 128;
     pub const PROBLEM_TERMS: usize = 32768;
     pub const PROBLEM_EXPRS: usize = 256;
+    pub const FACTS: usize = 16384;
+    pub const VARS: usize = 1024;
+    pub const GROUND_ARGS: usize = 65535;
+    pub const GROUND_ACTIONS: usize = 32768;
+    pub const TASK_LITS: usize = 65535;
+    pub const NUM_CONDITIONS: usize = 32768;
+    pub const NUM_EFFECTS: usize = 32768;
+    pub const LINEARS: usize = 16384;
+    pub const LINEAR_TERMS: usize = 32768;
 }
 
 /// Declared types, `object` included.
@@ -80,6 +98,24 @@ pub const MAX_PROBLEM_TERMS: usize = profile::PROBLEM_TERMS;
 /// Numeric expression nodes of a problem (metric, numeric goals).
 pub const MAX_PROBLEM_EXPRS: usize = profile::PROBLEM_EXPRS;
 
+/// Ground facts (non-static atoms) of a task.
+pub const MAX_FACTS: usize = profile::FACTS;
+/// Numeric state variables (non-static ground fluents) of a task.
+pub const MAX_VARS: usize = profile::VARS;
+/// Arguments of all ground facts, variables and actions of a task.
+pub const MAX_GROUND_ARGS: usize = profile::GROUND_ARGS;
+pub const MAX_GROUND_ACTIONS: usize = profile::GROUND_ACTIONS;
+/// Fact literals of all ground actions' conditions and effects, goals and preferences.
+pub const MAX_TASK_LITS: usize = profile::TASK_LITS;
+/// Ground numeric conditions of a task.
+pub const MAX_NUM_CONDITIONS: usize = profile::NUM_CONDITIONS;
+/// Ground numeric effects of a task.
+pub const MAX_NUM_EFFECTS: usize = profile::NUM_EFFECTS;
+/// Ground linear expressions (durations, conditions, effect values) of a task.
+pub const MAX_LINEARS: usize = profile::LINEARS;
+/// `(variable, coefficient)` terms of all linear expressions of a task.
+pub const MAX_LINEAR_TERMS: usize = profile::LINEAR_TERMS;
+
 /// Parameters of one predicate, function or action (and so arguments of one atom).
 pub const MAX_ARITY: usize = 8;
 /// Nesting of parentheses inside one condition, effect or expression; bounds the parser's recursion.
@@ -106,6 +142,15 @@ pub enum Limit {
     Preferences,
     ProblemTerms,
     ProblemExprs,
+    Facts,
+    Vars,
+    GroundArgs,
+    GroundActions,
+    TaskLits,
+    NumConditions,
+    NumEffects,
+    Linears,
+    LinearTerms,
     Arity,
     Depth,
 }
@@ -131,6 +176,15 @@ impl Limit {
             Limit::Preferences => "MAX_PREFERENCES",
             Limit::ProblemTerms => "MAX_PROBLEM_TERMS",
             Limit::ProblemExprs => "MAX_PROBLEM_EXPRS",
+            Limit::Facts => "MAX_FACTS",
+            Limit::Vars => "MAX_VARS",
+            Limit::GroundArgs => "MAX_GROUND_ARGS",
+            Limit::GroundActions => "MAX_GROUND_ACTIONS",
+            Limit::TaskLits => "MAX_TASK_LITS",
+            Limit::NumConditions => "MAX_NUM_CONDITIONS",
+            Limit::NumEffects => "MAX_NUM_EFFECTS",
+            Limit::Linears => "MAX_LINEARS",
+            Limit::LinearTerms => "MAX_LINEAR_TERMS",
             Limit::Arity => "MAX_ARITY",
             Limit::Depth => "MAX_DEPTH",
         }
@@ -156,6 +210,15 @@ impl Limit {
             Limit::Preferences => MAX_PREFERENCES,
             Limit::ProblemTerms => MAX_PROBLEM_TERMS,
             Limit::ProblemExprs => MAX_PROBLEM_EXPRS,
+            Limit::Facts => MAX_FACTS,
+            Limit::Vars => MAX_VARS,
+            Limit::GroundArgs => MAX_GROUND_ARGS,
+            Limit::GroundActions => MAX_GROUND_ACTIONS,
+            Limit::TaskLits => MAX_TASK_LITS,
+            Limit::NumConditions => MAX_NUM_CONDITIONS,
+            Limit::NumEffects => MAX_NUM_EFFECTS,
+            Limit::Linears => MAX_LINEARS,
+            Limit::LinearTerms => MAX_LINEAR_TERMS,
             Limit::Arity => MAX_ARITY,
             Limit::Depth => MAX_DEPTH,
         }
@@ -182,3 +245,12 @@ const _: () = assert!(MAX_EFFECTS <= u16::MAX as usize);
 const _: () = assert!(MAX_DOMAIN_EXPRS <= u16::MAX as usize);
 const _: () = assert!(MAX_PROBLEM_EXPRS <= u16::MAX as usize);
 const _: () = assert!(MAX_DOMAIN_PARAMS <= u16::MAX as usize);
+const _: () = assert!(MAX_FACTS < 0x8000);
+const _: () = assert!(MAX_VARS < u16::MAX as usize);
+const _: () = assert!(MAX_GROUND_ACTIONS < u16::MAX as usize);
+const _: () = assert!(MAX_GROUND_ARGS <= u16::MAX as usize);
+const _: () = assert!(MAX_TASK_LITS <= u16::MAX as usize);
+const _: () = assert!(MAX_NUM_CONDITIONS <= u16::MAX as usize);
+const _: () = assert!(MAX_NUM_EFFECTS <= u16::MAX as usize);
+const _: () = assert!(MAX_LINEARS <= u16::MAX as usize);
+const _: () = assert!(MAX_LINEAR_TERMS <= u16::MAX as usize);

@@ -4,10 +4,17 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 use core::mem::size_of;
+use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, Problem};
+use gotcha_core::task::Task;
 
 /// Every top-level static structure, by the name its row gives in backticks.
-const STRUCTURES: &[(&str, usize)] = &[("pddl::Domain", size_of::<Domain>()), ("pddl::Problem", size_of::<Problem>())];
+const STRUCTURES: &[(&str, usize)] = &[
+    ("pddl::Domain", size_of::<Domain>()),
+    ("pddl::Problem", size_of::<Problem>()),
+    ("ground::Grounder", size_of::<Grounder>()),
+    ("task::Task", size_of::<Task>()),
+];
 
 /// (type, budgeted bytes) of each structure row, and the total row's bytes.
 fn budget() -> (Vec<(String, usize)>, usize) {

@@ -54,3 +54,18 @@ pub fn summary(domain: &Domain<'_>, problem: Option<&Problem<'_>>) -> String {
     }
     out
 }
+
+/// A short summary of a grounded task.
+pub fn task_summary(task: &gotcha_core::task::Task) -> String {
+    let durative = task.actions.iter().filter(|a| a.durative).count();
+    let unreachable = task.preferences.iter().filter(|p| !p.reachable).count();
+    format!(
+        "task\n  facts       {:3}\n  variables   {:3}\n  actions     {:3}  ({durative} durative)\n  goals       {:3} facts, {} numeric; {} preferences ({unreachable} unreachable)\n",
+        task.facts.len(),
+        task.vars.len(),
+        task.actions.len(),
+        task.goal.len,
+        task.goal_conditions.len,
+        task.preferences.len(),
+    )
+}

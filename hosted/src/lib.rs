@@ -2,3 +2,12 @@
 
 pub mod check;
 pub mod diagnostic;
+
+use gotcha_core::Zeroable;
+
+/// A core structure on the heap, empty, without building it on the stack first: the large profile's
+/// pools are megabytes, more than a test thread's stack.
+pub fn boxed<T: Zeroable>() -> Box<T> {
+    // SAFETY: `Zeroable` guarantees that all-zero memory is a valid, empty `T`.
+    unsafe { Box::<T>::new_zeroed().assume_init() }
+}

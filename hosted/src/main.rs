@@ -1,6 +1,8 @@
 //! `gotcha`: the controller's ground and lab tool.
 
+use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, PddlError, Problem};
+use gotcha_core::task::Task;
 use gotcha_hosted::{check, diagnostic};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -60,5 +62,16 @@ fn run_check(domain_path: &str, problem_path: Option<&str>) -> ExitCode {
     let elapsed = started.elapsed();
     print!("{}", check::summary(&domain, problem_path.map(|_| &*problem)));
     println!("parsed in {:.3} ms", elapsed.as_secs_f64() * 1e3);
+    if problem_path.is_some() {
+        let mut task: Box<Task> = gotcha_hosted::boxed();
+        let started = Instant::now();
+        if let Err(e) = gotcha_hosted::boxed::<Grounder>().ground(&domain, &problem, &mut task) {
+            eprintln!("grounding failed: {e:?}");
+            return ExitCode::FAILURE;
+        }
+        let elapsed = started.elapsed();
+        print!("{}", check::task_summary(&task));
+        println!("grounded in {:.3} ms", elapsed.as_secs_f64() * 1e3);
+    }
     ExitCode::SUCCESS
 }
