@@ -10,6 +10,7 @@ pub mod hash;
 pub mod limits;
 pub mod num;
 pub mod pddl;
+pub mod plan;
 pub mod task;
 pub mod time;
 

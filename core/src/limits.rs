@@ -36,6 +36,8 @@ mod profile {
     pub const NUM_EFFECTS: usize = 512;
     pub const LINEARS: usize = 256;
     pub const LINEAR_TERMS: usize = 512;
+    pub const PLAN_STEPS: usize = 128;
+    pub const NODES: usize = 1024;
 }
 
 #[cfg(feature = "large")]
@@ -66,6 +68,8 @@ mod profile {
     pub const NUM_EFFECTS: usize = 32768;
     pub const LINEARS: usize = 16384;
     pub const LINEAR_TERMS: usize = 32768;
+    pub const PLAN_STEPS: usize = 1024;
+    pub const NODES: usize = 1 << 20;
 }
 
 /// Declared types, `object` included.
@@ -116,6 +120,11 @@ pub const MAX_LINEARS: usize = profile::LINEARS;
 /// `(variable, coefficient)` terms of all linear expressions of a task.
 pub const MAX_LINEAR_TERMS: usize = profile::LINEAR_TERMS;
 
+/// Search nodes (each a few dozen bytes: parent, action, placement, hash); also the open list's size.
+pub const MAX_NODES: usize = profile::NODES;
+/// Steps of a plan.
+pub const MAX_PLAN_STEPS: usize = profile::PLAN_STEPS;
+
 /// Parameters of one predicate, function or action (and so arguments of one atom).
 pub const MAX_ARITY: usize = 8;
 /// Nesting of parentheses inside one condition, effect or expression; bounds the parser's recursion.
@@ -151,6 +160,8 @@ pub enum Limit {
     NumEffects,
     Linears,
     LinearTerms,
+    PlanSteps,
+    Nodes,
     Arity,
     Depth,
 }
@@ -185,6 +196,8 @@ impl Limit {
             Limit::NumEffects => "MAX_NUM_EFFECTS",
             Limit::Linears => "MAX_LINEARS",
             Limit::LinearTerms => "MAX_LINEAR_TERMS",
+            Limit::PlanSteps => "MAX_PLAN_STEPS",
+            Limit::Nodes => "MAX_NODES",
             Limit::Arity => "MAX_ARITY",
             Limit::Depth => "MAX_DEPTH",
         }
@@ -219,6 +232,8 @@ impl Limit {
             Limit::NumEffects => MAX_NUM_EFFECTS,
             Limit::Linears => MAX_LINEARS,
             Limit::LinearTerms => MAX_LINEAR_TERMS,
+            Limit::PlanSteps => MAX_PLAN_STEPS,
+            Limit::Nodes => MAX_NODES,
             Limit::Arity => MAX_ARITY,
             Limit::Depth => MAX_DEPTH,
         }

@@ -404,11 +404,15 @@ impl Task {
     /// `expr` with `?duration = duration`, over variable values `values`; `None` if a variable it reads
     /// is undefined or the arithmetic overflows.
     pub fn eval(&self, id: LinearId, values: &[Option<Fixed>], duration: Fixed) -> Option<Fixed> {
+        self.eval_with(id, |v| values.get(usize::from(v.0)).copied().flatten(), duration)
+    }
+
+    /// [`Task::eval`] with the value of each variable given by `value`.
+    pub fn eval_with(&self, id: LinearId, value: impl Fn(VarId) -> Option<Fixed>, duration: Fixed) -> Option<Fixed> {
         let e = self.linear(id)?;
         let mut acc = e.constant.checked_add(e.per_duration.checked_mul(duration).ok()?).ok()?;
         for &(var, coef) in e.terms.of(&self.terms) {
-            let v = (*values.get(usize::from(var.0))?)?;
-            acc = acc.checked_add(coef.checked_mul(v).ok()?).ok()?;
+            acc = acc.checked_add(coef.checked_mul(value(var)?).ok()?).ok()?;
         }
         acc.checked_div(e.divisor).ok()
     }

@@ -6,6 +6,7 @@
 use core::mem::size_of;
 use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, Problem};
+use gotcha_core::plan::search::Planner;
 use gotcha_core::task::Task;
 
 /// Every top-level static structure, by the name its row gives in backticks.
@@ -14,6 +15,7 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("pddl::Problem", size_of::<Problem>()),
     ("ground::Grounder", size_of::<Grounder>()),
     ("task::Task", size_of::<Task>()),
+    ("plan::search::Planner", size_of::<Planner>()),
 ];
 
 /// (type, budgeted bytes) of each structure row, and the total row's bytes.

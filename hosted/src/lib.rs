@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod diagnostic;
+pub mod planning;
 
 use gotcha_core::Zeroable;
 

@@ -3,12 +3,15 @@
 use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, PddlError, Problem};
 use gotcha_core::task::Task;
-use gotcha_hosted::{check, diagnostic};
+use gotcha_hosted::{check, diagnostic, planning};
 use std::process::ExitCode;
 use std::time::Instant;
 
 const USAGE: &str = "usage:
-  gotcha check DOMAIN [PROBLEM]   parse PDDL and print a summary, or the error with its file:line:col";
+  gotcha check DOMAIN [PROBLEM]   parse PDDL and print a summary, or the error with its file:line:col
+  gotcha plan DOMAIN PROBLEM [--time-limit S] [--first]
+                                  plan (improving the metric until S seconds, default 10, or stop at the
+                                  first plan) and print it in IPC format with its metric";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -16,6 +19,13 @@ fn main() -> ExitCode {
     match args.as_slice() {
         ["check", domain] => run_check(domain, None),
         ["check", domain, problem] => run_check(domain, Some(problem)),
+        ["plan", domain, problem, rest @ ..] => match plan_options(rest) {
+            Some(options) => run_plan(domain, problem, options),
+            None => {
+                eprintln!("{USAGE}");
+                ExitCode::from(2)
+            }
+        },
         ["help" | "--help" | "-h"] => {
             println!("{USAGE}");
             ExitCode::SUCCESS
@@ -74,4 +84,62 @@ fn run_check(domain_path: &str, problem_path: Option<&str>) -> ExitCode {
         println!("grounded in {:.3} ms", elapsed.as_secs_f64() * 1e3);
     }
     ExitCode::SUCCESS
+}
+
+fn plan_options(args: &[&str]) -> Option<planning::Options> {
+    let mut options = planning::Options::default();
+    let mut rest = args.iter();
+    while let Some(&arg) = rest.next() {
+        match arg {
+            "--first" => options.first = true,
+            "--time-limit" => {
+                let secs: f64 = rest.next()?.parse().ok().filter(|s: &f64| *s > 0.0)?;
+                options.time_limit = std::time::Duration::from_secs_f64(secs);
+            }
+            _ => return None,
+        }
+    }
+    Some(options)
+}
+
+fn run_plan(domain_path: &str, problem_path: &str, options: planning::Options) -> ExitCode {
+    let (domain_src, problem_src) = match (read(domain_path), read(problem_path)) {
+        (Ok(d), Ok(p)) => (d, p),
+        (Err(code), _) | (_, Err(code)) => return code,
+    };
+    let mut domain = Box::new(Domain::new());
+    let mut problem = Box::new(Problem::new());
+    if let Err(e) = domain.parse(&domain_src) {
+        return report(domain_path, &domain_src, &e);
+    }
+    if let Err(e) = problem.parse(&problem_src, &domain) {
+        return report(problem_path, &problem_src, &e);
+    }
+    let run = match planning::run(&domain, &problem, options) {
+        Ok(run) => run,
+        Err(e) => {
+            eprintln!("grounding failed: {e:?}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let secs = |d: Option<std::time::Duration>| d.map_or("-".to_string(), |d| format!("{:.3}", d.as_secs_f64()));
+    let outcome = run.outcome.map_or("time limit".to_string(), |o| format!("{o:?}"));
+    eprintln!(
+        "; search: {outcome}, {} expanded, {} generated, first plan at {} s, best at {} s",
+        run.expanded,
+        run.generated,
+        secs(run.first_at),
+        secs(run.best_at)
+    );
+    match run.best {
+        Some((plan, metric)) => {
+            print!("{}", plan.display(&domain, &problem));
+            println!("; metric {metric}");
+            ExitCode::SUCCESS
+        }
+        None => {
+            println!("; no plan ({outcome})");
+            ExitCode::FAILURE
+        }
+    }
 }

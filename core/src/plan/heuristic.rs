@@ -1,0 +1,311 @@
+//! The temporal relaxed planning graph heuristic.
+//!
+//! Ignoring deletes, numeric conditions and mutexes, each fact gets the earliest time it can hold
+//! (Dijkstra over the actions: an action starts once its last precondition holds, adds its start effects
+//! then and its end effects a duration later; a fact true in the state holds from when it last changed).
+//! The latest goal time bounds the makespan from below; a relaxed plan extracted backwards through the
+//! first achievers gives the FF estimate of the work left and the helpful actions.
+
+use super::schedule::State;
+use crate::limits::{Limit, MAX_FACTS, MAX_GROUND_ACTIONS, MAX_TASK_LITS};
+use crate::num::Fixed;
+use crate::pddl::ast::Span;
+use crate::task::{AT_END, AT_START, ActionId, FactId, Lit, OVER_ALL, Task};
+use crate::time::{Duration, EPSILON, Time};
+use heapless::Vec;
+use heapless::binary_heap::{BinaryHeap, Min};
+
+const NONE: u16 = u16::MAX;
+/// Pending facts of the Dijkstra queue: each fact enters once per improvement of its time (rarely
+/// more than twice); running out is reported, never ignored.
+const QUEUE: usize = 4 * MAX_FACTS;
+/// Helpful actions reported per evaluation.
+pub const HELPFUL: usize = 64;
+
+/// What the heuristic says of a state.
+#[derive(Clone, Debug, Default)]
+pub struct Estimate {
+    /// A hard goal cannot be reached even in the relaxation.
+    pub dead_end: bool,
+    /// The earliest time all hard goals (and the reachable preferred ones) can hold: a lower bound on the
+    /// makespan of any completion (up to the preferences it counts).
+    pub makespan: Time,
+    /// Actions of the relaxed plan.
+    pub actions: u32,
+    /// Penalties of the preferences the relaxation cannot reach: paid by every completion.
+    pub forgone: Fixed,
+    /// Relaxed-plan actions applicable now, in task order.
+    pub helpful: Vec<ActionId, HELPFUL>,
+}
+
+/// The heuristic's precomputed index and working memory.
+pub struct Heuristic {
+    /// Actions having each fact as a relaxed precondition: `pre_actions[pre_start[f]..pre_start[f + 1]]`.
+    pre_start: [u32; MAX_FACTS + 1],
+    pre_actions: Vec<u16, MAX_TASK_LITS>,
+    /// Relaxed preconditions of each action.
+    need: [u16; MAX_GROUND_ACTIONS],
+    time: [Time; MAX_FACTS],
+    supporter: [u16; MAX_FACTS],
+    waiting: [u16; MAX_GROUND_ACTIONS],
+    start: [Time; MAX_GROUND_ACTIONS],
+    in_plan: [bool; MAX_GROUND_ACTIONS],
+    queue: BinaryHeap<(i64, u16), Min, QUEUE>,
+    stack: Vec<u16, MAX_FACTS>,
+}
+
+// SAFETY: integer and bool arrays, `Time` (an i64), heapless vectors and a heapless binary heap (empty
+// at length zero).
+unsafe impl crate::Zeroable for Heuristic {}
+
+impl Default for Heuristic {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Relaxed preconditions of `a`: positive literals, except over-all and at-end ones its own start adds.
+fn relaxed_pre(task: &Task, a: ActionId) -> impl Iterator<Item = FactId> + '_ {
+    let act = task.action(a);
+    let span = |s: Option<Span>| s.map_or(&[][..], |s| s.of(&task.lits));
+    let start_adds = span(act.map(|x| x.add[0]));
+    let at = |i: usize| span(act.and_then(|x| x.pre.get(i).copied()));
+    let own = move |l: &Lit| start_adds.iter().any(|a| a.fact() == l.fact());
+    at(AT_START)
+        .iter()
+        .filter(|l| l.positive())
+        .chain(at(OVER_ALL).iter().chain(at(AT_END)).filter(move |l| l.positive() && !own(l)))
+        .map(|l| l.fact())
+}
+
+impl Heuristic {
+    pub const fn new() -> Self {
+        Heuristic {
+            pre_start: [0; MAX_FACTS + 1],
+            pre_actions: Vec::new(),
+            need: [0; MAX_GROUND_ACTIONS],
+            time: [Time::MAX; MAX_FACTS],
+            supporter: [NONE; MAX_FACTS],
+            waiting: [0; MAX_GROUND_ACTIONS],
+            start: [Time::MAX; MAX_GROUND_ACTIONS],
+            in_plan: [false; MAX_GROUND_ACTIONS],
+            queue: BinaryHeap::new(),
+            stack: Vec::new(),
+        }
+    }
+
+    /// Builds the precondition index of `task`.
+    ///
+    /// # Errors
+    /// [`Limit::TaskLits`] if the index does not fit.
+    pub fn prepare(&mut self, task: &Task) -> Result<(), Limit> {
+        let nf = task.facts.len();
+        self.pre_start.iter_mut().for_each(|x| *x = 0);
+        for a in 0..task.actions.len() {
+            let mut n = 0u16;
+            for f in relaxed_pre(task, ActionId(a as u16)) {
+                if let Some(c) = self.pre_start.get_mut(usize::from(f.0) + 1) {
+                    *c += 1;
+                }
+                n += 1;
+            }
+            if let Some(slot) = self.need.get_mut(a) {
+                *slot = n;
+            }
+        }
+        for f in 0..nf {
+            let prev = self.pre_start.get(f).copied().unwrap_or(0);
+            if let Some(c) = self.pre_start.get_mut(f + 1) {
+                *c += prev;
+            }
+        }
+        let total = self.pre_start.get(nf).copied().unwrap_or(0) as usize;
+        self.pre_actions.clear();
+        self.pre_actions.resize(total, 0).map_err(|_| Limit::TaskLits)?;
+        // Fill using `time` as a per-fact cursor (it is reset by every evaluation).
+        let mut cursor: Vec<u32, MAX_FACTS> = self.pre_start.iter().take(nf).copied().collect();
+        for a in 0..task.actions.len() {
+            for f in relaxed_pre(task, ActionId(a as u16)) {
+                if let Some(c) = cursor.get_mut(usize::from(f.0)) {
+                    if let Some(slot) = self.pre_actions.get_mut(*c as usize) {
+                        *slot = a as u16;
+                    }
+                    *c += 1;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Evaluates `state`.
+    ///
+    /// # Errors
+    /// [`Limit::TaskLits`] if the queue overflows.
+    pub fn evaluate(&mut self, task: &Task, state: &State) -> Result<Estimate, Limit> {
+        let nf = task.facts.len();
+        let na = task.actions.len();
+        self.queue.clear();
+        for f in 0..nf {
+            let fact = FactId(f as u16);
+            let t = if state.is_timed(fact) {
+                first_true(task, fact)
+            } else if state.holds(Lit::new(fact, true)) {
+                Some(state.since(fact))
+            } else {
+                None
+            };
+            if let (Some(slot), Some(sup)) = (self.time.get_mut(f), self.supporter.get_mut(f)) {
+                *slot = t.unwrap_or(Time::MAX);
+                *sup = NONE;
+            }
+            if let Some(t) = t {
+                self.queue.push((t.0, f as u16)).map_err(|_| Limit::TaskLits)?;
+            }
+        }
+        for a in 0..na {
+            if let (Some(w), Some(&n), Some(s), Some(p)) =
+                (self.waiting.get_mut(a), self.need.get(a), self.start.get_mut(a), self.in_plan.get_mut(a))
+            {
+                *w = n;
+                *s = Time::MAX;
+                *p = false;
+            }
+        }
+        // Actions without relaxed preconditions start at 0.
+        for a in 0..na {
+            if self.need.get(a) == Some(&0) {
+                self.fire(task, a, Time::ZERO, state)?;
+            }
+        }
+        while let Some((t, f)) = self.queue.pop() {
+            if self.time.get(usize::from(f)).is_none_or(|&best| best.0 < t) {
+                continue; // a stale entry
+            }
+            let from = self.pre_start.get(usize::from(f)).copied().unwrap_or(0) as usize;
+            let to = self.pre_start.get(usize::from(f) + 1).copied().unwrap_or(0) as usize;
+            for i in from..to {
+                let Some(&a) = self.pre_actions.get(i) else { break };
+                let a = usize::from(a);
+                let Some(w) = self.waiting.get_mut(a) else { continue };
+                if *w == 0 {
+                    continue;
+                }
+                *w -= 1;
+                if *w == 0 {
+                    self.fire(task, a, Time(t), state)?;
+                }
+            }
+        }
+        self.extract(task, state)
+    }
+
+    /// Action `a` becomes applicable at `at` in the relaxation: its adds get their earliest times.
+    fn fire(&mut self, task: &Task, a: usize, at: Time, state: &State) -> Result<(), Limit> {
+        let Some(act) = task.action(ActionId(a as u16)) else { return Ok(()) };
+        if let Some(s) = self.start.get_mut(a) {
+            *s = at;
+        }
+        let d = duration(task, act, state);
+        for (i, when) in [(0, at), (1, at.plus(d))] {
+            for l in act.add.get(i).map_or(&[][..], |s| s.of(&task.lits)) {
+                let f = usize::from(l.fact().0);
+                if let (Some(t), Some(sup)) = (self.time.get_mut(f), self.supporter.get_mut(f))
+                    && when < *t
+                {
+                    *t = when;
+                    *sup = a as u16;
+                    self.queue.push((when.0, f as u16)).map_err(|_| Limit::TaskLits)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The relaxed plan for the hard goals and the reachable preferences.
+    fn extract(&mut self, task: &Task, state: &State) -> Result<Estimate, Limit> {
+        let mut est = Estimate::default();
+        self.stack.clear();
+        let push_goal = |stack: &mut Vec<u16, MAX_FACTS>, f: FactId| {
+            let _ = stack.push(f.0);
+        };
+        for &l in task.goal.of(&task.lits) {
+            if !l.positive() {
+                continue;
+            }
+            match self.time.get(usize::from(l.fact().0)) {
+                Some(&t) if t < Time::MAX => {
+                    est.makespan = est.makespan.max(t);
+                    push_goal(&mut self.stack, l.fact());
+                }
+                _ => {
+                    est.dead_end = true;
+                    return Ok(est);
+                }
+            }
+        }
+        for p in task.preferences.iter() {
+            let lits = p.lits.of(&task.lits);
+            let reachable = lits
+                .iter()
+                .all(|l| !l.positive() || self.time.get(usize::from(l.fact().0)).is_some_and(|&t| t < Time::MAX));
+            if reachable && !lits.iter().all(|&l| state.holds(l)) {
+                for l in lits.iter().filter(|l| l.positive()) {
+                    if let Some(&t) = self.time.get(usize::from(l.fact().0)) {
+                        est.makespan = est.makespan.max(t);
+                    }
+                    push_goal(&mut self.stack, l.fact());
+                }
+            } else if !reachable {
+                est.forgone = est.forgone.checked_add(p.penalty).unwrap_or(Fixed::MAX);
+            }
+        }
+        // Backwards through first achievers; each fact is expanded at most once per supporter mark.
+        let mut steps = 0usize;
+        while let Some(f) = self.stack.pop() {
+            steps += 1;
+            if steps > MAX_FACTS + MAX_GROUND_ACTIONS {
+                break;
+            }
+            let Some(&sup) = self.supporter.get(usize::from(f)) else { continue };
+            if sup == NONE {
+                continue;
+            }
+            let a = usize::from(sup);
+            match self.in_plan.get_mut(a) {
+                Some(mark) if !*mark => *mark = true,
+                _ => continue,
+            }
+            est.actions += 1;
+            let mut applicable = true;
+            for p in relaxed_pre(task, ActionId(sup)) {
+                if self.supporter.get(usize::from(p.0)).is_some_and(|&s| s != NONE) {
+                    applicable = false;
+                    self.stack.push(p.0).map_err(|_| Limit::Facts)?;
+                }
+            }
+            if applicable {
+                let _ = est.helpful.push(ActionId(sup));
+            }
+        }
+        est.helpful.sort_unstable();
+        Ok(est)
+    }
+}
+
+/// The shortest duration of `act` in the values of `state` (epsilon when undefined).
+fn duration(task: &Task, act: &crate::task::GroundAction, state: &State) -> Duration {
+    if !act.durative {
+        return Duration::ZERO;
+    }
+    let lo = task.eval(act.duration[0], state.values(), Fixed::ZERO).unwrap_or(Fixed::ZERO);
+    Duration::from_seconds(lo).max(EPSILON)
+}
+
+/// The first time a fact with timed literals holds: 0 if it holds initially, else its first positive
+/// literal.
+fn first_true(task: &Task, f: FactId) -> Option<Time> {
+    if task.init.contains(f) {
+        return Some(Time::ZERO);
+    }
+    task.timed.iter().find(|t| t.lit.fact() == f && t.lit.positive()).map(|t| t.at)
+}

@@ -1,0 +1,542 @@
+//! The search state: the facts and values the plan so far leads to, and for each fact and variable
+//! when it last changed and until when scheduled actions read it. Applying an action places it at the
+//! earliest start that keeps every earlier-scheduled action valid: after the last change of what it
+//! reads, after the last read and change of what it writes (one epsilon apart, VAL's mutex rule),
+//! inside the windows of timed literals. Plans are therefore partially ordered by their causal and
+//! interference links only, and independent actions (two rovers) run in parallel.
+//!
+//! Every write is journalled, so a successor is evaluated in place and undone, not copied.
+
+use crate::limits::{MAX_FACTS, MAX_VARS};
+use crate::num::Fixed;
+use crate::task::{AT_END, AT_START, ActionId, FactId, Lit, NumCondition, NumOp, OVER_ALL, Sign, Task, VarId};
+use crate::time::{Duration, EPSILON, Time};
+use heapless::Vec;
+
+/// New values of the variables one happening writes.
+type Updates = Vec<(VarId, Fixed), 16>;
+
+/// "Never changed or read since the initial state."
+const INITIAL: Time = Time(i64::MIN);
+
+/// Entries a journal holds: the writes of one action application (each fact or variable it touches
+/// is saved once per happening).
+pub const JOURNAL: usize = 128;
+
+#[derive(Clone, Copy, Debug)]
+enum Saved {
+    Fact { fact: u16, on: bool, changed: Time, read: Time },
+    Var { var: u16, value: Option<Fixed>, changed: Time, read: Time },
+    Makespan(Time),
+}
+
+/// The writes of one application, to undo it.
+#[derive(Default, Debug)]
+pub struct Journal {
+    saved: Vec<Saved, JOURNAL>,
+    /// A write that did not fit: the state cannot be restored and must be rebuilt.
+    overflow: bool,
+}
+
+impl Journal {
+    pub const fn new() -> Self {
+        Journal { saved: Vec::new(), overflow: false }
+    }
+
+    pub fn clear(&mut self) {
+        self.saved.clear();
+        self.overflow = false;
+    }
+}
+
+/// Why an action cannot be applied in a state.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum NotApplicable {
+    Condition,
+    /// The duration is undefined, not positive, or its bounds are contradictory.
+    Duration,
+    /// No start time satisfies the timed literal windows.
+    Window,
+    /// A value is undefined or out of range.
+    Arithmetic,
+}
+
+/// Facts, values and their timing after a sequence of actions.
+#[derive(Clone, Debug)]
+pub struct State {
+    on: [bool; MAX_FACTS],
+    /// Facts that timed literals change: their value depends on the time, not on the plan.
+    timed: [bool; MAX_FACTS],
+    changed: [Time; MAX_FACTS],
+    read: [Time; MAX_FACTS],
+    values: [Option<Fixed>; MAX_VARS],
+    var_changed: [Time; MAX_VARS],
+    var_read: [Time; MAX_VARS],
+    makespan: Time,
+}
+
+/// Where an applied action was placed.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct Placement {
+    pub start: Time,
+    pub duration: Duration,
+}
+
+impl State {
+    pub const fn new() -> Self {
+        State {
+            on: [false; MAX_FACTS],
+            timed: [false; MAX_FACTS],
+            changed: [INITIAL; MAX_FACTS],
+            read: [INITIAL; MAX_FACTS],
+            values: [None; MAX_VARS],
+            var_changed: [INITIAL; MAX_VARS],
+            var_read: [INITIAL; MAX_VARS],
+            makespan: Time::ZERO,
+        }
+    }
+
+    /// The initial state of `task`.
+    pub fn reset(&mut self, task: &Task) {
+        let n = task.facts.len();
+        for (i, on) in self.on.iter_mut().enumerate().take(n) {
+            *on = task.init.contains(FactId(i as u16));
+        }
+        self.timed.iter_mut().take(n).for_each(|t| *t = false);
+        for t in task.timed.iter() {
+            if let Some(slot) = self.timed.get_mut(usize::from(t.lit.fact().0)) {
+                *slot = true;
+            }
+        }
+        self.changed.iter_mut().take(n).for_each(|t| *t = INITIAL);
+        self.read.iter_mut().take(n).for_each(|t| *t = INITIAL);
+        for (slot, init) in self.values.iter_mut().zip(task.init_values.iter()) {
+            *slot = *init;
+        }
+        let m = task.vars.len();
+        self.var_changed.iter_mut().take(m).for_each(|t| *t = INITIAL);
+        self.var_read.iter_mut().take(m).for_each(|t| *t = INITIAL);
+        self.makespan = Time::ZERO;
+    }
+
+    /// Whether `lit` holds in the state; a literal on a timed fact "holds" here, its windows are
+    /// checked when the action is placed in time.
+    pub fn holds(&self, lit: Lit) -> bool {
+        let i = usize::from(lit.fact().0);
+        self.timed.get(i).copied().unwrap_or(false) || self.on.get(i).copied().unwrap_or(false) == lit.positive()
+    }
+
+    /// Whether timed literals change fact `f`.
+    pub fn is_timed(&self, f: FactId) -> bool {
+        self.timed.get(usize::from(f.0)).copied().unwrap_or(false)
+    }
+
+    pub fn values(&self) -> &[Option<Fixed>] {
+        &self.values
+    }
+
+    /// The end of the last happening scheduled so far.
+    pub fn makespan(&self) -> Time {
+        self.makespan
+    }
+
+    /// When fact `f` became what it is now (0 for the initial state).
+    pub fn since(&self, f: FactId) -> Time {
+        self.changed.get(usize::from(f.0)).copied().unwrap_or(INITIAL).max(Time::ZERO)
+    }
+
+    /// Whether every numeric condition holds with the values `value` gives and `?duration = d`.
+    fn numeric_holds(
+        task: &Task,
+        conds: &[NumCondition],
+        value: impl Fn(VarId) -> Option<Fixed>,
+        d: Fixed,
+    ) -> Result<bool, NotApplicable> {
+        for c in conds {
+            let x = task.eval_with(c.expr, &value, d).ok_or(NotApplicable::Arithmetic)?;
+            let ok = match c.sign {
+                Sign::NonNegative => x >= Fixed::ZERO,
+                Sign::Positive => x > Fixed::ZERO,
+                Sign::Zero => x == Fixed::ZERO,
+            };
+            if !ok {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// Whether the goal literals and conditions hold at the end.
+    pub fn satisfies(&self, task: &Task, lits: crate::pddl::ast::Span, conds: crate::pddl::ast::Span) -> bool {
+        lits.of(&task.lits).iter().all(|&l| self.holds(l))
+            && Self::numeric_holds(task, conds.of(&task.conditions), |v| self.value(v), Fixed::ZERO).unwrap_or(false)
+    }
+
+    /// Applies action `a` at its earliest valid start, journalling every write in `journal`.
+    ///
+    /// # Errors
+    /// [`NotApplicable`] (the state is then unchanged).
+    pub fn apply(&mut self, task: &Task, a: ActionId, journal: &mut Journal) -> Result<Placement, NotApplicable> {
+        let act = task.action(a).ok_or(NotApplicable::Condition)?;
+        let lits = |i: usize| act.pre.get(i).map_or(&[][..], |s| s.of(&task.lits));
+        let nums = |i: usize| act.num_pre.get(i).map_or(&[][..], |s| s.of(&task.conditions));
+        let adds = |i: usize| act.add.get(i).map_or(&[][..], |s| s.of(&task.lits));
+        let dels = |i: usize| act.del.get(i).map_or(&[][..], |s| s.of(&task.lits));
+        let effects = |i: usize| act.num_eff.get(i).map_or(&[][..], |s| s.of(&task.effects));
+        let added_at_start = |f: FactId| adds(0).iter().any(|l| l.fact() == f);
+        let deleted_at_start = |f: FactId| dels(0).iter().any(|l| l.fact() == f) && !added_at_start(f);
+
+        // Conditions, in the state before the start; over-all and at-end ones may be supplied by the
+        // action's own start effects.
+        if !lits(AT_START).iter().all(|&l| self.holds(l)) {
+            return Err(NotApplicable::Condition);
+        }
+        for i in [OVER_ALL, AT_END] {
+            for &l in lits(i) {
+                let after_start = if l.positive() {
+                    added_at_start(l.fact()) || (self.holds(l) && !deleted_at_start(l.fact()))
+                } else {
+                    deleted_at_start(l.fact()) || (self.holds(l) && !added_at_start(l.fact()))
+                };
+                if !after_start {
+                    return Err(NotApplicable::Condition);
+                }
+            }
+        }
+        // Duration: the shortest allowed, evaluated before the start.
+        let (d, lo_ok) = {
+            let lo = task.eval(act.duration[0], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
+            let hi = task.eval(act.duration[1], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
+            let lo = if act.durative { lo.max(EPSILON.seconds()) } else { lo };
+            (lo, lo <= hi)
+        };
+        if !lo_ok || (act.durative && d <= Fixed::ZERO) {
+            return Err(NotApplicable::Duration);
+        }
+        if !Self::numeric_holds(task, nums(AT_START), |v| self.value(v), d)? {
+            return Err(NotApplicable::Condition);
+        }
+        // Values after the start effects, for over-all and at-end conditions.
+        let start_updates = self.updates(task, effects(0), d)?;
+        let after = |v: VarId| start_updates.iter().find(|(w, _)| *w == v).map_or(self.value(v), |&(_, x)| Some(x));
+        if !Self::numeric_holds(task, nums(OVER_ALL), after, d)? || !Self::numeric_holds(task, nums(AT_END), after, d)?
+        {
+            return Err(NotApplicable::Condition);
+        }
+
+        // Earliest start.
+        let dur = Duration::from_seconds(d);
+        let mut s = Time::ZERO;
+        let after_change = |t: Time| if t == INITIAL { Time::ZERO } else { t.plus(EPSILON) };
+        let before_end = |t: Time| Time(t.0.saturating_sub(dur.0));
+        let own = |f: FactId| added_at_start(f) || dels(0).iter().any(|l| l.fact() == f);
+        for &l in lits(AT_START).iter().chain(lits(OVER_ALL)) {
+            if !own(l.fact()) {
+                s = s.max(after_change(self.fact_changed(l.fact())));
+            }
+        }
+        for &l in lits(AT_END) {
+            if !own(l.fact()) {
+                s = s.max(before_end(after_change(self.fact_changed(l.fact()))));
+            }
+        }
+        for &l in adds(0).iter().chain(dels(0)) {
+            s = s.max(after_change(self.fact_changed(l.fact()))).max(after_change(self.fact_read(l.fact())));
+        }
+        for &l in adds(1).iter().chain(dels(1)) {
+            if !own(l.fact()) {
+                s = s.max(before_end(after_change(self.fact_changed(l.fact()))));
+                s = s.max(before_end(after_change(self.fact_read(l.fact()))));
+            }
+        }
+        let mut reads_at_start: Vec<VarId, 16> = Vec::new();
+        let mut reads_at_end: Vec<VarId, 16> = Vec::new();
+        let start_reads = nums(AT_START)
+            .iter()
+            .chain(nums(OVER_ALL))
+            .map(|c| c.expr)
+            .chain(act.duration)
+            .chain(effects(0).iter().map(|e| e.value));
+        for e in start_reads {
+            collect_vars(task, e, &mut reads_at_start);
+        }
+        for e in nums(AT_END).iter().map(|c| c.expr).chain(effects(1).iter().map(|e| e.value)) {
+            collect_vars(task, e, &mut reads_at_end);
+        }
+        let written_at_start = |v: VarId| effects(0).iter().any(|e| e.var == v);
+        for &v in &reads_at_start {
+            s = s.max(after_change(self.var_changed_at(v)));
+        }
+        for &v in &reads_at_end {
+            if !written_at_start(v) {
+                s = s.max(before_end(after_change(self.var_changed_at(v))));
+            }
+        }
+        for e in effects(0) {
+            s = s.max(after_change(self.var_changed_at(e.var))).max(after_change(self.var_read_at(e.var)));
+        }
+        for e in effects(1) {
+            if !written_at_start(e.var) {
+                s = s.max(before_end(after_change(self.var_changed_at(e.var))));
+                s = s.max(before_end(after_change(self.var_read_at(e.var))));
+            }
+        }
+        let s = self.fit_windows(task, act, s, dur)?;
+        let e = s.plus(dur);
+
+        // Apply: reads, then start effects (deletes before adds), then end effects.
+        let read_until_end = |l: &Lit| lits(OVER_ALL).contains(l) || lits(AT_END).contains(l);
+        for &l in lits(AT_START).iter().chain(lits(OVER_ALL)).chain(lits(AT_END)) {
+            let until = if read_until_end(&l) { e } else { s };
+            self.note_read(l.fact(), until, journal);
+        }
+        for &v in &reads_at_start {
+            self.note_var_read(v, if nums(OVER_ALL).is_empty() { s } else { e }, journal);
+        }
+        for &v in &reads_at_end {
+            self.note_var_read(v, e, journal);
+        }
+        for &l in dels(0) {
+            self.write_fact(l.fact(), false, s, journal);
+        }
+        for &l in adds(0) {
+            self.write_fact(l.fact(), true, s, journal);
+        }
+        self.write_values(&start_updates, s, journal);
+        for &l in dels(1) {
+            self.write_fact(l.fact(), false, e, journal);
+        }
+        for &l in adds(1) {
+            self.write_fact(l.fact(), true, e, journal);
+        }
+        let end_updates = self.updates(task, effects(1), d)?;
+        self.write_values(&end_updates, e, journal);
+        if e > self.makespan {
+            save(journal, Saved::Makespan(self.makespan));
+            self.makespan = e;
+        }
+        Ok(Placement { start: s, duration: dur })
+    }
+
+    /// The earliest start at or after `s` where every condition on a fact with timed literals holds
+    /// (at start at `s`, over all on `[s, s + dur]`, at end at `s + dur`), one epsilon clear of the
+    /// literals' own happenings.
+    fn fit_windows(
+        &self,
+        task: &Task,
+        act: &crate::task::GroundAction,
+        s: Time,
+        dur: Duration,
+    ) -> Result<Time, NotApplicable> {
+        if task.timed.is_empty() {
+            return Ok(s);
+        }
+        let ok =
+            |t: Time| {
+                [AT_START, OVER_ALL, AT_END].into_iter().all(|i| {
+                    let (from, to) = match i {
+                        AT_START => (t, t),
+                        OVER_ALL => (t, t.plus(dur)),
+                        _ => (t.plus(dur), t.plus(dur)),
+                    };
+                    act.pre.get(i).map_or(&[][..], |sp| sp.of(&task.lits)).iter().all(|&l| {
+                        !self.is_timed(l.fact()) || timed_holds(task, l, from, to, task.init.contains(l.fact()))
+                    })
+                })
+            };
+        // Candidates: `s`, and just after each timed literal (the start of a window, or the end of an
+        // interference), shifted for the end of the action.
+        let mut best: Option<Time> = ok(s).then_some(s);
+        for t in task.timed.iter() {
+            for c in [t.at.plus(EPSILON), Time(t.at.plus(EPSILON).0.saturating_sub(dur.0))] {
+                if c > s && best.is_none_or(|b| c < b) && ok(c) {
+                    best = Some(c);
+                }
+            }
+        }
+        best.ok_or(NotApplicable::Window)
+    }
+
+    fn fact_changed(&self, f: FactId) -> Time {
+        self.changed.get(usize::from(f.0)).copied().unwrap_or(INITIAL)
+    }
+
+    fn fact_read(&self, f: FactId) -> Time {
+        self.read.get(usize::from(f.0)).copied().unwrap_or(INITIAL)
+    }
+
+    fn var_changed_at(&self, v: VarId) -> Time {
+        self.var_changed.get(usize::from(v.0)).copied().unwrap_or(INITIAL)
+    }
+
+    fn var_read_at(&self, v: VarId) -> Time {
+        self.var_read.get(usize::from(v.0)).copied().unwrap_or(INITIAL)
+    }
+
+    fn save_fact(&self, f: FactId, journal: &mut Journal) {
+        let i = usize::from(f.0);
+        if let (Some(&on), Some(&changed), Some(&read)) = (self.on.get(i), self.changed.get(i), self.read.get(i)) {
+            save(journal, Saved::Fact { fact: f.0, on, changed, read });
+        }
+    }
+
+    fn save_var(&self, v: VarId, journal: &mut Journal) {
+        let i = usize::from(v.0);
+        if let (Some(&value), Some(&changed), Some(&read)) =
+            (self.values.get(i), self.var_changed.get(i), self.var_read.get(i))
+        {
+            save(journal, Saved::Var { var: v.0, value, changed, read });
+        }
+    }
+
+    fn note_read(&mut self, f: FactId, until: Time, journal: &mut Journal) {
+        if self.fact_read(f) < until {
+            self.save_fact(f, journal);
+            if let Some(r) = self.read.get_mut(usize::from(f.0)) {
+                *r = until;
+            }
+        }
+    }
+
+    fn note_var_read(&mut self, v: VarId, until: Time, journal: &mut Journal) {
+        if self.var_read_at(v) < until {
+            self.save_var(v, journal);
+            if let Some(r) = self.var_read.get_mut(usize::from(v.0)) {
+                *r = until;
+            }
+        }
+    }
+
+    fn write_fact(&mut self, f: FactId, on: bool, at: Time, journal: &mut Journal) {
+        self.save_fact(f, journal);
+        let i = usize::from(f.0);
+        if let (Some(o), Some(c), Some(r)) = (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i)) {
+            *o = on;
+            *c = at;
+            *r = (*r).max(at);
+        }
+    }
+
+    pub fn value(&self, v: VarId) -> Option<Fixed> {
+        self.values.get(usize::from(v.0)).copied().flatten()
+    }
+
+    /// The new value of each variable `effects` write, all evaluated in the current state.
+    fn updates(&self, task: &Task, effects: &[crate::task::NumEffect], d: Fixed) -> Result<Updates, NotApplicable> {
+        let mut out = Updates::new();
+        for e in effects {
+            let x = task.eval_with(e.value, |v| self.value(v), d).ok_or(NotApplicable::Arithmetic)?;
+            let old = self.value(e.var);
+            let new = match e.op {
+                NumOp::Assign => Some(x),
+                NumOp::Increase => old.and_then(|o| o.checked_add(x).ok()),
+                NumOp::Scale => old.and_then(|o| o.checked_mul(x).ok()),
+            };
+            out.push((e.var, new.ok_or(NotApplicable::Arithmetic)?)).map_err(|_| NotApplicable::Arithmetic)?;
+        }
+        Ok(out)
+    }
+
+    fn write_values(&mut self, updates: &Updates, at: Time, journal: &mut Journal) {
+        for &(var, new) in updates {
+            self.save_var(var, journal);
+            let i = usize::from(var.0);
+            if let (Some(v), Some(c), Some(r)) =
+                (self.values.get_mut(i), self.var_changed.get_mut(i), self.var_read.get_mut(i))
+            {
+                *v = Some(new);
+                *c = at;
+                *r = (*r).max(at);
+            }
+        }
+    }
+
+    /// Restores the state to before the writes in `journal` (newest first), and empties it.
+    ///
+    /// # Errors
+    /// `Err(())`-like `false` when the journal overflowed: the caller must rebuild the state.
+    pub fn undo(&mut self, journal: &mut Journal) -> bool {
+        while let Some(s) = journal.saved.pop() {
+            match s {
+                Saved::Fact { fact, on, changed, read } => {
+                    let i = usize::from(fact);
+                    if let (Some(o), Some(c), Some(r)) =
+                        (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i))
+                    {
+                        (*o, *c, *r) = (on, changed, read);
+                    }
+                }
+                Saved::Var { var, value, changed, read } => {
+                    let i = usize::from(var);
+                    if let (Some(v), Some(c), Some(r)) =
+                        (self.values.get_mut(i), self.var_changed.get_mut(i), self.var_read.get_mut(i))
+                    {
+                        (*v, *c, *r) = (value, changed, read);
+                    }
+                }
+                Saved::Makespan(t) => self.makespan = t,
+            }
+        }
+        let ok = !journal.overflow;
+        journal.overflow = false;
+        ok
+    }
+
+    /// A 64-bit hash of the facts and values (not the timing): states that differ only in timing are
+    /// the same search state, kept with the best makespan.
+    pub fn hash(&self, task: &Task) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut mix = |x: u64| {
+            h ^= x;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            h ^= h >> 29;
+        };
+        for chunk in self.on.get(..task.facts.len()).unwrap_or_default().chunks(64) {
+            mix(chunk.iter().enumerate().fold(0u64, |w, (i, &b)| w | (u64::from(b) << i)));
+        }
+        for v in self.values.get(..task.vars.len()).unwrap_or_default() {
+            mix(v.map_or(u64::MAX, |x| x.raw() as u64));
+        }
+        h
+    }
+}
+
+impl Default for State {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn save(journal: &mut Journal, s: Saved) {
+    if journal.saved.push(s).is_err() {
+        journal.overflow = true;
+    }
+}
+
+/// Adds the variables expression `e` reads to `out` (once each).
+fn collect_vars<const N: usize>(task: &Task, e: crate::task::LinearId, out: &mut Vec<VarId, N>) {
+    if let Some(l) = task.linear(e) {
+        for &(v, _) in l.terms.of(&task.terms) {
+            if !out.contains(&v) {
+                let _ = out.push(v);
+            }
+        }
+    }
+}
+
+/// Whether `lit`, on a fact that timed literals change, holds throughout `[from, to]` and no timed
+/// literal on its fact happens within an epsilon of that interval. `initially` is the fact's value
+/// before any timed literal.
+fn timed_holds(task: &Task, lit: Lit, from: Time, to: Time, initially: bool) -> bool {
+    let f = lit.fact();
+    let mut value = initially;
+    for t in task.timed.iter().filter(|t| t.lit.fact() == f) {
+        if t.at.plus(EPSILON) > from && t.at < to.plus(EPSILON) {
+            return false; // a window edge inside (or just next to) the interval
+        }
+        if t.at < from {
+            value = t.lit.positive();
+        }
+    }
+    value == lit.positive()
+}

@@ -1,0 +1,337 @@
+//! Forward search over schedules, anytime and resumable.
+//!
+//! A node is a sequence of ground actions, each placed at its earliest start by [`State::apply`]. Nodes
+//! keep only their parent and action (a few bytes): a state is rebuilt by replaying its path, and
+//! successors are evaluated in place and undone. Duplicates (same facts and values) are detected by a
+//! 64-bit hash and kept only with a better makespan; a collision could only hide a state, never make
+//! a plan invalid, since every plan is the replay of real applications.
+//!
+//! Greedy best-first search on the relaxed plan size finds a first plan; every state reaching the hard
+//! goals is a candidate priced with the metric, so the search goes on improving the best plan, pruning
+//! nodes whose lower bound (makespan bound and penalties no completion can avoid) cannot beat it.
+
+use super::heuristic::{Estimate, Heuristic};
+use super::schedule::{Journal, Placement, State};
+use crate::limits::{Limit, MAX_NODES, MAX_PLAN_STEPS};
+use crate::num::Fixed;
+use crate::task::{ActionId, Task};
+use crate::time::Time;
+use heapless::Vec;
+use heapless::binary_heap::{BinaryHeap, Min};
+
+const NO_PARENT: u32 = u32::MAX;
+const TABLE: usize = (2 * MAX_NODES).next_power_of_two();
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    parent: u32,
+    action: u16,
+    /// Where the action was placed (kept so a plan is read off the nodes, without a replay).
+    placement: Placement,
+    makespan: Time,
+    hash: u64,
+}
+
+/// A plan found by search: ground actions with their placements, and the metric they score.
+#[derive(Clone, Debug, Default)]
+pub struct Solution {
+    pub steps: Vec<(ActionId, Placement), MAX_PLAN_STEPS>,
+    pub makespan: Time,
+    pub metric: Fixed,
+}
+
+/// How a search ended.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Outcome {
+    /// The search space is exhausted: the best solution is the best this search can find.
+    Exhausted,
+    /// No plan exists (the hard goals are unreachable from every explored state).
+    Unsolvable,
+    /// A pool ran out; the best solution so far stands.
+    LimitReached(Limit),
+}
+
+/// The result of one [`Planner::step`].
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Progress {
+    /// More work remains; `step` again.
+    Searching,
+    Done(Outcome),
+}
+
+/// Open-list key: relaxed plan size, then makespan, then creation order (deterministic ties).
+type Key = (u32, i64, u32);
+
+/// The planner's working memory: node pool, open list, duplicate table, state and heuristic.
+pub struct Planner {
+    nodes: Vec<Node, MAX_NODES>,
+    open: BinaryHeap<(Key, u32), Min, MAX_NODES>,
+    table: [u32; TABLE],
+    state: State,
+    journal: Journal,
+    heuristic: Heuristic,
+    path: Vec<u16, MAX_PLAN_STEPS>,
+    /// The node whose state `state` holds.
+    loaded: u32,
+    best: Option<Solution>,
+    finished: Option<Outcome>,
+    pub expanded: u32,
+    pub generated: u32,
+}
+
+// SAFETY: heapless containers (empty when zero), integer arrays, `State`, `Journal` and `Heuristic`
+// (integers, bools, `Time`, `Option<Fixed>` whose `None` is the zero discriminant, heapless vectors),
+// `Option<Solution>` (`None` is zero) and `Option<Outcome>` (`None` is the zero discriminant: checked
+// by the `zeroed_planner_is_empty` test).
+unsafe impl crate::Zeroable for Planner {}
+
+impl Default for Planner {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Planner {
+    /// An idle planner; `const` so that flight builds can place it in a `static`.
+    pub const fn new() -> Self {
+        Planner {
+            nodes: Vec::new(),
+            open: BinaryHeap::new(),
+            table: [0; TABLE],
+            state: State::new(),
+            journal: Journal::new(),
+            heuristic: Heuristic::new(),
+            path: Vec::new(),
+            loaded: NO_PARENT,
+            best: None,
+            finished: None,
+            expanded: 0,
+            generated: 0,
+        }
+    }
+
+    /// Starts a search on `task`.
+    ///
+    /// # Errors
+    /// The [`Limit`] a preparation step ran out of.
+    pub fn start(&mut self, task: &Task) -> Result<(), Limit> {
+        self.nodes.clear();
+        self.open.clear();
+        self.table.iter_mut().for_each(|s| *s = 0);
+        self.best = None;
+        self.finished = None;
+        self.expanded = 0;
+        self.generated = 0;
+        self.heuristic.prepare(task)?;
+        self.state.reset(task);
+        self.loaded = 0;
+        let hash = self.state.hash(task);
+        let est = self.heuristic.evaluate(task, &self.state)?;
+        let placement = Placement { start: Time::ZERO, duration: crate::time::Duration::ZERO };
+        self.nodes
+            .push(Node { parent: NO_PARENT, action: 0, placement, makespan: Time::ZERO, hash })
+            .map_err(|_| Limit::Nodes)?;
+        self.remember(0, hash);
+        if self.is_goal(task) {
+            self.record(task, 0, None);
+        }
+        let _ = est.helpful;
+        if !est.dead_end {
+            self.open.push(((est.actions, 0, 0), 0)).map_err(|_| Limit::Nodes)?;
+        }
+        Ok(())
+    }
+
+    /// The best solution so far.
+    pub fn best(&self) -> Option<&Solution> {
+        self.best.as_ref()
+    }
+
+    /// Expands up to `budget` nodes.
+    pub fn step(&mut self, task: &Task, budget: u32) -> Progress {
+        if let Some(outcome) = self.finished {
+            return Progress::Done(outcome);
+        }
+        for _ in 0..budget {
+            let Some((_, n)) = self.open.pop() else {
+                let outcome = if self.best.is_some() { Outcome::Exhausted } else { Outcome::Unsolvable };
+                return self.finish(outcome);
+            };
+            if let Err(limit) = self.expand(task, n) {
+                return self.finish(Outcome::LimitReached(limit));
+            }
+        }
+        Progress::Searching
+    }
+
+    fn finish(&mut self, outcome: Outcome) -> Progress {
+        self.finished = Some(outcome);
+        Progress::Done(outcome)
+    }
+
+    fn node(&self, n: u32) -> Option<&Node> {
+        self.nodes.get(n as usize)
+    }
+
+    /// Loads node `n`'s state: one application from its parent when that is loaded, else a replay.
+    fn load(&mut self, task: &Task, n: u32) -> Result<(), Limit> {
+        if n == self.loaded {
+            return Ok(());
+        }
+        let node = *self.node(n).ok_or(Limit::Nodes)?;
+        if node.parent == self.loaded && node.parent != NO_PARENT {
+            self.journal.clear();
+            self.state.apply(task, ActionId(node.action), &mut self.journal).map_err(|_| Limit::Nodes)?;
+            self.loaded = n;
+            return Ok(());
+        }
+        self.path.clear();
+        let mut at = n;
+        while let Some(&node) = self.node(at) {
+            if node.parent == NO_PARENT {
+                break;
+            }
+            self.path.push(node.action).map_err(|_| Limit::PlanSteps)?;
+            at = node.parent;
+        }
+        self.state.reset(task);
+        for &a in self.path.iter().rev() {
+            self.journal.clear();
+            self.state.apply(task, ActionId(a), &mut self.journal).map_err(|_| Limit::Nodes)?;
+        }
+        self.loaded = n;
+        Ok(())
+    }
+
+    fn expand(&mut self, task: &Task, n: u32) -> Result<(), Limit> {
+        let Some(&node) = self.node(n) else { return Ok(()) };
+        if self.pruned(task, node.makespan, Fixed::ZERO) {
+            return Ok(());
+        }
+        self.load(task, n)?;
+        self.expanded += 1;
+        for a in 0..task.actions.len() {
+            self.journal.clear();
+            let Ok(placement) = self.state.apply(task, ActionId(a as u16), &mut self.journal) else { continue };
+            let result = self.consider(task, n, a as u16, placement);
+            if !self.state.undo(&mut self.journal) {
+                // The journal overflowed: rebuild the parent's state from scratch.
+                self.loaded = NO_PARENT;
+                self.load(task, n)?;
+            }
+            result?;
+        }
+        Ok(())
+    }
+
+    /// The state after applying action `a` to node `parent`'s: keep it as a node if it is new or
+    /// better, and record it when it reaches the goals.
+    fn consider(&mut self, task: &Task, parent: u32, a: u16, placement: Placement) -> Result<(), Limit> {
+        self.generated += 1;
+        let makespan = self.state.makespan();
+        let hash = self.state.hash(task);
+        if let Some(old) = self.lookup(hash)
+            && self.node(old).is_some_and(|o| o.makespan <= makespan)
+        {
+            return Ok(());
+        }
+        let est: Estimate = self.heuristic.evaluate(task, &self.state)?;
+        if est.dead_end || self.pruned(task, makespan.max(est.makespan), est.forgone) {
+            return Ok(());
+        }
+        let id = u32::try_from(self.nodes.len()).map_err(|_| Limit::Nodes)?;
+        self.nodes.push(Node { parent, action: a, placement, makespan, hash }).map_err(|_| Limit::Nodes)?;
+        self.remember(id, hash);
+        if self.is_goal(task) {
+            self.record(task, id, None);
+        }
+        self.open.push(((est.actions, makespan.0, id), id)).map_err(|_| Limit::Nodes)?;
+        Ok(())
+    }
+
+    fn is_goal(&self, task: &Task) -> bool {
+        self.state.satisfies(task, task.goal, task.goal_conditions)
+    }
+
+    /// The metric of the loaded state, a goal state.
+    fn metric(&self, task: &Task) -> Fixed {
+        let mut m = task
+            .metric
+            .constant
+            .checked_add(task.metric.per_time.checked_mul(self.state.makespan().seconds()).unwrap_or(Fixed::MAX))
+            .unwrap_or(Fixed::MAX);
+        for p in task.preferences.iter() {
+            if !self.state.satisfies(task, p.lits, p.conditions) {
+                m = m.checked_add(p.penalty).unwrap_or(Fixed::MAX);
+            }
+        }
+        m
+    }
+
+    /// Whether a node whose completions all have makespan at least `makespan` and pay at least
+    /// `forgone` in penalties cannot beat the best solution.
+    fn pruned(&self, task: &Task, makespan: Time, forgone: Fixed) -> bool {
+        let Some(best) = &self.best else { return false };
+        if task.metric.per_time < Fixed::ZERO {
+            return false; // maximising time: no bound
+        }
+        let bound = task.metric.per_time.checked_mul(makespan.seconds()).unwrap_or(Fixed::MAX);
+        let bound =
+            bound.checked_add(forgone).unwrap_or(Fixed::MAX).checked_add(task.metric.constant).unwrap_or(Fixed::MAX);
+        bound >= best.metric
+    }
+
+    /// Records node `n`, whose state is loaded and reaches the goals, if it beats the best solution.
+    fn record(&mut self, task: &Task, n: u32, _: Option<u16>) {
+        let metric = self.metric(task);
+        if self.best.as_ref().is_some_and(|b| b.metric <= metric) {
+            return;
+        }
+        let mut sol = Solution { steps: Vec::new(), makespan: self.state.makespan(), metric };
+        let mut at = n;
+        while let Some(node) = self.node(at) {
+            if node.parent == NO_PARENT {
+                break;
+            }
+            if sol.steps.push((ActionId(node.action), node.placement)).is_err() {
+                return; // longer than a plan can be: not recorded
+            }
+            at = node.parent;
+        }
+        sol.steps.reverse();
+        self.best = Some(sol);
+    }
+
+    fn lookup(&self, hash: u64) -> Option<u32> {
+        let mask = TABLE - 1;
+        let mut i = (hash as usize) & mask;
+        for _ in 0..TABLE {
+            match self.table.get(i).copied() {
+                Some(0) | None => return None,
+                Some(slot) => {
+                    if self.node(slot - 1).is_some_and(|n| n.hash == hash) {
+                        return Some(slot - 1);
+                    }
+                }
+            }
+            i = (i + 1) & mask;
+        }
+        None
+    }
+
+    /// Points the table entry for `hash` at node `id` (replacing a worse duplicate).
+    fn remember(&mut self, id: u32, hash: u64) {
+        let mask = TABLE - 1;
+        let mut i = (hash as usize) & mask;
+        for _ in 0..TABLE {
+            let slot = self.table.get(i).copied().unwrap_or(0);
+            if slot == 0 || self.node(slot - 1).is_some_and(|n| n.hash == hash) {
+                if let Some(s) = self.table.get_mut(i) {
+                    *s = id + 1;
+                }
+                return;
+            }
+            i = (i + 1) & mask;
+        }
+    }
+}

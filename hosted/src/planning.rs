@@ -1,0 +1,91 @@
+//! `gotcha plan`: ground, search in slices until the time limit (or the first plan), keep the best.
+
+use crate::boxed;
+use gotcha_core::ground::{GroundError, Grounder};
+use gotcha_core::num::Fixed;
+use gotcha_core::pddl::{Domain, Problem};
+use gotcha_core::plan::Plan;
+use gotcha_core::plan::search::{Outcome, Planner, Progress};
+use gotcha_core::task::Task;
+use std::time::{Duration, Instant};
+
+/// How long and how hard to plan.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    pub time_limit: Duration,
+    /// Stop at the first plan instead of improving it.
+    pub first: bool,
+    /// Nodes expanded per `step` (the agent's per-tick slice; here only the granularity of the clock).
+    pub slice: u32,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { time_limit: Duration::from_secs(10), first: false, slice: 16 }
+    }
+}
+
+/// What a planning run produced.
+#[derive(Debug)]
+pub struct Run {
+    /// The best plan and its metric.
+    pub best: Option<(Plan, Fixed)>,
+    /// When the first plan and the best plan were found (from the start, grounding included).
+    pub first_at: Option<Duration>,
+    pub best_at: Option<Duration>,
+    /// How the search ended; `None` if the time limit stopped it.
+    pub outcome: Option<Outcome>,
+    pub ground_time: Duration,
+    pub expanded: u32,
+    pub generated: u32,
+    /// Bytes of the planner's and task's working memory (fixed by the capacity profile).
+    pub memory: usize,
+}
+
+/// Plans `problem` of `domain`.
+///
+/// # Errors
+/// The grounding error.
+pub fn run(domain: &Domain<'_>, problem: &Problem<'_>, options: Options) -> Result<Run, GroundError> {
+    let started = Instant::now();
+    let mut task: Box<Task> = boxed();
+    boxed::<Grounder>().ground(domain, problem, &mut task)?;
+    let ground_time = started.elapsed();
+    let mut planner: Box<Planner> = boxed();
+    let mut run = Run {
+        best: None,
+        first_at: None,
+        best_at: None,
+        outcome: None,
+        ground_time,
+        expanded: 0,
+        generated: 0,
+        memory: size_of::<Planner>() + size_of::<Task>(),
+    };
+    let mut best_metric: Option<Fixed> = None;
+    let mut track = |planner: &Planner, run: &mut Run| {
+        if let Some(sol) = planner.best()
+            && best_metric.is_none_or(|m| sol.metric < m)
+        {
+            best_metric = Some(sol.metric);
+            let now = started.elapsed();
+            run.first_at.get_or_insert(now);
+            run.best_at = Some(now);
+            run.best = Some((Plan::from_solution(&task, sol), sol.metric));
+        }
+    };
+    match planner.start(&task) {
+        Ok(()) => {}
+        Err(limit) => run.outcome = Some(Outcome::LimitReached(limit)),
+    }
+    track(&planner, &mut run);
+    while run.outcome.is_none() && started.elapsed() < options.time_limit && !(options.first && run.best.is_some()) {
+        if let Progress::Done(outcome) = planner.step(&task, options.slice) {
+            run.outcome = Some(outcome);
+        }
+        track(&planner, &mut run);
+    }
+    run.expanded = planner.expanded;
+    run.generated = planner.generated;
+    Ok(run)
+}
