@@ -6,9 +6,12 @@
 //! 64-bit hash and kept only with a better makespan; a collision could only hide a state, never make
 //! a plan invalid, since every plan is the replay of real applications.
 //!
-//! Greedy best-first search on the relaxed plan size finds a first plan; every state reaching the hard
-//! goals is a candidate priced with the metric, so the search goes on improving the best plan, pruning
-//! nodes whose lower bound (makespan bound and penalties no completion can avoid) cannot beat it.
+//! Lazy greedy best-first search on the relaxed plan size finds a first plan (as in Fast Downward: a
+//! node is evaluated when expanded, its successors queued with its estimate, and the successors through
+//! helpful actions also go to a preferred queue that is favoured after each improvement). Every state
+//! reaching the hard goals is a candidate priced with the metric, so the search goes on improving the
+//! best plan, pruning nodes whose lower bound (makespan bound and the penalties no completion can
+//! avoid) cannot beat it.
 
 use super::heuristic::{Estimate, Heuristic};
 use super::schedule::{Journal, Placement, State};
@@ -20,6 +23,9 @@ use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
 
 const NO_PARENT: u32 = u32::MAX;
+const PREFERRED: usize = MAX_NODES / 2;
+/// Preferred pops earned by a new best estimate (Fast Downward's boost).
+const BOOST: u32 = 1000;
 const TABLE: usize = (2 * MAX_NODES).next_power_of_two();
 
 #[derive(Clone, Copy, Debug)]
@@ -30,6 +36,7 @@ struct Node {
     placement: Placement,
     makespan: Time,
     hash: u64,
+    expanded: bool,
 }
 
 /// A plan found by search: ground actions with their placements, and the metric they score.
@@ -66,6 +73,13 @@ type Key = (u32, i64, u32);
 pub struct Planner {
     nodes: Vec<Node, MAX_NODES>,
     open: BinaryHeap<(Key, u32), Min, MAX_NODES>,
+    /// Successors through helpful actions (also in `open`).
+    preferred: BinaryHeap<(Key, u32), Min, PREFERRED>,
+    /// Pops left to take from `preferred` first, earned by improving the best estimate.
+    boost: u32,
+    /// Alternates the two queues when there is no boost.
+    turn: bool,
+    best_estimate: u32,
     table: [u32; TABLE],
     state: State,
     journal: Journal,
@@ -97,6 +111,10 @@ impl Planner {
         Planner {
             nodes: Vec::new(),
             open: BinaryHeap::new(),
+            preferred: BinaryHeap::new(),
+            boost: 0,
+            turn: false,
+            best_estimate: u32::MAX,
             table: [0; TABLE],
             state: State::new(),
             journal: Journal::new(),
@@ -117,6 +135,10 @@ impl Planner {
     pub fn start(&mut self, task: &Task) -> Result<(), Limit> {
         self.nodes.clear();
         self.open.clear();
+        self.preferred.clear();
+        self.boost = 0;
+        self.turn = false;
+        self.best_estimate = u32::MAX;
         self.table.iter_mut().for_each(|s| *s = 0);
         self.best = None;
         self.finished = None;
@@ -129,7 +151,7 @@ impl Planner {
         let est = self.heuristic.evaluate(task, &self.state)?;
         let placement = Placement { start: Time::ZERO, duration: crate::time::Duration::ZERO };
         self.nodes
-            .push(Node { parent: NO_PARENT, action: 0, placement, makespan: Time::ZERO, hash })
+            .push(Node { parent: NO_PARENT, action: 0, placement, makespan: Time::ZERO, hash, expanded: false })
             .map_err(|_| Limit::Nodes)?;
         self.remember(0, hash);
         if self.is_goal(task) {
@@ -153,7 +175,15 @@ impl Planner {
             return Progress::Done(outcome);
         }
         for _ in 0..budget {
-            let Some((_, n)) = self.open.pop() else {
+            let from_preferred = !self.preferred.is_empty() && (self.boost > 0 || self.turn);
+            self.turn = !self.turn;
+            let entry = if from_preferred {
+                self.boost = self.boost.saturating_sub(1);
+                self.preferred.pop()
+            } else {
+                self.open.pop().or_else(|| self.preferred.pop())
+            };
+            let Some((_, n)) = entry else {
                 let outcome = if self.best.is_some() { Outcome::Exhausted } else { Outcome::Unsolvable };
                 return self.finish(outcome);
             };
@@ -204,16 +234,30 @@ impl Planner {
     }
 
     fn expand(&mut self, task: &Task, n: u32) -> Result<(), Limit> {
-        let Some(&node) = self.node(n) else { return Ok(()) };
-        if self.pruned(task, node.makespan, Fixed::ZERO) {
+        let Some(node) = self.nodes.get_mut(n as usize) else { return Ok(()) };
+        if node.expanded {
+            return Ok(()); // queued twice (preferred and open)
+        }
+        node.expanded = true;
+        let makespan = node.makespan;
+        if self.pruned(task, makespan, Fixed::ZERO) {
             return Ok(());
         }
         self.load(task, n)?;
+        let est: Estimate = self.heuristic.evaluate(task, &self.state)?;
+        if est.dead_end || self.pruned(task, makespan.max(est.makespan), est.forgone) {
+            return Ok(());
+        }
         self.expanded += 1;
+        if est.actions < self.best_estimate {
+            self.best_estimate = est.actions;
+            self.boost += BOOST;
+        }
         for a in 0..task.actions.len() {
             self.journal.clear();
             let Ok(placement) = self.state.apply(task, ActionId(a as u16), &mut self.journal) else { continue };
-            let result = self.consider(task, n, a as u16, placement);
+            let helpful = est.helpful.binary_search(&ActionId(a as u16)).is_ok();
+            let result = self.consider(task, n, a as u16, placement, est.actions, helpful);
             if !self.state.undo(&mut self.journal) {
                 // The journal overflowed: rebuild the parent's state from scratch.
                 self.loaded = NO_PARENT;
@@ -225,8 +269,16 @@ impl Planner {
     }
 
     /// The state after applying action `a` to node `parent`'s: keep it as a node if it is new or
-    /// better, and record it when it reaches the goals.
-    fn consider(&mut self, task: &Task, parent: u32, a: u16, placement: Placement) -> Result<(), Limit> {
+    /// better, record it when it reaches the goals, and queue it with its parent's estimate.
+    fn consider(
+        &mut self,
+        task: &Task,
+        parent: u32,
+        a: u16,
+        placement: Placement,
+        estimate: u32,
+        helpful: bool,
+    ) -> Result<(), Limit> {
         self.generated += 1;
         let makespan = self.state.makespan();
         let hash = self.state.hash(task);
@@ -235,17 +287,21 @@ impl Planner {
         {
             return Ok(());
         }
-        let est: Estimate = self.heuristic.evaluate(task, &self.state)?;
-        if est.dead_end || self.pruned(task, makespan.max(est.makespan), est.forgone) {
+        if self.pruned(task, makespan, Fixed::ZERO) {
             return Ok(());
         }
         let id = u32::try_from(self.nodes.len()).map_err(|_| Limit::Nodes)?;
-        self.nodes.push(Node { parent, action: a, placement, makespan, hash }).map_err(|_| Limit::Nodes)?;
+        let node = Node { parent, action: a, placement, makespan, hash, expanded: false };
+        self.nodes.push(node).map_err(|_| Limit::Nodes)?;
         self.remember(id, hash);
         if self.is_goal(task) {
             self.record(task, id, None);
         }
-        self.open.push(((est.actions, makespan.0, id), id)).map_err(|_| Limit::Nodes)?;
+        let key = (estimate, makespan.0, id);
+        self.open.push((key, id)).map_err(|_| Limit::Nodes)?;
+        if helpful {
+            let _ = self.preferred.push((key, id)); // an accelerator only: full is fine
+        }
         Ok(())
     }
 
