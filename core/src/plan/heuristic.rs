@@ -5,17 +5,23 @@
 //! then and its end effects a duration later; a fact true in the state holds from when it last changed).
 //! The latest goal time bounds the makespan from below; a relaxed plan extracted backwards through the
 //! first achievers gives the FF estimate of the work left and the helpful actions.
+//!
+//! Numeric conditions are relaxed by direction: a condition false in the state waits for some action
+//! that can move one of its variables the right way (a recharge for `(>= (energy ?r) 8)`), so the
+//! relaxed plan pays for the resource it needs instead of ignoring it.
 
 use super::schedule::State;
-use crate::limits::{Limit, MAX_FACTS, MAX_GROUND_ACTIONS, MAX_TASK_LITS};
+use crate::limits::{Limit, MAX_FACTS, MAX_GROUND_ACTIONS, MAX_NUM_CONDITIONS, MAX_TASK_LITS, MAX_VARS};
 use crate::num::Fixed;
 use crate::pddl::ast::Span;
-use crate::task::{AT_END, AT_START, ActionId, FactId, Lit, OVER_ALL, Task};
+use crate::task::{AT_END, AT_START, ActionId, FactId, Lit, NumCondition, NumOp, OVER_ALL, Sign, Task};
 use crate::time::{Duration, EPSILON, Time};
 use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
 
 const NONE: u16 = u16::MAX;
+/// Facts, then two pseudo-facts per variable: "it can increase" and "it can decrease".
+const NODES: usize = MAX_FACTS + 2 * MAX_VARS;
 /// Pending facts of the Dijkstra queue: each fact enters once per improvement of its time (rarely
 /// more than twice); running out is reported, never ignored.
 const QUEUE: usize = 4 * MAX_FACTS;
@@ -45,13 +51,15 @@ pub struct Heuristic {
     pre_actions: Vec<u16, MAX_TASK_LITS>,
     /// Relaxed preconditions of each action.
     need: [u16; MAX_GROUND_ACTIONS],
-    time: [Time; MAX_FACTS],
-    supporter: [u16; MAX_FACTS],
+    time: [Time; NODES],
+    supporter: [u16; NODES],
+    /// (pseudo-fact, action) for each numeric condition false in the evaluated state.
+    waiters: Vec<(u16, u16), MAX_NUM_CONDITIONS>,
     waiting: [u16; MAX_GROUND_ACTIONS],
     start: [Time; MAX_GROUND_ACTIONS],
     in_plan: [bool; MAX_GROUND_ACTIONS],
     queue: BinaryHeap<(i64, u16), Min, QUEUE>,
-    stack: Vec<u16, MAX_FACTS>,
+    stack: Vec<u16, NODES>,
 }
 
 // SAFETY: integer and bool arrays, `Time` (an i64), heapless vectors and a heapless binary heap (empty
@@ -84,8 +92,9 @@ impl Heuristic {
             pre_start: [0; MAX_FACTS + 1],
             pre_actions: Vec::new(),
             need: [0; MAX_GROUND_ACTIONS],
-            time: [Time::MAX; MAX_FACTS],
-            supporter: [NONE; MAX_FACTS],
+            time: [Time::MAX; NODES],
+            supporter: [NONE; NODES],
+            waiters: Vec::new(),
             waiting: [0; MAX_GROUND_ACTIONS],
             start: [Time::MAX; MAX_GROUND_ACTIONS],
             in_plan: [false; MAX_GROUND_ACTIONS],
@@ -162,18 +171,32 @@ impl Heuristic {
                 self.queue.push((t.0, f as u16)).map_err(|_| Limit::TaskLits)?;
             }
         }
+        for p in nf..nf + 2 * task.vars.len() {
+            if let (Some(slot), Some(sup)) = (self.time.get_mut(p), self.supporter.get_mut(p)) {
+                *slot = Time::MAX;
+                *sup = NONE;
+            }
+        }
+        self.waiters.clear();
         for a in 0..na {
+            let mut extra = 0u16;
+            for c in failing(task, ActionId(a as u16), state) {
+                extra += 1;
+                if let Some(p) = helper(task, c) {
+                    self.waiters.push((p, a as u16)).map_err(|_| Limit::NumConditions)?;
+                }
+            }
             if let (Some(w), Some(&n), Some(s), Some(p)) =
                 (self.waiting.get_mut(a), self.need.get(a), self.start.get_mut(a), self.in_plan.get_mut(a))
             {
-                *w = n;
+                *w = n + extra;
                 *s = Time::MAX;
                 *p = false;
             }
         }
         // Actions without relaxed preconditions start at 0.
         for a in 0..na {
-            if self.need.get(a) == Some(&0) {
+            if self.waiting.get(a) == Some(&0) {
                 self.fire(task, a, Time::ZERO, state)?;
             }
         }
@@ -181,22 +204,51 @@ impl Heuristic {
             if self.time.get(usize::from(f)).is_none_or(|&best| best.0 < t) {
                 continue; // a stale entry
             }
+            if usize::from(f) >= nf {
+                // A variable can now move: the numeric conditions waiting for it are relaxed away.
+                for i in 0..self.waiters.len() {
+                    let Some(&(p, a)) = self.waiters.get(i) else { break };
+                    if p == f {
+                        self.release(task, usize::from(a), Time(t), state)?;
+                    }
+                }
+                continue;
+            }
             let from = self.pre_start.get(usize::from(f)).copied().unwrap_or(0) as usize;
             let to = self.pre_start.get(usize::from(f) + 1).copied().unwrap_or(0) as usize;
             for i in from..to {
                 let Some(&a) = self.pre_actions.get(i) else { break };
-                let a = usize::from(a);
-                let Some(w) = self.waiting.get_mut(a) else { continue };
-                if *w == 0 {
-                    continue;
-                }
-                *w -= 1;
-                if *w == 0 {
-                    self.fire(task, a, Time(t), state)?;
-                }
+                self.release(task, usize::from(a), Time(t), state)?;
             }
         }
         self.extract(task, state)
+    }
+
+    /// One precondition of action `a` holds from `at`; it fires when none is left.
+    fn release(&mut self, task: &Task, a: usize, at: Time, state: &State) -> Result<(), Limit> {
+        let Some(w) = self.waiting.get_mut(a) else { return Ok(()) };
+        if *w == 0 {
+            return Ok(());
+        }
+        *w -= 1;
+        if *w == 0 {
+            self.fire(task, a, at, state)?;
+        }
+        Ok(())
+    }
+
+    /// Reaches node `n` (a fact or pseudo-fact) at `when` through action `a`, if that is earlier. A fact
+    /// true in the state (no supporter, a finite time) keeps its time: it needs no achiever.
+    fn reach(&mut self, n: usize, when: Time, a: usize) -> Result<(), Limit> {
+        if let (Some(t), Some(sup)) = (self.time.get_mut(n), self.supporter.get_mut(n))
+            && when < *t
+            && !(*sup == NONE && *t < Time::MAX)
+        {
+            *t = when;
+            *sup = a as u16;
+            self.queue.push((when.0, n as u16)).map_err(|_| Limit::TaskLits)?;
+        }
+        Ok(())
     }
 
     /// Action `a` becomes applicable at `at` in the relaxation: its adds get their earliest times.
@@ -206,15 +258,19 @@ impl Heuristic {
             *s = at;
         }
         let d = duration(task, act, state);
+        let nf = task.facts.len();
         for (i, when) in [(0, at), (1, at.plus(d))] {
             for l in act.add.get(i).map_or(&[][..], |s| s.of(&task.lits)) {
-                let f = usize::from(l.fact().0);
-                if let (Some(t), Some(sup)) = (self.time.get_mut(f), self.supporter.get_mut(f))
-                    && when < *t
-                {
-                    *t = when;
-                    *sup = a as u16;
-                    self.queue.push((when.0, f as u16)).map_err(|_| Limit::TaskLits)?;
+                self.reach(usize::from(l.fact().0), when, a)?;
+            }
+            for e in act.num_eff.get(i).map_or(&[][..], |s| s.of(&task.effects)) {
+                let (up, down) = directions(task, e);
+                let base = nf + 2 * usize::from(e.var.0);
+                if up {
+                    self.reach(base, when, a)?;
+                }
+                if down {
+                    self.reach(base + 1, when, a)?;
                 }
             }
         }
@@ -225,7 +281,7 @@ impl Heuristic {
     fn extract(&mut self, task: &Task, state: &State) -> Result<Estimate, Limit> {
         let mut est = Estimate::default();
         self.stack.clear();
-        let push_goal = |stack: &mut Vec<u16, MAX_FACTS>, f: FactId| {
+        let push_goal = |stack: &mut Vec<u16, NODES>, f: FactId| {
             let _ = stack.push(f.0);
         };
         for &l in task.goal.of(&task.lits) {
@@ -263,7 +319,7 @@ impl Heuristic {
         let mut steps = 0usize;
         while let Some(f) = self.stack.pop() {
             steps += 1;
-            if steps > MAX_FACTS + MAX_GROUND_ACTIONS {
+            if steps > NODES + MAX_GROUND_ACTIONS {
                 break;
             }
             let Some(&sup) = self.supporter.get(usize::from(f)) else { continue };
@@ -281,6 +337,12 @@ impl Heuristic {
                 if self.supporter.get(usize::from(p.0)).is_some_and(|&s| s != NONE) {
                     applicable = false;
                     self.stack.push(p.0).map_err(|_| Limit::Facts)?;
+                }
+            }
+            for c in failing(task, ActionId(sup), state) {
+                applicable = false;
+                if let Some(p) = helper(task, c) {
+                    self.stack.push(p).map_err(|_| Limit::Facts)?;
                 }
             }
             if applicable {
@@ -308,4 +370,44 @@ fn first_true(task: &Task, f: FactId) -> Option<Time> {
         return Some(Time::ZERO);
     }
     task.timed.iter().find(|t| t.lit.fact() == f && t.lit.positive()).map(|t| t.at)
+}
+
+/// The numeric conditions of action `a` that are false in `state`.
+fn failing<'t>(task: &'t Task, a: ActionId, state: &'t State) -> impl Iterator<Item = &'t NumCondition> + 't {
+    let act = task.action(a);
+    [AT_START, OVER_ALL, AT_END]
+        .into_iter()
+        .flat_map(move |i| act.and_then(|x| x.num_pre.get(i)).map_or(&[][..], |s| s.of(&task.conditions)))
+        .filter(move |c| {
+            let x = task.eval(c.expr, state.values(), Fixed::ZERO);
+            !x.is_some_and(|x| match c.sign {
+                Sign::NonNegative => x >= Fixed::ZERO,
+                Sign::Positive => x > Fixed::ZERO,
+                Sign::Zero => x == Fixed::ZERO,
+            })
+        })
+}
+
+/// The pseudo-fact a false condition waits for: its first variable moving the right way. `None` for a
+/// condition without variables (never true).
+fn helper(task: &Task, c: &NumCondition) -> Option<u16> {
+    let l = task.linear(c.expr)?;
+    let &(v, coef) = l.terms.of(&task.terms).first()?;
+    let base = task.facts.len() + 2 * usize::from(v.0);
+    u16::try_from(if coef > Fixed::ZERO { base } else { base + 1 }).ok()
+}
+
+/// Whether effect `e` can increase and whether it can decrease its variable.
+fn directions(task: &Task, e: &crate::task::NumEffect) -> (bool, bool) {
+    match e.op {
+        NumOp::Assign | NumOp::Scale => (true, true),
+        NumOp::Increase => {
+            let Some(l) = task.linear(e.value) else { return (true, true) };
+            let coefs = l.terms.of(&task.terms).iter().map(|&(_, c)| c);
+            let parts = || core::iter::once(l.constant).chain(core::iter::once(l.per_duration)).chain(coefs.clone());
+            let up = parts().any(|c| c > Fixed::ZERO);
+            let down = parts().any(|c| c < Fixed::ZERO);
+            (up, down)
+        }
+    }
 }

@@ -164,6 +164,11 @@ impl Planner {
         Ok(())
     }
 
+    /// The smallest relaxed plan met so far (search progress).
+    pub fn best_estimate(&self) -> u32 {
+        self.best_estimate
+    }
+
     /// The best solution so far.
     pub fn best(&self) -> Option<&Solution> {
         self.best.as_ref()
@@ -297,7 +302,7 @@ impl Planner {
         if self.is_goal(task) {
             self.record(task, id, None);
         }
-        let key = (estimate, makespan.0, id);
+        let key = (estimate, 0, id);
         self.open.push((key, id)).map_err(|_| Limit::Nodes)?;
         if helpful {
             let _ = self.preferred.push((key, id)); // an accelerator only: full is fine
