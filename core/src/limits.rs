@@ -37,7 +37,10 @@ mod profile {
     pub const LINEARS: usize = 256;
     pub const LINEAR_TERMS: usize = 512;
     pub const PLAN_STEPS: usize = 128;
-    pub const NODES: usize = 1024;
+    pub const NODES: usize = 768;
+    pub const OPEN: usize = 2048;
+    pub const STATE_ATOMS: usize = 1024;
+    pub const STATE_FLUENTS: usize = 1024;
 }
 
 #[cfg(feature = "large")]
@@ -70,6 +73,9 @@ mod profile {
     pub const LINEAR_TERMS: usize = 32768;
     pub const PLAN_STEPS: usize = 1024;
     pub const NODES: usize = 1 << 20;
+    pub const OPEN: usize = 1 << 23;
+    pub const STATE_ATOMS: usize = 16384;
+    pub const STATE_FLUENTS: usize = 16384;
 }
 
 /// Declared types, `object` included.
@@ -122,8 +128,14 @@ pub const MAX_LINEAR_TERMS: usize = profile::LINEAR_TERMS;
 
 /// Search nodes (each a few dozen bytes: parent, action, placement, hash); also the open list's size.
 pub const MAX_NODES: usize = profile::NODES;
+/// Open-list entries (a parent node and an action, 16 bytes each).
+pub const MAX_OPEN: usize = profile::OPEN;
 /// Steps of a plan.
 pub const MAX_PLAN_STEPS: usize = profile::PLAN_STEPS;
+/// Ground atoms the plan validator tracks: the initial facts and every atom a happening adds.
+pub const MAX_STATE_ATOMS: usize = profile::STATE_ATOMS;
+/// Ground fluents the plan validator tracks: the initial values and every fluent an effect assigns.
+pub const MAX_STATE_FLUENTS: usize = profile::STATE_FLUENTS;
 
 /// Parameters of one predicate, function or action (and so arguments of one atom).
 pub const MAX_ARITY: usize = 8;
@@ -161,7 +173,10 @@ pub enum Limit {
     Linears,
     LinearTerms,
     PlanSteps,
+    StateAtoms,
+    StateFluents,
     Nodes,
+    Open,
     Arity,
     Depth,
 }
@@ -197,7 +212,10 @@ impl Limit {
             Limit::Linears => "MAX_LINEARS",
             Limit::LinearTerms => "MAX_LINEAR_TERMS",
             Limit::PlanSteps => "MAX_PLAN_STEPS",
+            Limit::StateAtoms => "MAX_STATE_ATOMS",
+            Limit::StateFluents => "MAX_STATE_FLUENTS",
             Limit::Nodes => "MAX_NODES",
+            Limit::Open => "MAX_OPEN",
             Limit::Arity => "MAX_ARITY",
             Limit::Depth => "MAX_DEPTH",
         }
@@ -233,7 +251,10 @@ impl Limit {
             Limit::Linears => MAX_LINEARS,
             Limit::LinearTerms => MAX_LINEAR_TERMS,
             Limit::PlanSteps => MAX_PLAN_STEPS,
+            Limit::StateAtoms => MAX_STATE_ATOMS,
+            Limit::StateFluents => MAX_STATE_FLUENTS,
             Limit::Nodes => MAX_NODES,
+            Limit::Open => MAX_OPEN,
             Limit::Arity => MAX_ARITY,
             Limit::Depth => MAX_DEPTH,
         }
@@ -269,3 +290,6 @@ const _: () = assert!(MAX_NUM_CONDITIONS <= u16::MAX as usize);
 const _: () = assert!(MAX_NUM_EFFECTS <= u16::MAX as usize);
 const _: () = assert!(MAX_LINEARS <= u16::MAX as usize);
 const _: () = assert!(MAX_LINEAR_TERMS <= u16::MAX as usize);
+const _: () = assert!(MAX_PLAN_STEPS <= u16::MAX as usize);
+const _: () = assert!(MAX_STATE_ATOMS < u16::MAX as usize);
+const _: () = assert!(MAX_STATE_FLUENTS < u16::MAX as usize);

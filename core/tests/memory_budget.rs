@@ -6,7 +6,9 @@
 use core::mem::size_of;
 use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, Problem};
+use gotcha_core::plan::Plan;
 use gotcha_core::plan::search::Planner;
+use gotcha_core::plan::validate::Validator;
 use gotcha_core::task::Task;
 
 /// Every top-level static structure, by the name its row gives in backticks.
@@ -16,6 +18,8 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("ground::Grounder", size_of::<Grounder>()),
     ("task::Task", size_of::<Task>()),
     ("plan::search::Planner", size_of::<Planner>()),
+    ("plan::Plan", size_of::<Plan>()),
+    ("plan::validate::Validator", size_of::<Validator>()),
 ];
 
 /// (type, budgeted bytes) of each structure row, and the total row's bytes.

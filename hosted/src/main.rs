@@ -9,9 +9,12 @@ use std::time::Instant;
 
 const USAGE: &str = "usage:
   gotcha check DOMAIN [PROBLEM]   parse PDDL and print a summary, or the error with its file:line:col
-  gotcha plan DOMAIN PROBLEM [--time-limit S] [--first]
+  gotcha plan DOMAIN PROBLEM [--time-limit S] [--first] [--trace]
                                   plan (improving the metric until S seconds, default 10, or stop at the
-                                  first plan) and print it in IPC format with its metric";
+                                  first plan) and print it in IPC format with its metric
+  gotcha validate DOMAIN PROBLEM PLAN
+                                  check a plan in IPC format as VAL does (-t 0.001) and print its
+                                  makespan, metric and violated preferences, or why it is invalid";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -26,6 +29,7 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        ["validate", domain, problem, plan] => run_validate(domain, problem, plan),
         ["help" | "--help" | "-h"] => {
             println!("{USAGE}");
             ExitCode::SUCCESS
@@ -92,6 +96,7 @@ fn plan_options(args: &[&str]) -> Option<planning::Options> {
     while let Some(&arg) = rest.next() {
         match arg {
             "--first" => options.first = true,
+            "--trace" => options.trace = true,
             "--time-limit" => {
                 let secs: f64 = rest.next()?.parse().ok().filter(|s: &f64| *s > 0.0)?;
                 options.time_limit = std::time::Duration::from_secs_f64(secs);
@@ -139,6 +144,47 @@ fn run_plan(domain_path: &str, problem_path: &str, options: planning::Options) -
         }
         None => {
             println!("; no plan ({outcome})");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_validate(domain_path: &str, problem_path: &str, plan_path: &str) -> ExitCode {
+    use gotcha_core::plan::Plan;
+    use gotcha_core::plan::validate::{Validator, validate};
+    let (domain_src, problem_src, plan_src) = match (read(domain_path), read(problem_path), read(plan_path)) {
+        (Ok(d), Ok(p), Ok(t)) => (d, p, t),
+        (Err(code), _, _) | (_, Err(code), _) | (_, _, Err(code)) => return code,
+    };
+    let mut domain = Box::new(Domain::new());
+    let mut problem = Box::new(Problem::new());
+    if let Err(e) = domain.parse(&domain_src) {
+        return report(domain_path, &domain_src, &e);
+    }
+    if let Err(e) = problem.parse(&problem_src, &domain) {
+        return report(problem_path, &problem_src, &e);
+    }
+    let plan = match Plan::parse(&plan_src, &domain, &problem) {
+        Ok(plan) => Box::new(plan),
+        Err(e) => {
+            let found = e.text(&plan_src);
+            let found = if found.is_empty() { String::new() } else { format!(", found '{found}'") };
+            eprintln!("{plan_path}:{}: error: {}{found}", e.line, e.kind);
+            return ExitCode::FAILURE;
+        }
+    };
+    let mut scratch: Box<Validator> = gotcha_hosted::boxed();
+    match validate(&domain, &problem, &plan, &mut scratch) {
+        Ok(r) => {
+            let metric = r.metric.map_or("none".to_string(), |m| m.to_string());
+            let violated: Vec<&str> = r.violated.iter().map(|&p| problem.preference_name(p)).collect();
+            let violated =
+                if violated.is_empty() { String::new() } else { format!(" (violated: {})", violated.join(" ")) };
+            println!("valid, makespan {}, metric {metric}{violated}", r.makespan);
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            println!("invalid: {}", e.display(&domain, &problem, &plan));
             ExitCode::FAILURE
         }
     }

@@ -17,11 +17,13 @@ pub struct Options {
     pub first: bool,
     /// Nodes expanded per `step` (the agent's per-tick slice; here only the granularity of the clock).
     pub slice: u32,
+    /// Print search progress to stderr.
+    pub trace: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { time_limit: Duration::from_secs(10), first: false, slice: 16 }
+        Options { time_limit: Duration::from_secs(10), first: false, slice: 16, trace: false }
     }
 }
 
@@ -80,6 +82,9 @@ pub fn run(domain: &Domain<'_>, problem: &Problem<'_>, options: Options) -> Resu
     }
     track(&planner, &mut run);
     while run.outcome.is_none() && started.elapsed() < options.time_limit && !(options.first && run.best.is_some()) {
+        if options.trace && planner.expanded % 1024 < options.slice {
+            eprintln!("trace {:?} expanded {} best h {}", started.elapsed(), planner.expanded, planner.best_estimate());
+        }
         if let Progress::Done(outcome) = planner.step(&task, options.slice) {
             run.outcome = Some(outcome);
         }

@@ -6,6 +6,8 @@
 pub mod heuristic;
 pub mod schedule;
 pub mod search;
+pub mod text;
+pub mod validate;
 
 use crate::limits::{MAX_ARITY, MAX_PLAN_STEPS};
 use crate::pddl::ast::ObjectId;

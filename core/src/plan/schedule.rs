@@ -172,6 +172,27 @@ impl State {
             && Self::numeric_holds(task, conds.of(&task.conditions), |v| self.value(v), Fixed::ZERO).unwrap_or(false)
     }
 
+    /// Whether the fact conditions of `a` allow it: at-start ones hold, over-all and at-end ones hold
+    /// after its own start effects. (Numeric conditions, duration and windows are checked by `apply`.)
+    pub fn may_apply(&self, task: &Task, a: ActionId) -> bool {
+        let Some(act) = task.action(a) else { return false };
+        let lits = |i: usize| act.pre.get(i).map_or(&[][..], |s| s.of(&task.lits));
+        if !lits(AT_START).iter().all(|&l| self.holds(l)) {
+            return false;
+        }
+        let adds = act.add[0].of(&task.lits);
+        let dels = act.del[0].of(&task.lits);
+        let added = |f: FactId| adds.iter().any(|l| l.fact() == f);
+        let deleted = |f: FactId| dels.iter().any(|l| l.fact() == f) && !added(f);
+        [OVER_ALL, AT_END].into_iter().flat_map(lits).all(|&l| {
+            if l.positive() {
+                added(l.fact()) || (self.holds(l) && !deleted(l.fact()))
+            } else {
+                deleted(l.fact()) || (self.holds(l) && !added(l.fact()))
+            }
+        })
+    }
+
     /// Applies action `a` at its earliest valid start, journalling every write in `journal`.
     ///
     /// # Errors
@@ -184,24 +205,9 @@ impl State {
         let dels = |i: usize| act.del.get(i).map_or(&[][..], |s| s.of(&task.lits));
         let effects = |i: usize| act.num_eff.get(i).map_or(&[][..], |s| s.of(&task.effects));
         let added_at_start = |f: FactId| adds(0).iter().any(|l| l.fact() == f);
-        let deleted_at_start = |f: FactId| dels(0).iter().any(|l| l.fact() == f) && !added_at_start(f);
 
-        // Conditions, in the state before the start; over-all and at-end ones may be supplied by the
-        // action's own start effects.
-        if !lits(AT_START).iter().all(|&l| self.holds(l)) {
+        if !self.may_apply(task, a) {
             return Err(NotApplicable::Condition);
-        }
-        for i in [OVER_ALL, AT_END] {
-            for &l in lits(i) {
-                let after_start = if l.positive() {
-                    added_at_start(l.fact()) || (self.holds(l) && !deleted_at_start(l.fact()))
-                } else {
-                    deleted_at_start(l.fact()) || (self.holds(l) && !added_at_start(l.fact()))
-                };
-                if !after_start {
-                    return Err(NotApplicable::Condition);
-                }
-            }
         }
         // Duration: the shortest allowed, evaluated before the start.
         let (d, lo_ok) = {

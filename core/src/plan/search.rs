@@ -1,8 +1,9 @@
 //! Forward search over schedules, anytime and resumable.
 //!
 //! A node is a sequence of ground actions, each placed at its earliest start by [`State::apply`]. Nodes
-//! keep only their parent and action (a few bytes): a state is rebuilt by replaying its path, and
-//! successors are evaluated in place and undone. Duplicates (same facts and values) are detected by a
+//! keep only their parent, action and placement: a state is rebuilt by replaying its path. As in Fast
+//! Downward's lazy search, the open lists hold (parent, action) pairs, and a node is made only when
+//! its pair is popped, so memory grows with the states expanded, not with every successor seen. Duplicates (same facts and values) are detected by a
 //! 64-bit hash and kept only with a better makespan; a collision could only hide a state, never make
 //! a plan invalid, since every plan is the replay of real applications.
 //!
@@ -15,7 +16,7 @@
 
 use super::heuristic::{Estimate, Heuristic};
 use super::schedule::{Journal, Placement, State};
-use crate::limits::{Limit, MAX_NODES, MAX_PLAN_STEPS};
+use crate::limits::{Limit, MAX_NODES, MAX_OPEN, MAX_PLAN_STEPS};
 use crate::num::Fixed;
 use crate::task::{ActionId, Task};
 use crate::time::Time;
@@ -23,7 +24,7 @@ use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
 
 const NO_PARENT: u32 = u32::MAX;
-const PREFERRED: usize = MAX_NODES / 2;
+const PREFERRED: usize = MAX_OPEN / 4;
 /// Preferred pops earned by a new best estimate (Fast Downward's boost).
 const BOOST: u32 = 1000;
 const TABLE: usize = (2 * MAX_NODES).next_power_of_two();
@@ -36,7 +37,6 @@ struct Node {
     placement: Placement,
     makespan: Time,
     hash: u64,
-    expanded: bool,
 }
 
 /// A plan found by search: ground actions with their placements, and the metric they score.
@@ -66,15 +66,18 @@ pub enum Progress {
     Done(Outcome),
 }
 
-/// Open-list key: relaxed plan size, then makespan, then creation order (deterministic ties).
-type Key = (u32, i64, u32);
+/// An open-list entry: the parent's relaxed plan size, the order of generation (first in, first out,
+/// deterministic), the parent node and the action to apply.
+type Entry = (u32, u32, u32, u16);
 
 /// The planner's working memory: node pool, open list, duplicate table, state and heuristic.
 pub struct Planner {
     nodes: Vec<Node, MAX_NODES>,
-    open: BinaryHeap<(Key, u32), Min, MAX_NODES>,
+    open: BinaryHeap<Entry, Min, MAX_OPEN>,
     /// Successors through helpful actions (also in `open`).
-    preferred: BinaryHeap<(Key, u32), Min, PREFERRED>,
+    preferred: BinaryHeap<Entry, Min, PREFERRED>,
+    /// Entries generated so far: the first-in first-out tie-break.
+    sequence: u32,
     /// Pops left to take from `preferred` first, earned by improving the best estimate.
     boost: u32,
     /// Alternates the two queues when there is no boost.
@@ -93,10 +96,9 @@ pub struct Planner {
     pub generated: u32,
 }
 
-// SAFETY: heapless containers (empty when zero), integer arrays, `State`, `Journal` and `Heuristic`
-// (integers, bools, `Time`, `Option<Fixed>` whose `None` is the zero discriminant, heapless vectors),
-// `Option<Solution>` (`None` is zero) and `Option<Outcome>` (`None` is the zero discriminant: checked
-// by the `zeroed_planner_is_empty` test).
+// SAFETY: all-zero is a valid value of every field: heapless containers (empty), integers, bools,
+// `Time`, and enums for which discriminant 0 exists (`Option` with a tag, `Outcome::Exhausted`).
+// Whatever such a zeroed planner holds, `start` resets all of it before a search.
 unsafe impl crate::Zeroable for Planner {}
 
 impl Default for Planner {
@@ -112,6 +114,7 @@ impl Planner {
             nodes: Vec::new(),
             open: BinaryHeap::new(),
             preferred: BinaryHeap::new(),
+            sequence: 0,
             boost: 0,
             turn: false,
             best_estimate: u32::MAX,
@@ -136,6 +139,7 @@ impl Planner {
         self.nodes.clear();
         self.open.clear();
         self.preferred.clear();
+        self.sequence = 0;
         self.boost = 0;
         self.turn = false;
         self.best_estimate = u32::MAX;
@@ -146,22 +150,9 @@ impl Planner {
         self.generated = 0;
         self.heuristic.prepare(task)?;
         self.state.reset(task);
-        self.loaded = 0;
-        let hash = self.state.hash(task);
-        let est = self.heuristic.evaluate(task, &self.state)?;
+        self.loaded = NO_PARENT;
         let placement = Placement { start: Time::ZERO, duration: crate::time::Duration::ZERO };
-        self.nodes
-            .push(Node { parent: NO_PARENT, action: 0, placement, makespan: Time::ZERO, hash, expanded: false })
-            .map_err(|_| Limit::Nodes)?;
-        self.remember(0, hash);
-        if self.is_goal(task) {
-            self.record(task, 0, None);
-        }
-        let _ = est.helpful;
-        if !est.dead_end {
-            self.open.push(((est.actions, 0, 0), 0)).map_err(|_| Limit::Nodes)?;
-        }
-        Ok(())
+        self.admit(task, NO_PARENT, 0, placement)
     }
 
     /// The smallest relaxed plan met so far (search progress).
@@ -188,11 +179,11 @@ impl Planner {
             } else {
                 self.open.pop().or_else(|| self.preferred.pop())
             };
-            let Some((_, n)) = entry else {
+            let Some((_, _, parent, action)) = entry else {
                 let outcome = if self.best.is_some() { Outcome::Exhausted } else { Outcome::Unsolvable };
                 return self.finish(outcome);
             };
-            if let Err(limit) = self.expand(task, n) {
+            if let Err(limit) = self.pop(task, parent, action) {
                 return self.finish(Outcome::LimitReached(limit));
             }
         }
@@ -238,52 +229,25 @@ impl Planner {
         Ok(())
     }
 
-    fn expand(&mut self, task: &Task, n: u32) -> Result<(), Limit> {
-        let Some(node) = self.nodes.get_mut(n as usize) else { return Ok(()) };
-        if node.expanded {
-            return Ok(()); // queued twice (preferred and open)
-        }
-        node.expanded = true;
-        let makespan = node.makespan;
-        if self.pruned(task, makespan, Fixed::ZERO) {
+    /// Applies `action` to `parent`'s state and, if the result is applicable and new (or better timed),
+    /// admits it as a node.
+    fn pop(&mut self, task: &Task, parent: u32, action: u16) -> Result<(), Limit> {
+        let Some(&p) = self.node(parent) else { return Ok(()) };
+        if self.pruned(task, p.makespan, Fixed::ZERO) {
             return Ok(());
         }
-        self.load(task, n)?;
-        let est: Estimate = self.heuristic.evaluate(task, &self.state)?;
-        if est.dead_end || self.pruned(task, makespan.max(est.makespan), est.forgone) {
-            return Ok(());
-        }
-        self.expanded += 1;
-        if est.actions < self.best_estimate {
-            self.best_estimate = est.actions;
-            self.boost += BOOST;
-        }
-        for a in 0..task.actions.len() {
-            self.journal.clear();
-            let Ok(placement) = self.state.apply(task, ActionId(a as u16), &mut self.journal) else { continue };
-            let helpful = est.helpful.binary_search(&ActionId(a as u16)).is_ok();
-            let result = self.consider(task, n, a as u16, placement, est.actions, helpful);
-            if !self.state.undo(&mut self.journal) {
-                // The journal overflowed: rebuild the parent's state from scratch.
-                self.loaded = NO_PARENT;
-                self.load(task, n)?;
-            }
-            result?;
-        }
-        Ok(())
+        self.load(task, parent)?;
+        self.journal.clear();
+        let Ok(placement) = self.state.apply(task, ActionId(action), &mut self.journal) else { return Ok(()) };
+        // The state is now the child's, whatever happens next; `admit` names it.
+        self.loaded = NO_PARENT;
+        self.admit(task, parent, action, placement)
     }
 
-    /// The state after applying action `a` to node `parent`'s: keep it as a node if it is new or
-    /// better, record it when it reaches the goals, and queue it with its parent's estimate.
-    fn consider(
-        &mut self,
-        task: &Task,
-        parent: u32,
-        a: u16,
-        placement: Placement,
-        estimate: u32,
-        helpful: bool,
-    ) -> Result<(), Limit> {
+    /// The loaded state, reached from `parent` by `action`: skip it if a node with the same facts and
+    /// values is at least as early, else make it a node, record it if it reaches the goals, evaluate it
+    /// and queue its successors.
+    fn admit(&mut self, task: &Task, parent: u32, action: u16, placement: Placement) -> Result<(), Limit> {
         self.generated += 1;
         let makespan = self.state.makespan();
         let hash = self.state.hash(task);
@@ -296,16 +260,32 @@ impl Planner {
             return Ok(());
         }
         let id = u32::try_from(self.nodes.len()).map_err(|_| Limit::Nodes)?;
-        let node = Node { parent, action: a, placement, makespan, hash, expanded: false };
-        self.nodes.push(node).map_err(|_| Limit::Nodes)?;
+        self.nodes.push(Node { parent, action, placement, makespan, hash }).map_err(|_| Limit::Nodes)?;
+        self.loaded = id;
         self.remember(id, hash);
         if self.is_goal(task) {
-            self.record(task, id, None);
+            self.record(task, id);
         }
-        let key = (estimate, 0, id);
-        self.open.push((key, id)).map_err(|_| Limit::Nodes)?;
-        if helpful {
-            let _ = self.preferred.push((key, id)); // an accelerator only: full is fine
+        let est: Estimate = self.heuristic.evaluate(task, &self.state)?;
+        if est.dead_end || self.pruned(task, makespan.max(est.makespan), est.forgone) {
+            return Ok(());
+        }
+        self.expanded += 1;
+        if est.actions < self.best_estimate {
+            self.best_estimate = est.actions;
+            self.boost += BOOST;
+        }
+        for a in 0..task.actions.len() {
+            let a = ActionId(a as u16);
+            if !self.state.may_apply(task, a) {
+                continue;
+            }
+            self.sequence = self.sequence.wrapping_add(1);
+            let entry = (est.actions, self.sequence, id, a.0);
+            self.open.push(entry).map_err(|_| Limit::Open)?;
+            if est.helpful.binary_search(&a).is_ok() {
+                let _ = self.preferred.push(entry); // an accelerator only: full is fine
+            }
         }
         Ok(())
     }
@@ -343,7 +323,7 @@ impl Planner {
     }
 
     /// Records node `n`, whose state is loaded and reaches the goals, if it beats the best solution.
-    fn record(&mut self, task: &Task, n: u32, _: Option<u16>) {
+    fn record(&mut self, task: &Task, n: u32) {
         let metric = self.metric(task);
         if self.best.as_ref().is_some_and(|b| b.metric <= metric) {
             return;
