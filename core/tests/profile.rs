@@ -53,3 +53,34 @@ fn the_full_seed_grid_needs_the_large_profile_and_says_which_limit() {
     assert_eq!(err.kind, ErrorKind::Capacity(Limit::InitValues));
     assert_eq!(err.to_string(), "capacity exceeded: MAX_INIT_VALUES = 768");
 }
+
+#[test]
+fn the_on_board_seed_mission_plans_in_the_default_profile() {
+    use gotcha_core::plan::search::{Outcome, Planner, Progress};
+    use gotcha_core::plan::validate::{Validator, validate};
+    let dsrc = std::fs::read_to_string(root().join("domains/rover/domain.pddl")).unwrap();
+    let psrc = std::fs::read_to_string(root().join("domains/rover/seed.pddl")).unwrap();
+    let mut d = Box::new(Domain::new());
+    d.parse(&dsrc).unwrap();
+    let mut p = Box::new(Problem::new());
+    p.parse(&psrc, &d).unwrap();
+    let mut task = Box::new(Task::new());
+    Box::new(Grounder::new()).ground(&d, &p, &mut task).unwrap();
+    let mut planner = Box::new(Planner::new());
+    planner.start(&task).unwrap();
+    // Small slices, as the agent gives it between ticks.
+    let mut slices = 0;
+    let outcome = loop {
+        slices += 1;
+        if let Progress::Done(outcome) = planner.step(&task, 4) {
+            break outcome;
+        }
+    };
+    assert_eq!(outcome, Outcome::Exhausted);
+    assert!(slices > 1, "the search is sliced");
+    let best = planner.best().unwrap();
+    assert_eq!(best.metric.to_string(), "119.004");
+    let plan = gotcha_core::plan::Plan::from_solution(&task, best);
+    let report = validate(&d, &p, &plan, &mut Box::new(Validator::new())).unwrap();
+    assert_eq!(report.metric, Some(best.metric));
+}

@@ -1,0 +1,135 @@
+//! The planner end to end: every plan is checked by the independent validator, and the metric it
+//! computes must be the planner's.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
+
+use gotcha_core::num::Fixed;
+use gotcha_core::pddl::{Domain, Problem};
+use gotcha_core::plan::Plan;
+use gotcha_core::plan::search::Outcome;
+use gotcha_core::plan::validate::{Validator, validate};
+use gotcha_hosted::planning::{self, Options};
+use std::time::Duration;
+
+fn read(rel: &str) -> String {
+    std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)).unwrap()
+}
+
+/// What a test learns from one planning run.
+struct Planned {
+    text: String,
+    plan: Plan,
+    metric: Fixed,
+    outcome: Option<Outcome>,
+    violated: usize,
+}
+
+/// Plans until the search ends (`first`: until the first plan), then validates.
+fn plan(domain: &str, problem: &str, first: bool) -> Option<Planned> {
+    let mut d = Box::new(Domain::new());
+    d.parse(domain).unwrap();
+    let mut p = Box::new(Problem::new());
+    p.parse(problem, &d).unwrap();
+    let options = Options { time_limit: Duration::from_secs(120), first, ..Options::default() };
+    let run = planning::run(&d, &p, options).unwrap();
+    let (plan, metric) = run.best?;
+    let report = validate(&d, &p, &plan, &mut gotcha_hosted::boxed::<Validator>())
+        .unwrap_or_else(|e| panic!("invalid plan: {}\n{}", e.display(&d, &p, &plan), plan.display(&d, &p)));
+    // Without a :metric the planner minimises the makespan.
+    assert_eq!(report.metric.unwrap_or(report.makespan.seconds()), metric, "the planner's metric is the validator's");
+    let text = plan.display(&d, &p).to_string();
+    Some(Planned { text, plan, metric, outcome: run.outcome, violated: report.violated.len() })
+}
+
+fn n(s: &str) -> Fixed {
+    Fixed::parse(s).unwrap()
+}
+
+#[test]
+fn on_board_seed_achieves_both_goals_with_the_optimal_metric() {
+    let r = plan(&read("domains/rover/domain.pddl"), &read("domains/rover/seed.pddl"), false).unwrap();
+    assert_eq!(r.outcome, Some(Outcome::Exhausted));
+    // 70 + 2 + 40 + 2 + 5 on the critical path, four 1 ms separations between dependent happenings.
+    assert_eq!(r.metric, n("119.004"));
+    assert_eq!(r.violated, 0);
+    assert!(r.text.contains("(communication_communicating r1 f1 w4-5 h35-45) [5.000]"), "{}", r.text);
+    assert!(r.text.contains("(communication_communicating r1 f2 w5-2 h55-45) [5.000]"), "{}", r.text);
+}
+
+#[test]
+fn full_grid_seed_keeps_the_soft_goal_and_its_hard_variant_is_optimal() {
+    let domain = read("tests/bench/gotcha/domain.pddl");
+    let soft = plan(&domain, &read("tests/bench/gotcha/p00-seed.pddl"), false).unwrap();
+    assert_eq!((soft.outcome, soft.metric, soft.violated), (Some(Outcome::Exhausted), n("119.004"), 0));
+    let hard = plan(&domain, &read("tests/bench/gotcha/p00-seed-hard.pddl"), false).unwrap();
+    assert_eq!((hard.outcome, hard.metric), (Some(Outcome::Exhausted), n("97.002")));
+}
+
+#[test]
+fn first_instance_of_every_ipc_suite_is_solved_validly() {
+    for suite in ["rovers-time-simple", "rovers-time", "satellite-time-simple", "satellite-time"] {
+        let dir = format!("tests/bench/ipc2002/{suite}");
+        let r = plan(&read(&format!("{dir}/domain.pddl")), &read(&format!("{dir}/instances/instance-1.pddl")), true);
+        let r = r.unwrap_or_else(|| panic!("{suite} instance 1 unsolved"));
+        assert!(!r.plan.steps.is_empty());
+    }
+}
+
+#[test]
+fn same_input_same_plan() {
+    let (d, p) = (
+        read("tests/bench/ipc2002/satellite-time/domain.pddl"),
+        read("tests/bench/ipc2002/satellite-time/instances/instance-3.pddl"),
+    );
+    let a = plan(&d, &p, true).unwrap();
+    let b = plan(&d, &p, true).unwrap();
+    assert_eq!(a.text, b.text);
+}
+
+/// A window domain: sending needs the communication window, which opens at 150 and closes at 200.
+const WINDOW_DOMAIN: &str = "(define (domain window) (:requirements :typing :durative-actions :timed-initial-literals)
+  (:types file)
+  (:predicates (visible) (taken ?f - file) (sent ?f - file))
+  (:durative-action take :parameters (?f - file) :duration (= ?duration 10)
+    :condition (at start (not (taken ?f))) :effect (at end (taken ?f)))
+  (:durative-action send :parameters (?f - file) :duration (= ?duration 20)
+    :condition (and (at start (taken ?f)) (over all (visible)))
+    :effect (at end (sent ?f))))";
+
+#[test]
+fn an_action_waits_for_a_window_that_opens_later() {
+    let problem = "(define (problem p) (:domain window) (:objects f1 f2 - file)
+      (:init (at 150 (visible)) (at 200 (not (visible))))
+      (:goal (and (sent f1) (sent f2))))";
+    let r = plan(WINDOW_DOMAIN, problem, false).unwrap();
+    for s in r.plan.steps.iter().filter(|s| s.action == 1) {
+        assert!(s.start.0 > 150_000_000 && s.end().0 < 200_000_000, "{}", r.text);
+    }
+    // Nothing forbids two sends at once: both start 1 ms into the window and take 20 s.
+    assert_eq!(r.metric, n("170.001"), "{}", r.text);
+}
+
+#[test]
+fn a_window_too_short_makes_the_goal_unreachable() {
+    let problem = "(define (problem p) (:domain window) (:objects f1 - file)
+      (:init (at 150 (visible)) (at 160 (not (visible))))
+      (:goal (sent f1)))";
+    assert!(plan(WINDOW_DOMAIN, problem, false).is_none());
+}
+
+#[test]
+fn a_soft_goal_the_battery_cannot_afford_is_dropped_and_the_hard_goal_kept() {
+    // 9 units reach w4-5 (the hard goal); going on to w5-2 needs 4 more.
+    let problem = read("domains/rover/seed.pddl").replace("(= (battery r1) 100)", "(= (battery r1) 10)");
+    let r = plan(&read("domains/rover/domain.pddl"), &problem, false).unwrap();
+    assert_eq!(r.violated, 1);
+    assert!(r.text.contains("(communication_communicating r1 f1 w4-5 h35-45)"), "{}", r.text);
+    assert!(!r.text.contains("f2"), "{}", r.text);
+    // w0-0 -> w4-5 (90), picture (2), send (5) with two separations; plus the penalty.
+    assert_eq!(r.metric, n("597.002"));
+}
+
+#[test]
+fn a_hard_goal_the_battery_cannot_afford_has_no_plan() {
+    let problem = read("domains/rover/seed.pddl").replace("(= (battery r1) 100)", "(= (battery r1) 8)");
+    assert!(plan(&read("domains/rover/domain.pddl"), &problem, false).is_none());
+}
