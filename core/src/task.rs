@@ -410,11 +410,16 @@ impl Task {
     /// [`Task::eval`] with the value of each variable given by `value`.
     pub fn eval_with(&self, id: LinearId, value: impl Fn(VarId) -> Option<Fixed>, duration: Fixed) -> Option<Fixed> {
         let e = self.linear(id)?;
-        let mut acc = e.constant.checked_add(e.per_duration.checked_mul(duration).ok()?).ok()?;
-        for &(var, coef) in e.terms.of(&self.terms) {
-            acc = acc.checked_add(coef.checked_mul(value(var)?).ok()?).ok()?;
+        // Most expressions are constants or unit sums: skip the wide multiplications then.
+        let scaled = |k: Fixed, x: Fixed| if k == Fixed::ONE { Some(x) } else { k.checked_mul(x).ok() };
+        let mut acc = e.constant;
+        if e.per_duration != Fixed::ZERO {
+            acc = acc.checked_add(scaled(e.per_duration, duration)?).ok()?;
         }
-        acc.checked_div(e.divisor).ok()
+        for &(var, coef) in e.terms.of(&self.terms) {
+            acc = acc.checked_add(scaled(coef, value(var)?)?).ok()?;
+        }
+        if e.divisor == Fixed::ONE { Some(acc) } else { acc.checked_div(e.divisor).ok() }
     }
 
     /// Checks the invariants every consumer of a task relies on:

@@ -1,5 +1,6 @@
 //! gotcha on Linux: what the `gotcha` command does, as a library the tests drive directly.
 
+pub mod bench;
 pub mod check;
 pub mod diagnostic;
 pub mod planning;

@@ -14,7 +14,11 @@ const USAGE: &str = "usage:
                                   first plan) and print it in IPC format with its metric
   gotcha validate DOMAIN PROBLEM PLAN
                                   check a plan in IPC format as VAL does (-t 0.001) and print its
-                                  makespan, metric and violated preferences, or why it is invalid";
+                                  makespan, metric and violated preferences, or why it is invalid
+  gotcha bench [--time-limit S] [--bench DIR] [--only SUBSTRING] [--no-peers]
+                                  plan and validate every problem under DIR (default tests/bench) with S
+                                  seconds each (default 1), run Kairos too if installed, and print the
+                                  table and summary against PEERS.md";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -30,6 +34,7 @@ fn main() -> ExitCode {
             }
         },
         ["validate", domain, problem, plan] => run_validate(domain, problem, plan),
+        ["bench", rest @ ..] => gotcha_hosted::bench::main(rest),
         ["help" | "--help" | "-h"] => {
             println!("{USAGE}");
             ExitCode::SUCCESS

@@ -51,6 +51,10 @@ pub struct Heuristic {
     pre_actions: Vec<u16, MAX_TASK_LITS>,
     /// Relaxed preconditions of each action.
     need: [u16; MAX_GROUND_ACTIONS],
+    /// Actions with numeric conditions, the only ones whose relaxed preconditions depend on the state.
+    numeric: Vec<u16, MAX_GROUND_ACTIONS>,
+    /// Each action's duration when it does not depend on the state (raw time units), else -1.
+    fixed_duration: [i64; MAX_GROUND_ACTIONS],
     time: [Time; NODES],
     supporter: [u16; NODES],
     /// (pseudo-fact, action) for each numeric condition false in the evaluated state.
@@ -92,6 +96,8 @@ impl Heuristic {
             pre_start: [0; MAX_FACTS + 1],
             pre_actions: Vec::new(),
             need: [0; MAX_GROUND_ACTIONS],
+            numeric: Vec::new(),
+            fixed_duration: [0; MAX_GROUND_ACTIONS],
             time: [Time::MAX; NODES],
             supporter: [NONE; NODES],
             waiters: Vec::new(),
@@ -109,6 +115,16 @@ impl Heuristic {
     /// [`Limit::TaskLits`] if the index does not fit.
     pub fn prepare(&mut self, task: &Task) -> Result<(), Limit> {
         let nf = task.facts.len();
+        self.numeric.clear();
+        for (a, act) in task.actions.iter().enumerate() {
+            if act.num_pre.iter().any(|s| s.len > 0) {
+                let _ = self.numeric.push(a as u16);
+            }
+            let constant = task.linear(act.duration[0]).is_some_and(|l| l.terms.len == 0);
+            if let Some(slot) = self.fixed_duration.get_mut(a) {
+                *slot = if constant || !act.durative { duration(task, act, &[]).0 } else { -1 };
+            }
+        }
         self.pre_start.iter_mut().for_each(|x| *x = 0);
         for a in 0..task.actions.len() {
             let mut n = 0u16;
@@ -179,19 +195,23 @@ impl Heuristic {
         }
         self.waiters.clear();
         for a in 0..na {
-            let mut extra = 0u16;
-            for c in failing(task, ActionId(a as u16), state) {
-                extra += 1;
-                if let Some(p) = helper(task, c) {
-                    self.waiters.push((p, a as u16)).map_err(|_| Limit::NumConditions)?;
-                }
-            }
             if let (Some(w), Some(&n), Some(s), Some(p)) =
                 (self.waiting.get_mut(a), self.need.get(a), self.start.get_mut(a), self.in_plan.get_mut(a))
             {
-                *w = n + extra;
+                *w = n;
                 *s = Time::MAX;
                 *p = false;
+            }
+        }
+        for i in 0..self.numeric.len() {
+            let Some(&a) = self.numeric.get(i) else { break };
+            for c in failing(task, ActionId(a), state) {
+                if let Some(w) = self.waiting.get_mut(usize::from(a)) {
+                    *w += 1;
+                }
+                if let Some(p) = helper(task, c) {
+                    self.waiters.push((p, a)).map_err(|_| Limit::NumConditions)?;
+                }
             }
         }
         // Actions without relaxed preconditions start at 0.
@@ -257,7 +277,10 @@ impl Heuristic {
         if let Some(s) = self.start.get_mut(a) {
             *s = at;
         }
-        let d = duration(task, act, state);
+        let d = match self.fixed_duration.get(a) {
+            Some(&d) if d >= 0 => Duration(d),
+            _ => duration(task, act, state.values()),
+        };
         let nf = task.facts.len();
         for (i, when) in [(0, at), (1, at.plus(d))] {
             for l in act.add.get(i).map_or(&[][..], |s| s.of(&task.lits)) {
@@ -315,7 +338,59 @@ impl Heuristic {
                 est.forgone = est.forgone.checked_add(p.penalty).unwrap_or(Fixed::MAX);
             }
         }
-        // Backwards through first achievers; each fact is expanded at most once per supporter mark.
+        self.backchain(task, state, &mut est)?;
+        // Resources: when the relaxed plan spends more of a variable than the state holds, it also
+        // needs something that replenishes it (Metric-FF's observation, without its interval maths).
+        let mut short = false;
+        for v in 0..task.vars.len() {
+            let var = crate::task::VarId(v as u16);
+            let Some(have) = state.value(var) else { continue };
+            let spent = self.spent(task, var);
+            let up = task.facts.len() + 2 * v;
+            if have.checked_sub(spent).is_ok_and(|left| left < Fixed::ZERO)
+                && self
+                    .supporter
+                    .get(up)
+                    .is_some_and(|&s| s != NONE && !self.in_plan.get(usize::from(s)).copied().unwrap_or(true))
+            {
+                self.stack.push(up as u16).map_err(|_| Limit::Facts)?;
+                short = true;
+            }
+        }
+        if short {
+            self.backchain(task, state, &mut est)?;
+        }
+        est.helpful.sort_unstable();
+        Ok(est)
+    }
+
+    /// Amount of `var` the relaxed plan's actions consume (their constant decreases).
+    fn spent(&self, task: &Task, var: crate::task::VarId) -> Fixed {
+        let mut total = Fixed::ZERO;
+        for (a, act) in task.actions.iter().enumerate() {
+            if !self.in_plan.get(a).copied().unwrap_or(false) {
+                continue;
+            }
+            for e in
+                act.num_eff.iter().flat_map(|s| s.of(&task.effects)).filter(|e| e.var == var && e.op == NumOp::Increase)
+            {
+                if let Some(l) = task.linear(e.value)
+                    && l.terms.len == 0
+                    && l.per_duration == Fixed::ZERO
+                    && l.constant < Fixed::ZERO
+                {
+                    total = total
+                        .checked_sub(l.constant.checked_div(l.divisor).unwrap_or(Fixed::ZERO))
+                        .unwrap_or(Fixed::MAX);
+                }
+            }
+        }
+        total
+    }
+
+    /// Extracts the relaxed plan backwards from the goals on the stack, through first achievers.
+    fn backchain(&mut self, task: &Task, state: &State, est: &mut Estimate) -> Result<(), Limit> {
+        // Each action joins the plan at most once.
         let mut steps = 0usize;
         while let Some(f) = self.stack.pop() {
             steps += 1;
@@ -349,17 +424,16 @@ impl Heuristic {
                 let _ = est.helpful.push(ActionId(sup));
             }
         }
-        est.helpful.sort_unstable();
-        Ok(est)
+        Ok(())
     }
 }
 
-/// The shortest duration of `act` in the values of `state` (epsilon when undefined).
-fn duration(task: &Task, act: &crate::task::GroundAction, state: &State) -> Duration {
+/// The shortest duration of `act` with variable values `values` (epsilon when undefined).
+fn duration(task: &Task, act: &crate::task::GroundAction, values: &[Option<Fixed>]) -> Duration {
     if !act.durative {
         return Duration::ZERO;
     }
-    let lo = task.eval(act.duration[0], state.values(), Fixed::ZERO).unwrap_or(Fixed::ZERO);
+    let lo = task.eval(act.duration[0], values, Fixed::ZERO).unwrap_or(Fixed::ZERO);
     Duration::from_seconds(lo).max(EPSILON)
 }
 

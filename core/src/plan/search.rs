@@ -7,7 +7,10 @@
 //! 64-bit hash and kept only with a better makespan; a collision could only hide a state, never make
 //! a plan invalid, since every plan is the replay of real applications.
 //!
-//! Lazy greedy best-first search on the relaxed plan size finds a first plan (as in Fast Downward: a
+//! Enforced hill-climbing on helpful actions (FF) tries first: breadth-first from the current state
+//! until a state with a smaller relaxed plan appears, then from there. When it gets stuck the search
+//! restarts from the initial state as a complete one:
+//! lazy greedy best-first search on the relaxed plan size (as in Fast Downward: a
 //! node is evaluated when expanded, its successors queued with its estimate, and the successors through
 //! helpful actions also go to a preferred queue that is favoured after each improvement). Every state
 //! reaching the hard goals is a candidate priced with the metric, so the search goes on improving the
@@ -25,6 +28,8 @@ use heapless::binary_heap::{BinaryHeap, Min};
 
 const NO_PARENT: u32 = u32::MAX;
 const PREFERRED: usize = MAX_OPEN / 4;
+/// States hill-climbing may expand on one plateau before giving way to the complete search.
+const PLATEAU: u32 = 64;
 /// Preferred pops earned by a new best estimate (Fast Downward's boost).
 const BOOST: u32 = 1000;
 const TABLE: usize = (2 * MAX_NODES).next_power_of_two();
@@ -66,12 +71,23 @@ pub enum Progress {
     Done(Outcome),
 }
 
-/// An open-list entry: the parent's relaxed plan size, the order of generation (first in, first out,
-/// deterministic), the parent node and the action to apply.
+/// An open-list entry: the parent's relaxed plan size, the order of generation (newest first: depth
+/// first on plateaus, deterministic), the parent node and the action to apply.
 type Entry = (u32, u32, u32, u16);
+
+/// Which search is running.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Mode {
+    /// Enforced hill-climbing, with the estimate of the state it climbs from and the states it has
+    /// expanded since (a plateau wider than [`PLATEAU`] means it is the wrong tool).
+    HillClimbing(u32, u32),
+    /// Complete lazy greedy best-first search.
+    BestFirst,
+}
 
 /// The planner's working memory: node pool, open list, duplicate table, state and heuristic.
 pub struct Planner {
+    mode: Mode,
     nodes: Vec<Node, MAX_NODES>,
     open: BinaryHeap<Entry, Min, MAX_OPEN>,
     /// Successors through helpful actions (also in `open`).
@@ -87,6 +103,7 @@ pub struct Planner {
     state: State,
     journal: Journal,
     heuristic: Heuristic,
+    successors: Successors,
     path: Vec<u16, MAX_PLAN_STEPS>,
     /// The node whose state `state` holds.
     loaded: u32,
@@ -111,6 +128,7 @@ impl Planner {
     /// An idle planner; `const` so that flight builds can place it in a `static`.
     pub const fn new() -> Self {
         Planner {
+            mode: Mode::HillClimbing(u32::MAX, 0),
             nodes: Vec::new(),
             open: BinaryHeap::new(),
             preferred: BinaryHeap::new(),
@@ -122,6 +140,7 @@ impl Planner {
             state: State::new(),
             journal: Journal::new(),
             heuristic: Heuristic::new(),
+            successors: Successors::new(),
             path: Vec::new(),
             loaded: NO_PARENT,
             best: None,
@@ -136,6 +155,18 @@ impl Planner {
     /// # Errors
     /// The [`Limit`] a preparation step ran out of.
     pub fn start(&mut self, task: &Task) -> Result<(), Limit> {
+        self.best = None;
+        self.finished = None;
+        self.expanded = 0;
+        self.generated = 0;
+        self.heuristic.prepare(task)?;
+        self.successors.prepare(task)?;
+        self.mode = Mode::HillClimbing(u32::MAX, 0);
+        self.restart(task)
+    }
+
+    /// Starts the search from the initial state again, keeping the best solution.
+    fn restart(&mut self, task: &Task) -> Result<(), Limit> {
         self.nodes.clear();
         self.open.clear();
         self.preferred.clear();
@@ -144,11 +175,6 @@ impl Planner {
         self.turn = false;
         self.best_estimate = u32::MAX;
         self.table.iter_mut().for_each(|s| *s = 0);
-        self.best = None;
-        self.finished = None;
-        self.expanded = 0;
-        self.generated = 0;
-        self.heuristic.prepare(task)?;
         self.state.reset(task);
         self.loaded = NO_PARENT;
         let placement = Placement { start: Time::ZERO, duration: crate::time::Duration::ZERO };
@@ -180,14 +206,43 @@ impl Planner {
                 self.open.pop().or_else(|| self.preferred.pop())
             };
             let Some((_, _, parent, action)) = entry else {
-                let outcome = if self.best.is_some() { Outcome::Exhausted } else { Outcome::Unsolvable };
-                return self.finish(outcome);
+                // This search is over: the next one, or the end.
+                match self.next_mode() {
+                    Some(mode) => {
+                        if let Err(limit) = self.switch(task, mode) {
+                            return self.finish(Outcome::LimitReached(limit));
+                        }
+                        continue;
+                    }
+                    None => {
+                        let outcome = if self.best.is_some() { Outcome::Exhausted } else { Outcome::Unsolvable };
+                        return self.finish(outcome);
+                    }
+                }
             };
-            if let Err(limit) = self.pop(task, parent, action) {
-                return self.finish(Outcome::LimitReached(limit));
+            let result = self.pop(task, parent, action);
+            if let Err(limit) = result {
+                // A pool ran out: a restart frees it for the next search, if there is one.
+                let Some(mode) = self.next_mode() else { return self.finish(Outcome::LimitReached(limit)) };
+                if let Err(limit) = self.switch(task, mode) {
+                    return self.finish(Outcome::LimitReached(limit));
+                }
             }
         }
         Progress::Searching
+    }
+
+    /// The search that follows the current one when it ends (or runs out of memory).
+    fn next_mode(&self) -> Option<Mode> {
+        match self.mode {
+            Mode::HillClimbing(..) => Some(Mode::BestFirst),
+            Mode::BestFirst => None,
+        }
+    }
+
+    fn switch(&mut self, task: &Task, mode: Mode) -> Result<(), Limit> {
+        self.mode = mode;
+        self.restart(task)
     }
 
     fn finish(&mut self, outcome: Outcome) -> Progress {
@@ -251,8 +306,12 @@ impl Planner {
         self.generated += 1;
         let makespan = self.state.makespan();
         let hash = self.state.hash(task);
+        // Until a plan is found any duplicate is dropped (reopening a state for a better makespan would
+        // re-expand whole subtrees on every reordering of independent actions); afterwards a state
+        // reached earlier than before is worth expanding again, since the makespan is what is left
+        // to improve.
         if let Some(old) = self.lookup(hash)
-            && self.node(old).is_some_and(|o| o.makespan <= makespan)
+            && self.node(old).is_some_and(|o| self.best.is_none() || o.makespan <= makespan)
         {
             return Ok(());
         }
@@ -275,13 +334,32 @@ impl Planner {
             self.best_estimate = est.actions;
             self.boost += BOOST;
         }
-        for a in 0..task.actions.len() {
-            let a = ActionId(a as u16);
+        if let Mode::HillClimbing(from, plateau) = self.mode {
+            if est.actions < from {
+                // A better state: climb from here, forgetting the plateau.
+                self.mode = Mode::HillClimbing(est.actions, 0);
+                self.open.clear();
+            } else if plateau >= PLATEAU {
+                self.open.clear(); // stuck: `step` switches to the complete search
+                return Ok(());
+            } else {
+                self.mode = Mode::HillClimbing(from, plateau + 1);
+            }
+            for &a in est.helpful.iter() {
+                if self.state.may_apply(task, a) {
+                    self.sequence = self.sequence.wrapping_add(1);
+                    self.open.push((0, self.sequence, id, a.0)).map_err(|_| Limit::Open)?;
+                }
+            }
+            return Ok(());
+        }
+        for i in 0..self.successors.candidates(task, &self.state) {
+            let Some(a) = self.successors.candidate(i) else { break };
             if !self.state.may_apply(task, a) {
                 continue;
             }
             self.sequence = self.sequence.wrapping_add(1);
-            let entry = (est.actions, self.sequence, id, a.0);
+            let entry = (est.actions, u32::MAX - self.sequence, id, a.0);
             self.open.push(entry).map_err(|_| Limit::Open)?;
             if est.helpful.binary_search(&a).is_ok() {
                 let _ = self.preferred.push(entry); // an accelerator only: full is fine
@@ -309,6 +387,12 @@ impl Planner {
         m
     }
 
+    /// The metric of a completion with makespan `makespan` paying `forgone` in penalties.
+    fn bound(&self, task: &Task, makespan: Time, forgone: Fixed) -> Fixed {
+        let time = task.metric.per_time.checked_mul(makespan.seconds()).unwrap_or(Fixed::MAX);
+        time.checked_add(forgone).unwrap_or(Fixed::MAX).checked_add(task.metric.constant).unwrap_or(Fixed::MAX)
+    }
+
     /// Whether a node whose completions all have makespan at least `makespan` and pay at least
     /// `forgone` in penalties cannot beat the best solution.
     fn pruned(&self, task: &Task, makespan: Time, forgone: Fixed) -> bool {
@@ -316,10 +400,7 @@ impl Planner {
         if task.metric.per_time < Fixed::ZERO {
             return false; // maximising time: no bound
         }
-        let bound = task.metric.per_time.checked_mul(makespan.seconds()).unwrap_or(Fixed::MAX);
-        let bound =
-            bound.checked_add(forgone).unwrap_or(Fixed::MAX).checked_add(task.metric.constant).unwrap_or(Fixed::MAX);
-        bound >= best.metric
+        self.bound(task, makespan, forgone) >= best.metric
     }
 
     /// Records node `n`, whose state is loaded and reaches the goals, if it beats the best solution.
@@ -374,5 +455,89 @@ impl Planner {
             }
             i = (i + 1) & mask;
         }
+    }
+}
+
+/// Finds the actions worth testing in a state: those whose first positive at-start condition holds
+/// (indexed once per task), and those without one.
+struct Successors {
+    /// Actions by their first positive at-start fact: `by_fact[start[f]..start[f + 1]]`.
+    start: [u32; crate::limits::MAX_FACTS + 1],
+    by_fact: Vec<u16, { crate::limits::MAX_GROUND_ACTIONS }>,
+    unconditioned: Vec<u16, { crate::limits::MAX_GROUND_ACTIONS }>,
+    /// The candidates of the last `candidates` call, in action order.
+    found: Vec<u16, { crate::limits::MAX_GROUND_ACTIONS }>,
+}
+
+impl Successors {
+    const fn new() -> Self {
+        Successors {
+            start: [0; crate::limits::MAX_FACTS + 1],
+            by_fact: Vec::new(),
+            unconditioned: Vec::new(),
+            found: Vec::new(),
+        }
+    }
+
+    fn first_condition(task: &Task, a: usize) -> Option<crate::task::FactId> {
+        let act = task.actions.get(a)?;
+        act.pre[crate::task::AT_START].of(&task.lits).iter().find(|l| l.positive()).map(|l| l.fact())
+    }
+
+    fn prepare(&mut self, task: &Task) -> Result<(), Limit> {
+        let nf = task.facts.len();
+        self.start.iter_mut().for_each(|x| *x = 0);
+        self.unconditioned.clear();
+        for a in 0..task.actions.len() {
+            match Self::first_condition(task, a) {
+                Some(f) => {
+                    if let Some(c) = self.start.get_mut(usize::from(f.0) + 1) {
+                        *c += 1;
+                    }
+                }
+                None => self.unconditioned.push(a as u16).map_err(|_| Limit::GroundActions)?,
+            }
+        }
+        for f in 0..nf {
+            let prev = self.start.get(f).copied().unwrap_or(0);
+            if let Some(c) = self.start.get_mut(f + 1) {
+                *c += prev;
+            }
+        }
+        self.by_fact.clear();
+        let total = self.start.get(nf).copied().unwrap_or(0) as usize;
+        self.by_fact.resize(total, 0).map_err(|_| Limit::GroundActions)?;
+        let mut cursor: Vec<u32, { crate::limits::MAX_FACTS }> = self.start.iter().take(nf).copied().collect();
+        for a in 0..task.actions.len() {
+            if let Some(f) = Self::first_condition(task, a)
+                && let Some(c) = cursor.get_mut(usize::from(f.0))
+            {
+                if let Some(slot) = self.by_fact.get_mut(*c as usize) {
+                    *slot = a as u16;
+                }
+                *c += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// Collects the candidates in `state`, sorted by action; returns how many.
+    fn candidates(&mut self, task: &Task, state: &State) -> usize {
+        self.found.clear();
+        let _ = self.found.extend_from_slice(&self.unconditioned);
+        for f in 0..task.facts.len() {
+            if !state.holds(crate::task::Lit::new(crate::task::FactId(f as u16), true)) {
+                continue;
+            }
+            let from = self.start.get(f).copied().unwrap_or(0) as usize;
+            let to = self.start.get(f + 1).copied().unwrap_or(0) as usize;
+            let _ = self.found.extend_from_slice(self.by_fact.get(from..to).unwrap_or_default());
+        }
+        self.found.sort_unstable();
+        self.found.len()
+    }
+
+    fn candidate(&self, i: usize) -> Option<ActionId> {
+        self.found.get(i).map(|&a| ActionId(a))
     }
 }
