@@ -51,6 +51,8 @@ fn on_board_seed_achieves_both_goals_with_the_optimal_metric() {
     // 70 + 2 + 40 + 2 + 5 on the critical path, four 1 ms separations between dependent happenings.
     assert_eq!(r.metric, n("119.004"));
     assert_eq!(r.violated, 0);
+    // Two drives, two PTU moves, two pictures, two sends: nothing redundant left by polishing.
+    assert_eq!(r.plan.steps.len(), 8, "{}", r.text);
     assert!(r.text.contains("(communication_communicating r1 f1 w4-5 h35-45) [5.000]"), "{}", r.text);
     assert!(r.text.contains("(communication_communicating r1 f2 w5-2 h55-45) [5.000]"), "{}", r.text);
 }

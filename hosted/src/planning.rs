@@ -90,6 +90,10 @@ pub fn run(domain: &Domain<'_>, problem: &Problem<'_>, options: Options) -> Resu
         }
         track(&planner, &mut run);
     }
+    planner.polish(&task);
+    if let Some(sol) = planner.best() {
+        run.best = Some((Plan::from_solution(&task, sol), sol.metric));
+    }
     run.expanded = planner.expanded;
     run.generated = planner.generated;
     Ok(run)

@@ -181,6 +181,49 @@ impl Planner {
         self.admit(task, NO_PARENT, 0, placement)
     }
 
+    /// Drops the steps the best plan does not need (action elimination): each step in turn is removed,
+    /// the others replayed at their earliest starts, skipping those that no longer apply; if the
+    /// goals are still reached with a metric no worse, the shorter plan is kept. Search can leave moves
+    /// that cost nothing in makespan (a PTU turned and turned back) but would waste energy on board.
+    /// Quadratic in the plan length; call it once the search is over or before dispatching.
+    pub fn polish(&mut self, task: &Task) {
+        let Some(mut best) = self.best.take() else { return };
+        let mut i = 0;
+        while i < best.steps.len() {
+            let mut candidate: Vec<ActionId, MAX_PLAN_STEPS> = Vec::new();
+            for (j, &(a, _)) in best.steps.iter().enumerate() {
+                if j != i {
+                    let _ = candidate.push(a);
+                }
+            }
+            match self.replay(task, &candidate) {
+                Some(shorter) if shorter.metric <= best.metric => best = shorter,
+                _ => i += 1,
+            }
+        }
+        self.best = Some(best);
+        self.loaded = NO_PARENT; // `state` no longer holds a node's state
+    }
+
+    /// The solution the actions give when applied in order from the initial state, skipping those that
+    /// do not apply, if it reaches the goals.
+    fn replay(&mut self, task: &Task, actions: &[ActionId]) -> Option<Solution> {
+        self.state.reset(task);
+        let mut sol = Solution::default();
+        for &a in actions {
+            self.journal.clear();
+            if let Ok(placement) = self.state.apply(task, a, &mut self.journal) {
+                sol.steps.push((a, placement)).ok()?;
+            }
+        }
+        if !self.is_goal(task) {
+            return None;
+        }
+        sol.makespan = self.state.makespan();
+        sol.metric = self.metric(task);
+        Some(sol)
+    }
+
     /// The smallest relaxed plan met so far (search progress).
     pub fn best_estimate(&self) -> u32 {
         self.best_estimate
