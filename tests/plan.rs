@@ -40,6 +40,14 @@ fn plan(domain: &str, problem: &str, first: bool) -> Option<Planned> {
     Some(Planned { text, plan, metric, outcome: run.outcome, violated: report.violated.len() })
 }
 
+/// Whether a validation result is a failure or a metric worse than `metric`.
+fn fails_or_scores_worse<E>(result: &Result<gotcha_core::plan::validate::Report, E>, metric: Fixed) -> bool {
+    match result {
+        Err(_) => true,
+        Ok(report) => report.metric.is_some_and(|m| m > metric),
+    }
+}
+
 fn n(s: &str) -> Fixed {
     Fixed::parse(s).unwrap()
 }
@@ -48,11 +56,23 @@ fn n(s: &str) -> Fixed {
 fn on_board_seed_achieves_both_goals_with_the_optimal_metric() {
     let r = plan(&read("domains/rover/domain.pddl"), &read("domains/rover/seed.pddl"), false).unwrap();
     assert_eq!(r.outcome, Some(Outcome::Exhausted));
-    // 70 + 2 + 40 + 2 + 5 on the critical path, four 1 ms separations between dependent happenings.
-    assert_eq!(r.metric, n("119.004"));
+    // 70 + 2 + 40 + 2 + 5 on the critical path. A picture may start the instant the drive ends (its
+    // position is an invariant, not an at-start read) and the next drive the instant it ends; only the
+    // send, which reads the picture at its start, waits 1 ms.
+    assert_eq!(r.metric, n("119.001"));
     assert_eq!(r.violated, 0);
-    // Two drives, two PTU moves, two pictures, two sends: nothing redundant left by polishing.
-    assert_eq!(r.plan.steps.len(), 8, "{}", r.text);
+    // Nothing redundant is left by polishing: without any one step the plan fails or scores worse.
+    let (d, p) = (read("domains/rover/domain.pddl"), read("domains/rover/seed.pddl"));
+    let mut dom = Box::new(Domain::new());
+    dom.parse(&d).unwrap();
+    let mut prob = Box::new(Problem::new());
+    prob.parse(&p, &dom).unwrap();
+    for i in 0..r.plan.steps.len() {
+        let mut shorter = r.plan.clone();
+        shorter.steps.remove(i);
+        let report = validate(&dom, &prob, &shorter, &mut gotcha_hosted::boxed::<Validator>());
+        assert!(fails_or_scores_worse(&report, r.metric), "step {i} is not needed:\n{}", r.text);
+    }
     assert!(r.text.contains("(communication_communicating r1 f1 w4-5 h35-45) [5.000]"), "{}", r.text);
     assert!(r.text.contains("(communication_communicating r1 f2 w5-2 h55-45) [5.000]"), "{}", r.text);
 }
@@ -61,9 +81,9 @@ fn on_board_seed_achieves_both_goals_with_the_optimal_metric() {
 fn full_grid_seed_keeps_the_soft_goal_and_its_hard_variant_is_optimal() {
     let domain = read("tests/bench/gotcha/domain.pddl");
     let soft = plan(&domain, &read("tests/bench/gotcha/p00-seed.pddl"), false).unwrap();
-    assert_eq!((soft.outcome, soft.metric, soft.violated), (Some(Outcome::Exhausted), n("119.004"), 0));
+    assert_eq!((soft.outcome, soft.metric, soft.violated), (Some(Outcome::Exhausted), n("119.001"), 0));
     let hard = plan(&domain, &read("tests/bench/gotcha/p00-seed-hard.pddl"), false).unwrap();
-    assert_eq!((hard.outcome, hard.metric), (Some(Outcome::Exhausted), n("97.002")));
+    assert_eq!((hard.outcome, hard.metric), (Some(Outcome::Exhausted), n("97.001")));
 }
 
 #[test]
@@ -126,8 +146,8 @@ fn a_soft_goal_the_battery_cannot_afford_is_dropped_and_the_hard_goal_kept() {
     assert_eq!(r.violated, 1);
     assert!(r.text.contains("(communication_communicating r1 f1 w4-5 h35-45)"), "{}", r.text);
     assert!(!r.text.contains("f2"), "{}", r.text);
-    // w0-0 -> w4-5 (90), picture (2), send (5) with two separations; plus the penalty.
-    assert_eq!(r.metric, n("597.002"));
+    // w0-0 -> w4-5 (90), picture (2), send (5) one separation later; plus the penalty.
+    assert_eq!(r.metric, n("597.001"));
 }
 
 #[test]

@@ -68,6 +68,7 @@ pub struct State {
     /// Facts that timed literals change: their value depends on the time, not on the plan.
     timed: [bool; MAX_FACTS],
     changed: [Time; MAX_FACTS],
+    /// The earliest time each fact may change without disturbing the actions that read it.
     read: [Time; MAX_FACTS],
     values: [Option<Fixed>; MAX_VARS],
     var_changed: [Time; MAX_VARS],
@@ -236,9 +237,17 @@ impl State {
         let after_change = |t: Time| if t == INITIAL { Time::ZERO } else { t.plus(EPSILON) };
         let before_end = |t: Time| Time(t.0.saturating_sub(dur.0));
         let own = |f: FactId| added_at_start(f) || dels(0).iter().any(|l| l.fact() == f);
-        for &l in lits(AT_START).iter().chain(lits(OVER_ALL)) {
+        for &l in lits(AT_START) {
             if !own(l.fact()) {
                 s = s.max(after_change(self.fact_changed(l.fact())));
+            }
+        }
+        // An invariant is not read by the start happening (VAL checks it on the open interval), so it
+        // may begin at the very time its fact changes.
+        let since_change = |t: Time| if t == INITIAL { Time::ZERO } else { t };
+        for &l in lits(OVER_ALL) {
+            if !own(l.fact()) {
+                s = s.max(since_change(self.fact_changed(l.fact())));
             }
         }
         for &l in lits(AT_END) {
@@ -247,12 +256,12 @@ impl State {
             }
         }
         for &l in adds(0).iter().chain(dels(0)) {
-            s = s.max(after_change(self.fact_changed(l.fact()))).max(after_change(self.fact_read(l.fact())));
+            s = s.max(after_change(self.fact_changed(l.fact()))).max(self.fact_free(l.fact()));
         }
         for &l in adds(1).iter().chain(dels(1)) {
             if !own(l.fact()) {
                 s = s.max(before_end(after_change(self.fact_changed(l.fact()))));
-                s = s.max(before_end(after_change(self.fact_read(l.fact()))));
+                s = s.max(before_end(self.fact_free(l.fact())));
             }
         }
         let mut reads_at_start: Vec<VarId, 16> = Vec::new();
@@ -291,10 +300,16 @@ impl State {
         let e = s.plus(dur);
 
         // Apply: reads, then start effects (deletes before adds), then end effects.
-        let read_until_end = |l: &Lit| lits(OVER_ALL).contains(l) || lits(AT_END).contains(l);
-        for &l in lits(AT_START).iter().chain(lits(OVER_ALL)).chain(lits(AT_END)) {
-            let until = if read_until_end(&l) { e } else { s };
-            self.note_read(l.fact(), until, journal);
+        // What the reads leave to writers: after an at-start or at-end read, one epsilon later; after an
+        // invariant, its end itself (VAL checks it on the open interval only).
+        for &l in lits(AT_START) {
+            self.note_read(l.fact(), s.plus(EPSILON), journal);
+        }
+        for &l in lits(OVER_ALL) {
+            self.note_read(l.fact(), e, journal);
+        }
+        for &l in lits(AT_END) {
+            self.note_read(l.fact(), e.plus(EPSILON), journal);
         }
         for &v in &reads_at_start {
             self.note_var_read(v, if nums(OVER_ALL).is_empty() { s } else { e }, journal);
@@ -367,8 +382,9 @@ impl State {
         self.changed.get(usize::from(f.0)).copied().unwrap_or(INITIAL)
     }
 
-    fn fact_read(&self, f: FactId) -> Time {
-        self.read.get(usize::from(f.0)).copied().unwrap_or(INITIAL)
+    /// The earliest time another action may change `f` without disturbing its readers.
+    fn fact_free(&self, f: FactId) -> Time {
+        self.read.get(usize::from(f.0)).copied().unwrap_or(INITIAL).max(Time::ZERO)
     }
 
     fn var_changed_at(&self, v: VarId) -> Time {
@@ -395,8 +411,10 @@ impl State {
         }
     }
 
-    fn note_read(&mut self, f: FactId, until: Time, journal: &mut Journal) {
-        if self.fact_read(f) < until {
+    /// Records that `f` may not change before `free`.
+    fn note_read(&mut self, f: FactId, free: Time, journal: &mut Journal) {
+        let until = free;
+        if self.read.get(usize::from(f.0)).copied().unwrap_or(INITIAL) < until {
             self.save_fact(f, journal);
             if let Some(r) = self.read.get_mut(usize::from(f.0)) {
                 *r = until;

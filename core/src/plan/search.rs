@@ -402,7 +402,13 @@ impl Planner {
                 continue;
             }
             self.sequence = self.sequence.wrapping_add(1);
-            let entry = (est.actions, u32::MAX - self.sequence, id, a.0);
+            // Ties: newest first (depth first on plateaus) until a plan exists, then the earliest
+            // schedule first, as the makespan is what is left to improve.
+            let tie = match self.best {
+                None => u32::MAX - self.sequence,
+                Some(_) => u32::try_from(makespan.0 / 1000).unwrap_or(u32::MAX),
+            };
+            let entry = (est.actions, tie, id, a.0);
             self.open.push(entry).map_err(|_| Limit::Open)?;
             if est.helpful.binary_search(&a).is_ok() {
                 let _ = self.preferred.push(entry); // an accelerator only: full is fine
