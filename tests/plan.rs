@@ -155,3 +155,34 @@ fn a_hard_goal_the_battery_cannot_afford_has_no_plan() {
     let problem = read("domains/rover/seed.pddl").replace("(= (battery r1) 100)", "(= (battery r1) 8)");
     assert!(plan(&read("domains/rover/domain.pddl"), &problem, false).is_none());
 }
+
+/// Required concurrency: the fuse can only be mended by the light of a match, which burns 8 s.
+const MATCH_DOMAIN: &str = "(define (domain cellar) (:requirements :typing :durative-actions)
+  (:types match fuse)
+  (:predicates (unused ?m - match) (light) (handfree) (mended ?f - fuse))
+  (:durative-action light_match :parameters (?m - match) :duration (= ?duration 8)
+    :condition (at start (unused ?m))
+    :effect (and (at start (not (unused ?m))) (at start (light)) (at end (not (light)))))
+  (:durative-action mend_fuse :parameters (?f - fuse) :duration (= ?duration 5)
+    :condition (and (at start (handfree)) (over all (light)))
+    :effect (and (at start (not (handfree))) (at end (handfree)) (at end (mended ?f)))))";
+
+#[test]
+fn an_action_is_placed_inside_another_when_its_invariant_demands_it() {
+    let problem = "(define (problem p) (:domain cellar) (:objects m1 - match f1 - fuse)
+      (:init (unused m1) (handfree)) (:goal (mended f1)))";
+    let r = plan(MATCH_DOMAIN, problem, false).unwrap();
+    let light = r.plan.steps.iter().find(|s| s.action == 0).unwrap();
+    let mend = r.plan.steps.iter().find(|s| s.action == 1).unwrap();
+    assert!(light.start <= mend.start && mend.end() <= light.end(), "{}", r.text);
+    assert_eq!(r.metric, n("8"), "{}", r.text);
+}
+
+#[test]
+fn a_second_fuse_needs_a_second_match_when_one_light_is_too_short() {
+    let problem = "(define (problem p) (:domain cellar) (:objects m1 m2 - match f1 f2 - fuse)
+      (:init (unused m1) (unused m2) (handfree)) (:goal (and (mended f1) (mended f2))))";
+    let r = plan(MATCH_DOMAIN, problem, false).unwrap();
+    // One hand: the mends cannot overlap, and 5 + 5 s of mending does not fit one 8 s light.
+    assert_eq!(r.plan.steps.iter().filter(|s| s.action == 0).count(), 2, "{}", r.text);
+}

@@ -27,7 +27,8 @@ fn parse(domain: &str, problem: &str) -> Result<(), Failure> {
     let mut p = Box::new(Problem::new());
     p.parse(&psrc, &d).map_err(Failure::Parse)?;
     let mut task = Box::new(Task::new());
-    Box::new(Grounder::new()).ground(&d, &p, &mut task).map_err(Failure::Ground)
+    let mut grounder = Box::new(Grounder::new());
+    grounder.ground(&d, &p, &mut task).map_err(Failure::Ground)
 }
 
 #[test]
@@ -65,7 +66,8 @@ fn the_on_board_seed_mission_plans_in_the_default_profile() {
     let mut p = Box::new(Problem::new());
     p.parse(&psrc, &d).unwrap();
     let mut task = Box::new(Task::new());
-    Box::new(Grounder::new()).ground(&d, &p, &mut task).unwrap();
+    let mut grounder = Box::new(Grounder::new());
+    grounder.ground(&d, &p, &mut task).unwrap();
     let mut planner = Box::new(Planner::new());
     planner.start(&task).unwrap();
     // Small slices, as the agent gives it between ticks.
@@ -79,7 +81,7 @@ fn the_on_board_seed_mission_plans_in_the_default_profile() {
     assert_eq!(outcome, Outcome::Exhausted);
     assert!(slices > 1, "the search is sliced");
     let best = planner.best().unwrap();
-    assert_eq!(best.metric.to_string(), "119.004");
+    assert_eq!(best.metric.to_string(), "119.001");
     let plan = gotcha_core::plan::Plan::from_solution(&task, best);
     let report = validate(&d, &p, &plan, &mut Box::new(Validator::new())).unwrap();
     assert_eq!(report.metric, Some(best.metric));

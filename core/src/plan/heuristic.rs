@@ -177,7 +177,7 @@ impl Heuristic {
             } else if state.holds(Lit::new(fact, true)) {
                 Some(state.since(fact))
             } else {
-                None
+                state.past_window(fact).map(|(from, _)| from)
             };
             if let (Some(slot), Some(sup)) = (self.time.get_mut(f), self.supporter.get_mut(f)) {
                 *slot = t.unwrap_or(Time::MAX);

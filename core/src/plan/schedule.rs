@@ -5,6 +5,10 @@
 //! inside the windows of timed literals. Plans are therefore partially ordered by their causal and
 //! interference links only, and independent actions (two rovers) run in parallel.
 //!
+//! A fact an action holds only while it runs (added at its start, deleted at its end: a match lit)
+//! leaves a window behind: another action may be placed inside it (mending the fuse by that light),
+//! which is how required concurrency is planned.
+//!
 //! Every write is journalled, so a successor is evaluated in place and undone, not copied.
 
 use crate::limits::{MAX_FACTS, MAX_VARS};
@@ -25,7 +29,7 @@ pub const JOURNAL: usize = 128;
 
 #[derive(Clone, Copy, Debug)]
 enum Saved {
-    Fact { fact: u16, on: bool, changed: Time, read: Time },
+    Fact { fact: u16, on: bool, changed: Time, read: Time, window: (Time, Time) },
     Var { var: u16, value: Option<Fixed>, changed: Time, read: Time },
     Makespan(Time),
 }
@@ -70,6 +74,8 @@ pub struct State {
     changed: [Time; MAX_FACTS],
     /// The earliest time each fact may change without disturbing the actions that read it.
     read: [Time; MAX_FACTS],
+    /// For a false fact that an action held only while it ran, that interval (`INITIAL` when none).
+    window: [(Time, Time); MAX_FACTS],
     values: [Option<Fixed>; MAX_VARS],
     var_changed: [Time; MAX_VARS],
     var_read: [Time; MAX_VARS],
@@ -89,6 +95,7 @@ impl State {
             on: [false; MAX_FACTS],
             timed: [false; MAX_FACTS],
             changed: [INITIAL; MAX_FACTS],
+            window: [(INITIAL, INITIAL); MAX_FACTS],
             read: [INITIAL; MAX_FACTS],
             values: [None; MAX_VARS],
             var_changed: [INITIAL; MAX_VARS],
@@ -110,6 +117,7 @@ impl State {
             }
         }
         self.changed.iter_mut().take(n).for_each(|t| *t = INITIAL);
+        self.window.iter_mut().take(n).for_each(|w| *w = (INITIAL, INITIAL));
         self.read.iter_mut().take(n).for_each(|t| *t = INITIAL);
         for (slot, init) in self.values.iter_mut().zip(task.init_values.iter()) {
             *slot = *init;
@@ -125,6 +133,20 @@ impl State {
     pub fn holds(&self, lit: Lit) -> bool {
         let i = usize::from(lit.fact().0);
         self.timed.get(i).copied().unwrap_or(false) || self.on.get(i).copied().unwrap_or(false) == lit.positive()
+    }
+
+    /// For a false fact, the interval it last held (its adder's time to its deleter's).
+    pub fn past_window(&self, f: FactId) -> Option<(Time, Time)> {
+        let i = usize::from(f.0);
+        match (self.on.get(i), self.window.get(i)) {
+            (Some(false), Some(&(from, until))) if until != INITIAL => Some((from.max(Time::ZERO), until)),
+            _ => None,
+        }
+    }
+
+    /// Whether `lit` holds now, or (positive) held in a past window an action could still be placed in.
+    fn available(&self, lit: Lit) -> bool {
+        self.holds(lit) || (lit.positive() && self.past_window(lit.fact()).is_some())
     }
 
     /// Whether timed literals change fact `f`.
@@ -178,7 +200,7 @@ impl State {
     pub fn may_apply(&self, task: &Task, a: ActionId) -> bool {
         let Some(act) = task.action(a) else { return false };
         let lits = |i: usize| act.pre.get(i).map_or(&[][..], |s| s.of(&task.lits));
-        if !lits(AT_START).iter().all(|&l| self.holds(l)) {
+        if !lits(AT_START).iter().all(|&l| self.available(l)) {
             return false;
         }
         let adds = act.add[0].of(&task.lits);
@@ -187,7 +209,7 @@ impl State {
         let deleted = |f: FactId| dels.iter().any(|l| l.fact() == f) && !added(f);
         [OVER_ALL, AT_END].into_iter().flat_map(lits).all(|&l| {
             if l.positive() {
-                added(l.fact()) || (self.holds(l) && !deleted(l.fact()))
+                added(l.fact()) || (self.available(l) && !deleted(l.fact()))
             } else {
                 deleted(l.fact()) || (self.holds(l) && !added(l.fact()))
             }
@@ -237,8 +259,14 @@ impl State {
         let after_change = |t: Time| if t == INITIAL { Time::ZERO } else { t.plus(EPSILON) };
         let before_end = |t: Time| Time(t.0.saturating_sub(dur.0));
         let own = |f: FactId| added_at_start(f) || dels(0).iter().any(|l| l.fact() == f);
+        // Conditions met only in a past window bound the start from above too.
+        let mut latest = Time::MAX;
+        let in_window = |l: &Lit| if self.holds(*l) { None } else { self.past_window(l.fact()) };
         for &l in lits(AT_START) {
-            if !own(l.fact()) {
+            if let Some((from, until)) = in_window(&l) {
+                s = s.max(from.plus(EPSILON));
+                latest = latest.min(Time(until.0.saturating_sub(EPSILON.0)));
+            } else if !own(l.fact()) {
                 s = s.max(after_change(self.fact_changed(l.fact())));
             }
         }
@@ -246,12 +274,24 @@ impl State {
         // may begin at the very time its fact changes.
         let since_change = |t: Time| if t == INITIAL { Time::ZERO } else { t };
         for &l in lits(OVER_ALL) {
-            if !own(l.fact()) {
+            if own(l.fact()) {
+                continue;
+            }
+            if let Some((from, until)) = in_window(&l) {
+                s = s.max(from);
+                latest = latest.min(before_end(until));
+            } else {
                 s = s.max(since_change(self.fact_changed(l.fact())));
             }
         }
         for &l in lits(AT_END) {
-            if !own(l.fact()) {
+            if own(l.fact()) {
+                continue;
+            }
+            if let Some((from, until)) = in_window(&l) {
+                s = s.max(before_end(from.plus(EPSILON)));
+                latest = latest.min(before_end(Time(until.0.saturating_sub(EPSILON.0))));
+            } else {
                 s = s.max(before_end(after_change(self.fact_changed(l.fact()))));
             }
         }
@@ -297,6 +337,9 @@ impl State {
             }
         }
         let s = self.fit_windows(task, act, s, dur)?;
+        if s > latest {
+            return Err(NotApplicable::Window);
+        }
         let e = s.plus(dur);
 
         // Apply: reads, then start effects (deletes before adds), then end effects.
@@ -326,6 +369,11 @@ impl State {
         self.write_values(&start_updates, s, journal);
         for &l in dels(1) {
             self.write_fact(l.fact(), false, e, journal);
+            if added_at_start(l.fact())
+                && let Some(w) = self.window.get_mut(usize::from(l.fact().0))
+            {
+                *w = (s, e); // held only while this action ran: others may run inside
+            }
         }
         for &l in adds(1) {
             self.write_fact(l.fact(), true, e, journal);
@@ -397,8 +445,10 @@ impl State {
 
     fn save_fact(&self, f: FactId, journal: &mut Journal) {
         let i = usize::from(f.0);
-        if let (Some(&on), Some(&changed), Some(&read)) = (self.on.get(i), self.changed.get(i), self.read.get(i)) {
-            save(journal, Saved::Fact { fact: f.0, on, changed, read });
+        if let (Some(&on), Some(&changed), Some(&read), Some(&window)) =
+            (self.on.get(i), self.changed.get(i), self.read.get(i), self.window.get(i))
+        {
+            save(journal, Saved::Fact { fact: f.0, on, changed, read, window });
         }
     }
 
@@ -434,7 +484,12 @@ impl State {
     fn write_fact(&mut self, f: FactId, on: bool, at: Time, journal: &mut Journal) {
         self.save_fact(f, journal);
         let i = usize::from(f.0);
-        if let (Some(o), Some(c), Some(r)) = (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i)) {
+        if let (Some(o), Some(c), Some(r), Some(w)) =
+            (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i), self.window.get_mut(i))
+        {
+            if on {
+                *w = (INITIAL, INITIAL);
+            }
             *o = on;
             *c = at;
             *r = (*r).max(at);
@@ -482,12 +537,12 @@ impl State {
     pub fn undo(&mut self, journal: &mut Journal) -> bool {
         while let Some(s) = journal.saved.pop() {
             match s {
-                Saved::Fact { fact, on, changed, read } => {
+                Saved::Fact { fact, on, changed, read, window } => {
                     let i = usize::from(fact);
-                    if let (Some(o), Some(c), Some(r)) =
-                        (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i))
+                    if let (Some(o), Some(c), Some(r), Some(w)) =
+                        (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i), self.window.get_mut(i))
                     {
-                        (*o, *c, *r) = (on, changed, read);
+                        (*o, *c, *r, *w) = (on, changed, read, window);
                     }
                 }
                 Saved::Var { var, value, changed, read } => {
