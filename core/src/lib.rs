@@ -11,6 +11,7 @@ pub mod limits;
 pub mod num;
 pub mod pddl;
 pub mod plan;
+pub mod stn;
 pub mod task;
 pub mod time;
 

@@ -41,6 +41,7 @@ mod profile {
     pub const OPEN: usize = 2048;
     pub const STATE_ATOMS: usize = 1024;
     pub const STATE_FLUENTS: usize = 1024;
+    pub const TIME_POINTS: usize = 64;
 }
 
 #[cfg(feature = "large")]
@@ -76,6 +77,7 @@ mod profile {
     pub const OPEN: usize = 1 << 23;
     pub const STATE_ATOMS: usize = 16384;
     pub const STATE_FLUENTS: usize = 16384;
+    pub const TIME_POINTS: usize = 512;
 }
 
 /// Declared types, `object` included.
@@ -137,6 +139,10 @@ pub const MAX_STATE_ATOMS: usize = profile::STATE_ATOMS;
 /// Ground fluents the plan validator tracks: the initial values and every fluent an effect assigns.
 pub const MAX_STATE_FLUENTS: usize = profile::STATE_FLUENTS;
 
+/// Time points of a simple temporal network, its origin included. The network stores an N x N distance
+/// matrix of `i64`, so it costs 8 N^2 bytes (32 KiB at 64, 2 MiB at 512) and a closure O(N^3) time.
+pub const MAX_TIME_POINTS: usize = profile::TIME_POINTS;
+
 /// Parameters of one predicate, function or action (and so arguments of one atom).
 pub const MAX_ARITY: usize = 8;
 /// Nesting of parentheses inside one condition, effect or expression; bounds the parser's recursion.
@@ -175,6 +181,7 @@ pub enum Limit {
     PlanSteps,
     StateAtoms,
     StateFluents,
+    TimePoints,
     Nodes,
     Open,
     Arity,
@@ -214,6 +221,7 @@ impl Limit {
             Limit::PlanSteps => "MAX_PLAN_STEPS",
             Limit::StateAtoms => "MAX_STATE_ATOMS",
             Limit::StateFluents => "MAX_STATE_FLUENTS",
+            Limit::TimePoints => "MAX_TIME_POINTS",
             Limit::Nodes => "MAX_NODES",
             Limit::Open => "MAX_OPEN",
             Limit::Arity => "MAX_ARITY",
@@ -253,6 +261,7 @@ impl Limit {
             Limit::PlanSteps => MAX_PLAN_STEPS,
             Limit::StateAtoms => MAX_STATE_ATOMS,
             Limit::StateFluents => MAX_STATE_FLUENTS,
+            Limit::TimePoints => MAX_TIME_POINTS,
             Limit::Nodes => MAX_NODES,
             Limit::Open => MAX_OPEN,
             Limit::Arity => MAX_ARITY,
@@ -293,3 +302,4 @@ const _: () = assert!(MAX_LINEAR_TERMS <= u16::MAX as usize);
 const _: () = assert!(MAX_PLAN_STEPS <= u16::MAX as usize);
 const _: () = assert!(MAX_STATE_ATOMS < u16::MAX as usize);
 const _: () = assert!(MAX_STATE_FLUENTS < u16::MAX as usize);
+const _: () = assert!(MAX_TIME_POINTS < u16::MAX as usize);

@@ -9,6 +9,7 @@ use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::Plan;
 use gotcha_core::plan::search::Planner;
 use gotcha_core::plan::validate::Validator;
+use gotcha_core::stn::Stn;
 use gotcha_core::task::Task;
 
 /// Every top-level static structure, by the name its row gives in backticks.
@@ -20,6 +21,7 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("plan::search::Planner", size_of::<Planner>()),
     ("plan::Plan", size_of::<Plan>()),
     ("plan::validate::Validator", size_of::<Validator>()),
+    ("stn::Stn", size_of::<Stn>()),
 ];
 
 /// (type, budgeted bytes) of each structure row, and the total row's bytes.
