@@ -112,19 +112,29 @@ fn plan_options(args: &[&str]) -> Option<planning::Options> {
     Some(options)
 }
 
+/// Parses a domain and a problem, or renders the first error.
+fn parse_pair<'s>(
+    domain_path: &str,
+    domain_src: &'s str,
+    problem_path: &str,
+    problem_src: &'s str,
+) -> Result<(Box<Domain<'s>>, Box<Problem<'s>>), ExitCode> {
+    let mut domain = Box::new(Domain::new());
+    let mut problem = Box::new(Problem::new());
+    domain.parse(domain_src).map_err(|e| report(domain_path, domain_src, &e))?;
+    problem.parse(problem_src, &domain).map_err(|e| report(problem_path, problem_src, &e))?;
+    Ok((domain, problem))
+}
+
 fn run_plan(domain_path: &str, problem_path: &str, options: planning::Options) -> ExitCode {
     let (domain_src, problem_src) = match (read(domain_path), read(problem_path)) {
         (Ok(d), Ok(p)) => (d, p),
         (Err(code), _) | (_, Err(code)) => return code,
     };
-    let mut domain = Box::new(Domain::new());
-    let mut problem = Box::new(Problem::new());
-    if let Err(e) = domain.parse(&domain_src) {
-        return report(domain_path, &domain_src, &e);
-    }
-    if let Err(e) = problem.parse(&problem_src, &domain) {
-        return report(problem_path, &problem_src, &e);
-    }
+    let (domain, problem) = match parse_pair(domain_path, &domain_src, problem_path, &problem_src) {
+        Ok(pair) => pair,
+        Err(code) => return code,
+    };
     let run = match planning::run(&domain, &problem, options) {
         Ok(run) => run,
         Err(e) => {
@@ -161,14 +171,10 @@ fn run_validate(domain_path: &str, problem_path: &str, plan_path: &str) -> ExitC
         (Ok(d), Ok(p), Ok(t)) => (d, p, t),
         (Err(code), _, _) | (_, Err(code), _) | (_, _, Err(code)) => return code,
     };
-    let mut domain = Box::new(Domain::new());
-    let mut problem = Box::new(Problem::new());
-    if let Err(e) = domain.parse(&domain_src) {
-        return report(domain_path, &domain_src, &e);
-    }
-    if let Err(e) = problem.parse(&problem_src, &domain) {
-        return report(problem_path, &problem_src, &e);
-    }
+    let (domain, problem) = match parse_pair(domain_path, &domain_src, problem_path, &problem_src) {
+        Ok(pair) => pair,
+        Err(code) => return code,
+    };
     let plan = match Plan::parse(&plan_src, &domain, &problem) {
         Ok(plan) => Box::new(plan),
         Err(e) => {

@@ -38,6 +38,8 @@ const TABLE: usize = (2 * MAX_NODES).next_power_of_two();
 struct Node {
     parent: u32,
     action: u16,
+    /// Actions from the initial state (a node deeper than a plan can be is never made).
+    depth: u16,
     /// Where the action was placed (kept so a plan is read off the nodes, without a replay).
     placement: Placement,
     makespan: Time,
@@ -362,7 +364,11 @@ impl Planner {
             return Ok(());
         }
         let id = u32::try_from(self.nodes.len()).map_err(|_| Limit::Nodes)?;
-        self.nodes.push(Node { parent, action, placement, makespan, hash }).map_err(|_| Limit::Nodes)?;
+        let depth = self.node(parent).map_or(0, |p| p.depth + 1);
+        if usize::from(depth) > MAX_PLAN_STEPS {
+            return Ok(()); // longer than any plan this profile holds: a dead branch, not a failure
+        }
+        self.nodes.push(Node { parent, action, depth, placement, makespan, hash }).map_err(|_| Limit::Nodes)?;
         self.loaded = id;
         self.remember(id, hash);
         if self.is_goal(task) {
