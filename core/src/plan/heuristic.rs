@@ -162,11 +162,13 @@ impl Heuristic {
         Ok(())
     }
 
-    /// Evaluates `state`.
+    /// Evaluates `state`. With `timed`, the facts true in the state hold from when they last changed,
+    /// so the relaxed plan follows the schedule and its makespan bound is tight; without, they hold from
+    /// time 0 (FF's classical relaxation), a steadier guide while no plan is known yet.
     ///
     /// # Errors
     /// [`Limit::TaskLits`] if the queue overflows.
-    pub fn evaluate(&mut self, task: &Task, state: &State) -> Result<Estimate, Limit> {
+    pub fn evaluate(&mut self, task: &Task, state: &State, timed: bool) -> Result<Estimate, Limit> {
         let nf = task.facts.len();
         let na = task.actions.len();
         self.queue.clear();
@@ -175,7 +177,7 @@ impl Heuristic {
             let t = if state.is_timed(fact) {
                 first_true(task, fact)
             } else if state.holds(Lit::new(fact, true)) {
-                Some(state.since(fact))
+                Some(if timed { state.since(fact) } else { Time::ZERO })
             } else {
                 state.past_window(fact).map(|(from, _)| from)
             };

@@ -265,7 +265,16 @@ impl Planner {
                     }
                 }
             };
+            let first = self.best.is_none();
             let result = self.pop(task, parent, action);
+            if first && self.best.is_some() && result.is_ok() {
+                // The first plan: search again from the start with the timed heuristic, which follows
+                // the schedule, pruning by this plan.
+                if let Err(limit) = self.switch(task, Mode::BestFirst) {
+                    return self.finish(Outcome::LimitReached(limit));
+                }
+                continue;
+            }
             if let Err(limit) = result {
                 // A pool ran out: a restart frees it for the next search, if there is one.
                 let Some(mode) = self.next_mode() else { return self.finish(Outcome::LimitReached(limit)) };
@@ -374,7 +383,7 @@ impl Planner {
         if self.is_goal(task) {
             self.record(task, id);
         }
-        let est: Estimate = self.heuristic.evaluate(task, &self.state)?;
+        let est: Estimate = self.heuristic.evaluate(task, &self.state, self.best.is_some())?;
         if est.dead_end || self.pruned(task, makespan.max(est.makespan), est.forgone) {
             return Ok(());
         }
