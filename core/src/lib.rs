@@ -5,6 +5,7 @@
 #![no_std]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
 
+pub mod flex;
 pub mod ground;
 pub mod hash;
 pub mod limits;
@@ -14,6 +15,7 @@ pub mod plan;
 pub mod stn;
 pub mod task;
 pub mod time;
+pub mod timeline;
 
 /// Types whose all-zero bit pattern is a valid, empty value (what `new()` returns, up to fields that
 /// `clear()` resets anyway). Large structures are then placed in zeroed memory (`.bss`, a buffer the C

@@ -142,6 +142,11 @@ pub const MAX_STATE_FLUENTS: usize = profile::STATE_FLUENTS;
 /// Time points of a simple temporal network, its origin included. The network stores an N x N distance
 /// matrix of `i64`, so it costs 8 N^2 bytes (32 KiB at 64, 2 MiB at 512) and a closure O(N^3) time.
 pub const MAX_TIME_POINTS: usize = profile::TIME_POINTS;
+/// Accesses to facts and variables a flexible plan is built from (`crate::flex`): 16 per time point on
+/// average (a plan's steps have at most `MAX_TIME_POINTS - 1` points), plus the timed literals.
+pub const MAX_PLAN_ACCESSES: usize = 16 * MAX_TIME_POINTS + MAX_TIMED_LITERALS;
+/// Lines of a timeline mapping (`crate::timeline`): actions mapped to a timeline and state.
+pub const MAX_TIMELINE_ENTRIES: usize = MAX_ACTIONS;
 
 /// Parameters of one predicate, function or action (and so arguments of one atom).
 pub const MAX_ARITY: usize = 8;
@@ -182,6 +187,8 @@ pub enum Limit {
     StateAtoms,
     StateFluents,
     TimePoints,
+    PlanAccesses,
+    TimelineEntries,
     Nodes,
     Open,
     Arity,
@@ -222,6 +229,8 @@ impl Limit {
             Limit::StateAtoms => "MAX_STATE_ATOMS",
             Limit::StateFluents => "MAX_STATE_FLUENTS",
             Limit::TimePoints => "MAX_TIME_POINTS",
+            Limit::PlanAccesses => "MAX_PLAN_ACCESSES",
+            Limit::TimelineEntries => "MAX_TIMELINE_ENTRIES",
             Limit::Nodes => "MAX_NODES",
             Limit::Open => "MAX_OPEN",
             Limit::Arity => "MAX_ARITY",
@@ -262,6 +271,8 @@ impl Limit {
             Limit::StateAtoms => MAX_STATE_ATOMS,
             Limit::StateFluents => MAX_STATE_FLUENTS,
             Limit::TimePoints => MAX_TIME_POINTS,
+            Limit::PlanAccesses => MAX_PLAN_ACCESSES,
+            Limit::TimelineEntries => MAX_TIMELINE_ENTRIES,
             Limit::Nodes => MAX_NODES,
             Limit::Open => MAX_OPEN,
             Limit::Arity => MAX_ARITY,

@@ -4,6 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 use core::mem::size_of;
+use gotcha_core::flex::{FlexScratch, FlexiblePlan};
 use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::Plan;
@@ -11,6 +12,7 @@ use gotcha_core::plan::search::Planner;
 use gotcha_core::plan::validate::Validator;
 use gotcha_core::stn::Stn;
 use gotcha_core::task::Task;
+use gotcha_core::timeline::{Mapping, Tokens};
 
 /// Every top-level static structure, by the name its row gives in backticks.
 const STRUCTURES: &[(&str, usize)] = &[
@@ -22,6 +24,10 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("plan::Plan", size_of::<Plan>()),
     ("plan::validate::Validator", size_of::<Validator>()),
     ("stn::Stn", size_of::<Stn>()),
+    ("flex::FlexScratch", size_of::<FlexScratch>()),
+    ("flex::FlexiblePlan", size_of::<FlexiblePlan>()),
+    ("timeline::Mapping", size_of::<Mapping>()),
+    ("timeline::Tokens", size_of::<Tokens>()),
 ];
 
 /// (type, budgeted bytes) of each structure row, and the total row's bytes.

@@ -9,9 +9,10 @@ use std::time::Instant;
 
 const USAGE: &str = "usage:
   gotcha check DOMAIN [PROBLEM]   parse PDDL and print a summary, or the error with its file:line:col
-  gotcha plan DOMAIN PROBLEM [--time-limit S] [--first] [--trace]
+  gotcha plan DOMAIN PROBLEM [--time-limit S] [--first] [--trace] [--timelines MAPFILE]
                                   plan (improving the metric until S seconds, default 10, or stop at the
-                                  first plan) and print it in IPC format with its metric
+                                  first plan) and print it in IPC format with its metric; with a mapping
+                                  (e.g. domains/rover/timelines.txt), also the flexible timeline plan
   gotcha validate DOMAIN PROBLEM PLAN
                                   check a plan in IPC format as VAL does (-t 0.001) and print its
                                   makespan, metric and violated preferences, or why it is invalid
@@ -27,7 +28,7 @@ fn main() -> ExitCode {
         ["check", domain] => run_check(domain, None),
         ["check", domain, problem] => run_check(domain, Some(problem)),
         ["plan", domain, problem, rest @ ..] => match plan_options(rest) {
-            Some(options) => run_plan(domain, problem, options),
+            Some((options, timelines)) => run_plan(domain, problem, options, timelines),
             None => {
                 eprintln!("{USAGE}");
                 ExitCode::from(2)
@@ -95,13 +96,15 @@ fn run_check(domain_path: &str, problem_path: Option<&str>) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-fn plan_options(args: &[&str]) -> Option<planning::Options> {
+fn plan_options<'a>(args: &[&'a str]) -> Option<(planning::Options, Option<&'a str>)> {
     let mut options = planning::Options::default();
+    let mut timelines = None;
     let mut rest = args.iter();
     while let Some(&arg) = rest.next() {
         match arg {
             "--first" => options.first = true,
             "--trace" => options.trace = true,
+            "--timelines" => timelines = Some(*rest.next()?),
             "--time-limit" => {
                 let secs: f64 = rest.next()?.parse().ok().filter(|s: &f64| *s > 0.0)?;
                 options.time_limit = std::time::Duration::from_secs_f64(secs);
@@ -109,7 +112,7 @@ fn plan_options(args: &[&str]) -> Option<planning::Options> {
             _ => return None,
         }
     }
-    Some(options)
+    Some((options, timelines))
 }
 
 /// Parses a domain and a problem, or renders the first error.
@@ -126,10 +129,14 @@ fn parse_pair<'s>(
     Ok((domain, problem))
 }
 
-fn run_plan(domain_path: &str, problem_path: &str, options: planning::Options) -> ExitCode {
+fn run_plan(domain_path: &str, problem_path: &str, options: planning::Options, timelines: Option<&str>) -> ExitCode {
     let (domain_src, problem_src) = match (read(domain_path), read(problem_path)) {
         (Ok(d), Ok(p)) => (d, p),
         (Err(code), _) | (_, Err(code)) => return code,
+    };
+    let mapping = match timelines.map(read).transpose() {
+        Ok(m) => m,
+        Err(code) => return code,
     };
     let (domain, problem) = match parse_pair(domain_path, &domain_src, problem_path, &problem_src) {
         Ok(pair) => pair,
@@ -151,10 +158,19 @@ fn run_plan(domain_path: &str, problem_path: &str, options: planning::Options) -
         secs(run.first_at),
         secs(run.best_at)
     );
-    match run.best {
+    match &run.best {
         Some((plan, metric)) => {
             print!("{}", plan.display(&domain, &problem));
             println!("; metric {metric}");
+            if let (Some(path), Some(text)) = (timelines, &mapping) {
+                match planning::timelines(&domain, &problem, &run, text) {
+                    Ok(tokens) => print!("{tokens}"),
+                    Err(e) => {
+                        eprintln!("{path}: {e}");
+                        return ExitCode::FAILURE;
+                    }
+                }
+            }
             ExitCode::SUCCESS
         }
         None => {

@@ -5,7 +5,7 @@ use gotcha_core::ground::{GroundError, Grounder};
 use gotcha_core::num::Fixed;
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::Plan;
-use gotcha_core::plan::search::{Outcome, Planner, Progress};
+use gotcha_core::plan::search::{Outcome, Planner, Progress, Solution};
 use gotcha_core::task::Task;
 use std::time::{Duration, Instant};
 
@@ -42,6 +42,9 @@ pub struct Run {
     pub generated: u32,
     /// Bytes of the planner's and task's working memory (fixed by the capacity profile).
     pub memory: usize,
+    /// The grounded task and the best solution in its terms (for the flexible plan).
+    pub task: Box<Task>,
+    pub solution: Option<Solution>,
 }
 
 /// Plans `problem` of `domain`.
@@ -63,6 +66,8 @@ pub fn run(domain: &Domain<'_>, problem: &Problem<'_>, options: Options) -> Resu
         expanded: 0,
         generated: 0,
         memory: size_of::<Planner>() + size_of::<Task>(),
+        task: boxed(),
+        solution: None,
     };
     let mut best_metric: Option<Fixed> = None;
     let mut track = |planner: &Planner, run: &mut Run| {
@@ -93,8 +98,52 @@ pub fn run(domain: &Domain<'_>, problem: &Problem<'_>, options: Options) -> Resu
     planner.polish(&task);
     if let Some(sol) = planner.best() {
         run.best = Some((Plan::from_solution(&task, sol), sol.metric));
+        run.solution = Some(sol.clone());
     }
     run.expanded = planner.expanded;
     run.generated = planner.generated;
+    run.task = task;
     Ok(run)
+}
+
+/// The flexible timeline plan of a run's best solution, one line per token, sorted by timeline then
+/// earliest start: `Camera.TakingPicture(f2) start [70.000, 70.000] end [72.000, 72.000] duration [2.000, 2.000]`.
+/// The network's horizon is the plan's makespan; durations are the planned ones.
+///
+/// # Errors
+/// The mapping's error (with its line), or why the network could not be built.
+pub fn timelines(domain: &Domain<'_>, problem: &Problem<'_>, run: &Run, mapping: &str) -> Result<String, String> {
+    use gotcha_core::flex::{self, FlexScratch};
+    use gotcha_core::plan::Seconds;
+    use gotcha_core::stn::Stn;
+    use gotcha_core::timeline::{self, Mapping, Tokens};
+    use std::fmt::Write;
+    let mapping = Mapping::parse(mapping).map_err(|e| e.to_string())?;
+    mapping.check(domain).map_err(|e| e.to_string())?;
+    let (Some(solution), Some((plan, _))) = (&run.solution, &run.best) else { return Ok(String::new()) };
+    let mut stn: Box<Stn> = boxed();
+    let flexible = flex::build(&run.task, solution, solution.makespan, &mut stn, &mut boxed::<FlexScratch>())
+        .map_err(|e| e.to_string())?;
+    let mut tokens: Box<Tokens> = Box::default();
+    timeline::tokens(&mapping, domain, plan, &flexible, &stn, &mut tokens).map_err(|e| e.to_string())?;
+    let mut out = String::new();
+    for t in tokens.iter() {
+        let Some(entry) = mapping.entries.get(usize::from(t.entry)) else { continue };
+        let args: Vec<&str> = t.args.iter().map(|&o| problem.object_name(domain, o)).collect();
+        let w = &t.window;
+        let _ = writeln!(
+            out,
+            "{}.{}({}) start [{}, {}] end [{}, {}] duration [{}, {}]",
+            entry.timeline,
+            entry.state,
+            args.join(", "),
+            Seconds(w.start.0.0),
+            Seconds(w.start.1.0),
+            Seconds(w.end.0.0),
+            Seconds(w.end.1.0),
+            Seconds(w.duration.0.0),
+            Seconds(w.duration.1.0),
+        );
+    }
+    Ok(out)
 }
