@@ -109,6 +109,8 @@ pub struct Planner {
     path: Vec<u16, MAX_PLAN_STEPS>,
     /// The node whose state `state` holds.
     loaded: u32,
+    /// The node `journal` restores when undone: the parent of the last application.
+    undo_to: u32,
     best: Option<Solution>,
     finished: Option<Outcome>,
     pub expanded: u32,
@@ -145,6 +147,7 @@ impl Planner {
             successors: Successors::new(),
             path: Vec::new(),
             loaded: NO_PARENT,
+            undo_to: NO_PARENT,
             best: None,
             finished: None,
             expanded: 0,
@@ -178,6 +181,7 @@ impl Planner {
         self.best_estimate = u32::MAX;
         self.table.iter_mut().for_each(|s| *s = 0);
         self.state.reset(task);
+        self.undo_to = NO_PARENT;
         self.loaded = NO_PARENT;
         let placement = Placement { start: Time::ZERO, duration: crate::time::Duration::ZERO };
         self.admit(task, NO_PARENT, 0, placement)
@@ -211,6 +215,8 @@ impl Planner {
     /// do not apply, if it reaches the goals.
     fn replay(&mut self, task: &Task, actions: &[ActionId]) -> Option<Solution> {
         self.state.reset(task);
+        self.loaded = NO_PARENT;
+        self.undo_to = NO_PARENT;
         let mut sol = Solution::default();
         for &a in actions {
             self.journal.clear();
@@ -313,11 +319,20 @@ impl Planner {
         if n == self.loaded {
             return Ok(());
         }
+        // A sibling of the last successor tried: undo that successor's action.
+        if n == self.undo_to && n != NO_PARENT {
+            self.undo_to = NO_PARENT;
+            if self.state.undo(&mut self.journal) {
+                self.loaded = n;
+                return Ok(());
+            }
+        }
         let node = *self.node(n).ok_or(Limit::Nodes)?;
         if node.parent == self.loaded && node.parent != NO_PARENT {
             self.journal.clear();
             self.state.apply(task, ActionId(node.action), &mut self.journal).map_err(|_| Limit::Nodes)?;
             self.loaded = n;
+            self.undo_to = node.parent;
             return Ok(());
         }
         self.path.clear();
@@ -335,6 +350,7 @@ impl Planner {
             self.state.apply(task, ActionId(a), &mut self.journal).map_err(|_| Limit::Nodes)?;
         }
         self.loaded = n;
+        self.undo_to = node.parent;
         Ok(())
     }
 
@@ -347,9 +363,12 @@ impl Planner {
         }
         self.load(task, parent)?;
         self.journal.clear();
+        self.undo_to = NO_PARENT;
         let Ok(placement) = self.state.apply(task, ActionId(action), &mut self.journal) else { return Ok(()) };
-        // The state is now the child's, whatever happens next; `admit` names it.
+        // The state is now the child's, whatever happens next (`admit` names it); undoing the journal
+        // gives the parent back for its next successor.
         self.loaded = NO_PARENT;
+        self.undo_to = parent;
         self.admit(task, parent, action, placement)
     }
 
@@ -522,8 +541,8 @@ impl Planner {
     }
 }
 
-/// Finds the actions worth testing in a state: those whose first positive at-start condition holds
-/// (indexed once per task), and those without one.
+/// Finds the actions worth testing in a state: those whose indexing condition is available (indexed
+/// once per task, see `first_condition`), and those without one.
 struct Successors {
     /// Actions by their first positive at-start fact: `by_fact[start[f]..start[f + 1]]`.
     start: [u32; crate::limits::MAX_FACTS + 1],
@@ -543,9 +562,18 @@ impl Successors {
         }
     }
 
+    /// A positive fact condition every state allowing the action must make available: at start, or
+    /// over all or at end when its own start does not add it.
     fn first_condition(task: &Task, a: usize) -> Option<crate::task::FactId> {
+        use crate::task::{AT_END, AT_START, OVER_ALL};
         let act = task.actions.get(a)?;
-        act.pre[crate::task::AT_START].of(&task.lits).iter().find(|l| l.positive()).map(|l| l.fact())
+        let own = act.add[0].of(&task.lits);
+        let at_start = act.pre[AT_START].of(&task.lits).iter().find(|l| l.positive());
+        let later = [OVER_ALL, AT_END]
+            .into_iter()
+            .flat_map(|i| act.pre.get(i).map_or(&[][..], |s| s.of(&task.lits)))
+            .find(|l| l.positive() && !own.iter().any(|o| o.fact() == l.fact()));
+        at_start.or(later).map(|l| l.fact())
     }
 
     fn prepare(&mut self, task: &Task) -> Result<(), Limit> {
@@ -590,7 +618,8 @@ impl Successors {
         self.found.clear();
         let _ = self.found.extend_from_slice(&self.unconditioned);
         for f in 0..task.facts.len() {
-            if !state.holds(crate::task::Lit::new(crate::task::FactId(f as u16), true)) {
+            let fact = crate::task::FactId(f as u16);
+            if !state.holds(crate::task::Lit::new(fact, true)) && state.past_window(fact).is_none() {
                 continue;
             }
             let from = self.start.get(f).copied().unwrap_or(0) as usize;
