@@ -1,7 +1,8 @@
 //! gotcha-core: the flight part of the gotcha autonomous controller (GOTCHA, Ocón et al.).
 //!
 //! `no_std`, no allocator: every capacity is a constant of [`limits`], every failure a typed error.
-//! Pipeline: [`pddl`] (parse) -> ground -> plan -> STN -> timelines -> agent.
+//! Pipeline: [`pddl`] (parse) -> [`ground`] into a [`task::Task`] -> [`plan`] (search, validate) ->
+//! [`flex`] (plan -> [`stn`]) -> [`timeline`] tokens -> the agent (to come).
 #![no_std]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
 
@@ -22,6 +23,7 @@ pub mod timeline;
 /// caller provides, a zeroed heap block) instead of being built on a small stack and moved.
 ///
 /// # Safety
-/// Implementors guarantee that every field is an integer, a bool, an array of those, an enum whose
-/// zero discriminant exists, or a `heapless::Vec` (empty at length 0), recursively; no references.
+/// Implementors guarantee that every field is an integer, a bool, an array of those, an enum for which
+/// discriminant 0 exists (so zero is *a* valid value, not necessarily `None`), or a heapless container
+/// (empty at length 0), recursively; no references.
 pub unsafe trait Zeroable {}
