@@ -6,6 +6,7 @@
 #![no_std]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
 
+pub mod dispatch;
 pub mod flex;
 pub mod ground;
 pub mod hash;

@@ -24,6 +24,7 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("plan::Plan", size_of::<Plan>()),
     ("plan::validate::Validator", size_of::<Validator>()),
     ("stn::Stn", size_of::<Stn>()),
+    ("dispatch::Dispatcher", size_of::<gotcha_core::dispatch::Dispatcher>()),
     ("flex::FlexScratch", size_of::<FlexScratch>()),
     ("flex::FlexiblePlan", size_of::<FlexiblePlan>()),
     ("timeline::Mapping", size_of::<Mapping>()),

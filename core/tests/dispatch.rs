@@ -1,0 +1,70 @@
+//! Dispatching the seed mission's flexible plan: what is due, what an observation moves, and what a
+//! violated or missed bound looks like (the Planning Reactor's cues to re-plan).
+#![cfg(not(feature = "large"))]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
+
+use gotcha_core::dispatch::{DispatchError, Dispatcher, Happening, Status};
+use gotcha_core::flex::{self, FlexScratch};
+use gotcha_core::ground::Grounder;
+use gotcha_core::pddl::{Domain, Problem};
+use gotcha_core::plan::search::{Planner, Progress};
+use gotcha_core::stn::Stn;
+use gotcha_core::task::Task;
+use gotcha_core::time::{Duration, Time};
+
+fn read(rel: &str) -> String {
+    std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)).unwrap()
+}
+
+fn s(x: i64) -> Time {
+    Time(x * 1_000_000)
+}
+
+#[test]
+fn observations_tighten_the_plan_and_late_ones_are_refused() {
+    let (dsrc, psrc) = (read("domains/rover/domain.pddl"), read("domains/rover/seed.pddl"));
+    let mut d = Box::new(Domain::new());
+    d.parse(&dsrc).unwrap();
+    let mut p = Box::new(Problem::new());
+    p.parse(&psrc, &d).unwrap();
+    let mut task = Box::new(Task::new());
+    Box::new(Grounder::new()).ground(&d, &p, &mut task).unwrap();
+    let mut planner = Box::new(Planner::new());
+    planner.start(&task).unwrap();
+    while !matches!(planner.step(&task, 16), Progress::Done(_)) {}
+    planner.polish(&task);
+    let solution = planner.best().unwrap().clone();
+    assert_eq!(solution.metric.to_string(), "119.001");
+    let mut stn = Box::new(Stn::new());
+    let plan = flex::build(&task, &solution, solution.makespan, &mut stn, &mut Box::new(FlexScratch::new())).unwrap();
+    let mut dispatcher = Dispatcher::new(&plan);
+    let with = |d: Duration| (0..plan.steps.len()).filter(|&i| solution.steps[i].1.duration == d).collect::<Vec<_>>();
+    let drive = with(Duration(70_000_000))[0]; // w0-0 -> w5-2, fixed at 0
+    let first_pointing = with(Duration(4_000_000))[0]; // h0-0 -> h35-45, start in [0, 64.999]
+
+    // At 0 both the drive and the first pointing are due, nothing else.
+    let due: Vec<u16> = dispatcher.due(&plan, &stn, s(0)).unwrap().to_vec();
+    assert!(due.contains(&(drive as u16)) && due.contains(&(first_pointing as u16)), "{due:?}");
+    assert!(due.iter().all(|&i| plan.window(&stn, usize::from(i)).unwrap().start.0 == s(0)));
+
+    // Starting the pointing 10 s late is inside its window and pushes the next pointing later.
+    let moved = dispatcher.observe_start(&plan, &mut stn, first_pointing, s(10)).unwrap();
+    assert!(!moved.is_empty());
+    let next = with(Duration(1_000_000)).into_iter().find(|&i| moved.contains(&(i as u16))).unwrap();
+    assert_eq!(plan.window(&stn, next).unwrap().start.0, Time(s(14).0 + 1_000), "{moved:?}");
+    assert_eq!(dispatcher.status(first_pointing), Some(Status::Started(s(10))));
+
+    // The drive starts on time; arriving 5 s late is outside its end window: refused, nothing changed.
+    dispatcher.observe_start(&plan, &mut stn, drive, s(0)).unwrap();
+    let before = plan.window(&stn, drive).unwrap();
+    let late = dispatcher.observe_end(&plan, &mut stn, drive, s(75));
+    assert_eq!(late, Err(DispatchError::Violated { step: drive, happening: Happening::End, window: (s(70), s(70)) }));
+    assert_eq!(plan.window(&stn, drive).unwrap(), before);
+    assert_eq!(dispatcher.status(drive), Some(Status::Started(s(0))));
+
+    // At 71 s with no arrival observed, the drive's end bound is missed.
+    let missed = dispatcher.missed(&plan, &stn, s(71)).unwrap();
+    assert!(missed.contains(&(drive as u16, Happening::End)), "{missed:?}");
+    // Observing a start twice is out of order.
+    assert_eq!(dispatcher.observe_start(&plan, &mut stn, drive, s(0)), Err(DispatchError::OutOfOrder { step: drive }));
+}
