@@ -265,6 +265,8 @@ pub struct Outcome {
     pub metric: Option<Fixed>,
     /// Why it is not solved, or anything odd.
     pub note: String,
+    /// For our plans: the flexible plan's network, its time points and the time to build and close it.
+    pub network: Option<(usize, Duration)>,
 }
 
 /// One row of the table.
@@ -344,6 +346,9 @@ fn run_ours(case: &Case, time_limit: Duration, scratch: &mut Validator) -> (Outc
         out.note = run.outcome.map_or("no plan within the time limit".to_string(), |o| format!("no plan: {o:?}"));
         return (out, run.memory);
     };
+    if let Some(solution) = &run.solution {
+        out.network = network(&run.task, solution);
+    }
     match check(&domain, &problem, plan, scratch) {
         Ok(metric) => {
             out.solved = true;
@@ -364,6 +369,19 @@ fn run_ours(case: &Case, time_limit: Duration, scratch: &mut Validator) -> (Outc
         }
     }
     (out, run.memory)
+}
+
+/// Builds and closes the flexible plan's network: its time points and the time it took (`None` when the
+/// plan does not fit the network).
+fn network(
+    task: &gotcha_core::task::Task,
+    solution: &gotcha_core::plan::search::Solution,
+) -> Option<(usize, Duration)> {
+    let mut stn: Box<gotcha_core::stn::Stn> = crate::boxed();
+    let mut scratch: Box<gotcha_core::flex::FlexScratch> = crate::boxed();
+    let started = Instant::now();
+    gotcha_core::flex::build(task, solution, solution.makespan, &mut stn, &mut scratch).ok()?;
+    Some((stn.points(), started.elapsed()))
 }
 
 /// The Kairos command: `kairos` on `PATH`, else `.venv/bin/kairos`.
@@ -523,7 +541,7 @@ fn verdict(o: &Outcome) -> &'static str {
 /// The table's header.
 pub fn header() -> String {
     format!(
-        "{:<21} {:<13} {:<7} {:>8} {:>8} {:>11} {:>10} {:<6} {:<7} {:>9} {:>11}",
+        "{:<21} {:<13} {:<7} {:>8} {:>8} {:>11} {:>10} {:<6} {:<7} {:>9} {:>11} {:>7} {:>8}",
         "suite",
         "instance",
         "ours",
@@ -534,7 +552,9 @@ pub fn header() -> String {
         "<=best",
         "kairos",
         "k-time(s)",
-        "k-metric"
+        "k-metric",
+        "stn-pts",
+        "stn(us)"
     )
 }
 
@@ -559,8 +579,12 @@ impl Row {
             Some(k) => (verdict(k), secs(k.first), metric(k.metric)),
             None => ("-", "-".to_string(), "-".to_string()),
         };
+        let (points, build) = match self.ours.network {
+            Some((p, t)) => (p.to_string(), t.as_micros().to_string()),
+            None => ("-".to_string(), "-".to_string()),
+        };
         format!(
-            "{:<21} {:<13} {:<7} {:>8} {:>8} {:>11} {:>10} {:<6} {:<7} {:>9} {:>11}",
+            "{:<21} {:<13} {:<7} {:>8} {:>8} {:>11} {:>10} {:<6} {:<7} {:>9} {:>11} {:>7} {:>8}",
             self.case.suite,
             self.case.instance(),
             verdict(&self.ours),
@@ -571,7 +595,9 @@ impl Row {
             at_best,
             k_solved,
             k_time,
-            k_metric
+            k_metric,
+            points,
+            build
         )
     }
 }
@@ -675,6 +701,17 @@ pub fn summary(rows: &[Row], time_limit: Duration, peers: bool) -> String {
         "  metric at or below best known (PEERS.md precision): {at_best}/{n} ({}; {with_best} have one)",
         percent(at_best, n)
     );
+    if let Some(r) = rows.iter().filter(|r| r.ours.network.is_some()).max_by_key(|r| r.ours.network.map(|n| n.0)) {
+        let (points, build) = r.ours.network.unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "  largest flexible plan: {} ({points} time points, matrix {} bytes), network built and closed in {} us; planning took {} s",
+            r.case.id(),
+            8 * points * points,
+            build.as_micros(),
+            secs(r.ours.best)
+        );
+    }
     let ours_ratio = ratio_to_best(rows, |r| r.ours.metric.filter(|_| r.ours.solved));
     let _ = writeln!(
         s,
