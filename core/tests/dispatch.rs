@@ -3,37 +3,16 @@
 #![cfg(not(feature = "large"))]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
+mod common;
+use common::s;
 use gotcha_core::dispatch::{DispatchError, Dispatcher, Happening, Status};
 use gotcha_core::flex::{self, FlexScratch};
-use gotcha_core::ground::Grounder;
-use gotcha_core::pddl::{Domain, Problem};
-use gotcha_core::plan::search::{Planner, Progress};
 use gotcha_core::stn::Stn;
-use gotcha_core::task::Task;
 use gotcha_core::time::{Duration, Time};
-
-fn read(rel: &str) -> String {
-    std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)).unwrap()
-}
-
-fn s(x: i64) -> Time {
-    Time(x * 1_000_000)
-}
 
 #[test]
 fn observations_tighten_the_plan_and_late_ones_are_refused() {
-    let (dsrc, psrc) = (read("domains/rover/domain.pddl"), read("domains/rover/seed.pddl"));
-    let mut d = Box::new(Domain::new());
-    d.parse(&dsrc).unwrap();
-    let mut p = Box::new(Problem::new());
-    p.parse(&psrc, &d).unwrap();
-    let mut task = Box::new(Task::new());
-    Box::new(Grounder::new()).ground(&d, &p, &mut task).unwrap();
-    let mut planner = Box::new(Planner::new());
-    planner.start(&task).unwrap();
-    while !matches!(planner.step(&task, 16), Progress::Done(_)) {}
-    planner.polish(&task);
-    let solution = planner.best().unwrap().clone();
+    let (task, solution) = common::seed_plan(false);
     assert_eq!(solution.metric.to_string(), "119.001");
     let mut stn = Box::new(Stn::new());
     let plan = flex::build(&task, &solution, solution.makespan, &mut stn, &mut Box::new(FlexScratch::new())).unwrap();
