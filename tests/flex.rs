@@ -156,3 +156,16 @@ fn the_seed_plan_prints_as_tokens_on_the_rover_timelines() {
     let err = planning::timelines(&d, &p, &run, "# x\nfly Air Flying 0\n").unwrap_err();
     assert_eq!(err, "line 2: the domain has no such action");
 }
+
+#[test]
+fn a_duration_left_open_by_the_domain_stays_open_in_the_windows() {
+    let (_, _, task, solution) = first_plan("tests/data/stretch-domain.pddl", "tests/data/stretch-problem.pddl");
+    let mut stn: Box<Stn> = boxed();
+    let plan = flex::build(&task, &solution, Time(30_000_000), &mut stn, &mut boxed::<FlexScratch>()).unwrap();
+    let drive = (0..plan.steps.len()).find(|&i| task.action(solution.steps[i].0).unwrap().schema == 0).unwrap();
+    let picture = 1 - drive;
+    // The planner took the shortest drive (2 s); execution may take up to 10 s, and the picture waits.
+    assert_eq!(solution.steps[drive].1.duration, Duration(2_000_000));
+    assert_eq!(plan.window(&stn, drive).unwrap().duration, (Duration(2_000_000), Duration(10_000_000)));
+    assert_eq!(plan.window(&stn, picture).unwrap().start, (Time(2_000_000), Time(29_000_000)));
+}

@@ -2,8 +2,10 @@
 //!
 //! Each durative step gets two time points (start, end), an instantaneous one a single point. The
 //! network holds:
-//! - each step's duration as `[d, d]`, the duration the planner placed it with (the task's duration
-//!   bounds are not used yet: a step's duration stays fixed, only its start moves);
+//! - each step's duration: the task's bounds when they are constants and nothing the step does depends
+//!   on `?duration` (`(and (>= ?duration 2) (<= ?duration 10))` gives `[2, 10]`), else `[d, d]`, the
+//!   duration the planner placed it with (a state-dependent duration, or effects that scale with it,
+//!   are only valid as planned);
 //! - `0 <= start` for every step, `end <= horizon` (the plan's makespan, or a later deadline);
 //! - for every fact and every numeric variable, the accesses of the plan to it (reads at start and at end,
 //!   invariants over `[start, end]`, numeric conditions over all, writes at start and at end, and the
@@ -188,7 +190,8 @@ pub fn build(
         let end = if act.durative { stn.add_point()? } else { start };
         plan.steps.push(StepPoints { start, end }).map_err(|_| FlexError::LimitReached(Limit::PlanSteps))?;
         let d = placement.duration;
-        stn.add_constraint(start, end, d, d)?;
+        let (lo, hi) = duration_bounds(task, act, d);
+        stn.add_constraint(start, end, lo, hi)?;
         stn.add_constraint(Point::ORIGIN, start, Duration(0), INFINITY)?;
         stn.add_constraint(Point::ORIGIN, end, NEG_INFINITY, Duration(horizon.0))?;
         let step = u16::try_from(i).map_err(|_| FlexError::LimitReached(Limit::PlanSteps))?;
@@ -330,4 +333,29 @@ fn link_group(acc: &[Access], stn: &mut Stn) -> Result<(), FlexError> {
         }
     }
     Ok(())
+}
+
+/// The durations a step may take at execution (see the module docs): the task's constant bounds, or
+/// the planned duration `planned`.
+fn duration_bounds(task: &Task, act: &crate::task::GroundAction, planned: Duration) -> (Duration, Duration) {
+    let constant = |id| task.linear(id).is_some_and(|l| l.terms.len == 0 && l.per_duration == crate::num::Fixed::ZERO);
+    let reads_duration = act
+        .num_pre
+        .iter()
+        .flat_map(|sp| sp.of(&task.conditions))
+        .map(|c| c.expr)
+        .chain(act.num_eff.iter().flat_map(|sp| sp.of(&task.effects)).map(|e| e.value))
+        .any(|id| task.linear(id).is_some_and(|l| l.per_duration != crate::num::Fixed::ZERO));
+    if !act.durative || reads_duration || !act.duration.iter().all(|&id| constant(id)) {
+        return (planned, planned);
+    }
+    let value = |id| task.eval(id, &[], crate::num::Fixed::ZERO);
+    match (value(act.duration[0]), value(act.duration[1])) {
+        (Some(lo), Some(hi)) => {
+            let lo = Duration::from_seconds(lo).max(crate::time::EPSILON).min(planned);
+            let hi = if hi == crate::num::Fixed::MAX { INFINITY } else { Duration::from_seconds(hi).max(planned) };
+            (lo, hi)
+        }
+        _ => (planned, planned),
+    }
 }

@@ -1,0 +1,11 @@
+;; A drive whose duration may be anything from 2 to 10 s (:duration-inequalities), then a picture.
+(define (domain stretch) (:requirements :typing :durative-actions :duration-inequalities)
+  (:types place)
+  (:predicates (at ?p - place) (pictured ?p - place))
+  (:durative-action drive :parameters (?a ?b - place)
+    :duration (and (>= ?duration 2) (<= ?duration 10))
+    :condition (at start (at ?a))
+    :effect (and (at start (not (at ?a))) (at end (at ?b))))
+  (:durative-action picture :parameters (?p - place) :duration (= ?duration 1)
+    :condition (over all (at ?p))
+    :effect (at end (pictured ?p))))
