@@ -83,9 +83,20 @@ enum Mode {
     /// Enforced hill-climbing, with the estimate of the state it climbs from and the states it has
     /// expanded since (a plateau wider than [`PLATEAU`] means it is the wrong tool).
     HillClimbing(u32, u32),
-    /// Complete lazy greedy best-first search.
-    BestFirst,
+    /// Complete lazy greedy best-first search, breaking ties among equal estimates newest first (a dive)
+    /// or, after [`STALL`] states without a plan, oldest first (breadth): each solves problems the other
+    /// gets lost in.
+    BestFirst(Ties),
 }
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Ties {
+    Newest,
+    Oldest,
+}
+
+/// States the newest-first search may expand without a plan before the oldest-first one takes over.
+const STALL: u32 = 4096;
 
 /// The planner's working memory: node pool, open list, duplicate table, state and heuristic.
 pub struct Planner {
@@ -100,6 +111,8 @@ pub struct Planner {
     boost: u32,
     /// Alternates the two queues when there is no boost.
     turn: bool,
+    /// `expanded` when the current search began.
+    restarted_at: u32,
     best_estimate: u32,
     table: [u32; TABLE],
     state: State,
@@ -139,6 +152,7 @@ impl Planner {
             sequence: 0,
             boost: 0,
             turn: false,
+            restarted_at: 0,
             best_estimate: u32::MAX,
             table: [0; TABLE],
             state: State::new(),
@@ -276,10 +290,17 @@ impl Planner {
             if first && self.best.is_some() && result.is_ok() {
                 // The first plan: search again from the start with the timed heuristic, which follows
                 // the schedule, pruning by this plan.
-                if let Err(limit) = self.switch(task, Mode::BestFirst) {
+                if let Err(limit) = self.switch(task, Mode::BestFirst(Ties::Newest)) {
                     return self.finish(Outcome::LimitReached(limit));
                 }
                 continue;
+            }
+            if first
+                && self.mode == Mode::BestFirst(Ties::Newest)
+                && self.expanded.saturating_sub(self.restarted_at) > STALL
+                && let Err(limit) = self.switch(task, Mode::BestFirst(Ties::Oldest))
+            {
+                return self.finish(Outcome::LimitReached(limit));
             }
             if let Err(limit) = result {
                 // A pool ran out: a restart frees it for the next search, if there is one.
@@ -295,13 +316,14 @@ impl Planner {
     /// The search that follows the current one when it ends (or runs out of memory).
     fn next_mode(&self) -> Option<Mode> {
         match self.mode {
-            Mode::HillClimbing(..) => Some(Mode::BestFirst),
-            Mode::BestFirst => None,
+            Mode::HillClimbing(..) => Some(Mode::BestFirst(Ties::Newest)),
+            Mode::BestFirst(_) => None,
         }
     }
 
     fn switch(&mut self, task: &Task, mode: Mode) -> Result<(), Limit> {
         self.mode = mode;
+        self.restarted_at = self.expanded;
         self.restart(task)
     }
 
@@ -436,9 +458,10 @@ impl Planner {
                 continue;
             }
             self.sequence = self.sequence.wrapping_add(1);
-            // Ties: newest first (depth first on plateaus) until a plan exists, then the earliest
-            // schedule first, as the makespan is what is left to improve.
+            // Ties: as the mode says until a plan exists, then the earliest schedule first, as the
+            // makespan is what is left to improve.
             let tie = match self.best {
+                None if self.mode == Mode::BestFirst(Ties::Oldest) => self.sequence,
                 None => u32::MAX - self.sequence,
                 Some(_) => u32::try_from(makespan.0 / 1000).unwrap_or(u32::MAX),
             };
