@@ -130,11 +130,7 @@ impl Dispatcher {
             Some(Status::Pending) => {}
             _ => return Err(DispatchError::OutOfOrder { step }),
         }
-        let moved = self.observe(plan, stn, step, Happening::Start, at)?;
-        if let Some(s) = self.status.get_mut(step) {
-            *s = Status::Started(at);
-        }
-        Ok(moved)
+        self.observe(plan, stn, step, Happening::Start, at)
     }
 
     /// Records that `step` ended at `at`, and returns the other steps whose windows moved.
@@ -155,15 +151,12 @@ impl Dispatcher {
         if at < started {
             return Err(DispatchError::OutOfOrder { step });
         }
-        let moved = self.observe(plan, stn, step, Happening::End, at)?;
-        if let Some(s) = self.status.get_mut(step) {
-            *s = Status::Ended(at);
-        }
-        Ok(moved)
+        self.observe(plan, stn, step, Happening::End, at)
     }
 
+    /// Tightens the happening's point to `at` and records the step's new status.
     fn observe(
-        &self,
+        &mut self,
         plan: &FlexiblePlan,
         stn: &mut Stn,
         step: usize,
@@ -182,6 +175,9 @@ impl Dispatcher {
             StnError::Inconsistent { .. } => DispatchError::Violated { step, happening: h, window },
             other => DispatchError::Stn(other),
         })?;
+        if let Some(s) = self.status.get_mut(step) {
+            *s = if h == Happening::Start { Status::Started(at) } else { Status::Ended(at) };
+        }
         let mut moved = Steps::new();
         for (i, p) in plan.steps.iter().enumerate() {
             if i != step && (tightened.moved.contains(p.start) || tightened.moved.contains(p.end)) {

@@ -27,8 +27,7 @@ pub enum GroundError {
     LimitReached(Limit),
     /// An expression of this domain action multiplies or divides by a state variable.
     NonLinear { schema: u8 },
-    /// A timed literal on a predicate that no action changes is fine; one on a function is not.
-    /// The metric uses something other than `total-time`, `is-violated` and constants.
+    /// The metric (or a numeric goal) uses something other than `total-time`, `is-violated` and constants.
     UnsupportedMetric,
     /// A ground task broke one of its invariants (a bug, reported rather than trusted).
     Invalid(task::Invalid),
