@@ -2,10 +2,12 @@
 //!
 //! `no_std`, no allocator: every capacity is a constant of [`limits`], every failure a typed error.
 //! Pipeline: [`pddl`] (parse) -> [`ground`] into a [`task::Task`] -> [`plan`] (search, validate) ->
-//! [`flex`] (plan -> [`stn`]) -> [`timeline`] tokens -> the agent (to come).
+//! [`flex`] (plan -> [`stn`]) -> [`timeline`] tokens -> the [`agent`]
+//! (T-REX tick loop, Planning Reactor, executive reactors over the [`port`] traits).
 #![no_std]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
 
+pub mod agent;
 pub mod dispatch;
 pub mod flex;
 pub mod ground;
@@ -14,6 +16,7 @@ pub mod limits;
 pub mod num;
 pub mod pddl;
 pub mod plan;
+pub mod port;
 pub mod stn;
 pub mod task;
 pub mod time;

@@ -153,6 +153,37 @@ pub const MAX_ARITY: usize = 8;
 /// Nesting of parentheses inside one condition, effect or expression; bounds the parser's recursion.
 pub const MAX_DEPTH: usize = 24;
 
+/// Timelines of an agent, internal and external together.
+pub const MAX_TIMELINES: usize = 16;
+/// Reactors of an agent.
+pub const MAX_REACTORS: usize = 8;
+/// Subscriptions of all reactors to external timelines.
+pub const MAX_SUBSCRIPTIONS: usize = 32;
+/// Goals, observations and recalls in flight between reactors within one tick.
+pub const MAX_MESSAGES: usize = 32;
+/// Bytes of a name on a timeline (a state or an object): `TakingPicture`, `w4-5`.
+pub const MAX_NAME: usize = 15;
+/// Arguments of a timeline value: `Communicating(f1, w4-5, h35-45)`.
+pub const MAX_VALUE_ARGS: usize = 4;
+/// Entries of the agent's transaction log, a ring the host drains every tick.
+pub const MAX_LOG: usize = 64;
+/// Goals the Planning Reactor keeps at once, pending and in the plan.
+pub const MAX_BOOK_GOALS: usize = 16;
+/// Objects the Planning Reactor's world knows (every waypoint, heading and file it has seen).
+pub const MAX_WORLD_OBJECTS: usize = 64;
+/// Facts of the Planning Reactor's world (the real state).
+pub const MAX_WORLD_FACTS: usize = 128;
+/// Numeric values of the Planning Reactor's world.
+pub const MAX_WORLD_VALUES: usize = 64;
+/// Timed facts of the world (communication windows), at absolute times.
+pub const MAX_WORLD_TIMED: usize = 16;
+/// Lines of a domain's Planning Reactor model (`crate::agent::model`).
+pub const MAX_MODEL_RULES: usize = 32;
+/// Atoms of all rules of a model together.
+pub const MAX_MODEL_ATOMS: usize = 64;
+/// Bytes of a generated PDDL problem (the seed mission's is about 2 KB).
+pub const MAX_PROBLEM_TEXT: usize = 8192;
+
 /// A capacity that can run out, named in errors.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[non_exhaustive]
@@ -193,6 +224,20 @@ pub enum Limit {
     Open,
     Arity,
     Depth,
+    Timelines,
+    Reactors,
+    Subscriptions,
+    Messages,
+    Name,
+    ValueArgs,
+    BookGoals,
+    WorldObjects,
+    WorldFacts,
+    WorldValues,
+    WorldTimed,
+    ModelRules,
+    ModelAtoms,
+    ProblemText,
 }
 
 impl Limit {
@@ -235,6 +280,20 @@ impl Limit {
             Limit::Open => "MAX_OPEN",
             Limit::Arity => "MAX_ARITY",
             Limit::Depth => "MAX_DEPTH",
+            Limit::Timelines => "MAX_TIMELINES",
+            Limit::Reactors => "MAX_REACTORS",
+            Limit::Subscriptions => "MAX_SUBSCRIPTIONS",
+            Limit::Messages => "MAX_MESSAGES",
+            Limit::Name => "MAX_NAME",
+            Limit::ValueArgs => "MAX_VALUE_ARGS",
+            Limit::BookGoals => "MAX_BOOK_GOALS",
+            Limit::WorldObjects => "MAX_WORLD_OBJECTS",
+            Limit::WorldFacts => "MAX_WORLD_FACTS",
+            Limit::WorldValues => "MAX_WORLD_VALUES",
+            Limit::WorldTimed => "MAX_WORLD_TIMED",
+            Limit::ModelRules => "MAX_MODEL_RULES",
+            Limit::ModelAtoms => "MAX_MODEL_ATOMS",
+            Limit::ProblemText => "MAX_PROBLEM_TEXT",
         }
     }
 
@@ -277,6 +336,20 @@ impl Limit {
             Limit::Open => MAX_OPEN,
             Limit::Arity => MAX_ARITY,
             Limit::Depth => MAX_DEPTH,
+            Limit::Timelines => MAX_TIMELINES,
+            Limit::Reactors => MAX_REACTORS,
+            Limit::Subscriptions => MAX_SUBSCRIPTIONS,
+            Limit::Messages => MAX_MESSAGES,
+            Limit::Name => MAX_NAME,
+            Limit::ValueArgs => MAX_VALUE_ARGS,
+            Limit::BookGoals => MAX_BOOK_GOALS,
+            Limit::WorldObjects => MAX_WORLD_OBJECTS,
+            Limit::WorldFacts => MAX_WORLD_FACTS,
+            Limit::WorldValues => MAX_WORLD_VALUES,
+            Limit::WorldTimed => MAX_WORLD_TIMED,
+            Limit::ModelRules => MAX_MODEL_RULES,
+            Limit::ModelAtoms => MAX_MODEL_ATOMS,
+            Limit::ProblemText => MAX_PROBLEM_TEXT,
         }
     }
 }

@@ -4,6 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 use core::mem::size_of;
+use gotcha_core::agent::{self, model::Model, planning::PlanningMemory, world::World};
 use gotcha_core::flex::{FlexScratch, FlexiblePlan};
 use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, Problem};
@@ -29,10 +30,22 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("flex::FlexiblePlan", size_of::<FlexiblePlan>()),
     ("timeline::Mapping", size_of::<Mapping>()),
     ("timeline::Tokens", size_of::<Tokens>()),
+    ("agent::planning::PlanningMemory", size_of::<PlanningMemory>()),
+    ("agent::world::World", size_of::<World>()),
+    ("agent::model::Model", size_of::<Model>()),
+    ("agent::Agent", size_of::<agent::Agent>()),
+    ("agent::Log", size_of::<agent::Log>()),
 ];
 
-/// (type, budgeted bytes) of each structure row, and the total row's bytes.
-fn budget() -> (Vec<(String, usize)>, usize) {
+/// A row of the table: the structure's type, its budget, and where it lives.
+struct Row {
+    name: String,
+    bytes: usize,
+    place: String,
+}
+
+/// The structure rows, and the total row's bytes.
+fn budget() -> (Vec<Row>, usize) {
     let text = include_str!("../../memory-budget.md");
     let mut rows = Vec::new();
     let mut total = None;
@@ -42,7 +55,8 @@ fn budget() -> (Vec<(String, usize)>, usize) {
         if cells[0] == "**total**" {
             total = Some(bytes);
         } else {
-            rows.push((cells[1].trim_matches('`').to_string(), bytes));
+            let name = cells[1].trim_matches('`').to_string();
+            rows.push(Row { name, bytes, place: cells[3].trim_matches('`').to_string() });
         }
     }
     (rows, total.expect("memory-budget.md has no **total** row"))
@@ -52,12 +66,12 @@ fn budget() -> (Vec<(String, usize)>, usize) {
 fn no_structure_exceeds_its_row() {
     let (rows, _) = budget();
     for &(name, size) in STRUCTURES {
-        let Some((_, budget)) = rows.iter().find(|(n, _)| n == name) else {
+        let Some(Row { bytes: budget, .. }) = rows.iter().find(|r| r.name == name) else {
             panic!("{name} ({size} bytes) has no row in memory-budget.md");
         };
         assert!(size <= *budget, "{name} is {size} bytes, over its budget of {budget} in memory-budget.md");
     }
-    for (name, _) in &rows {
+    for Row { name, .. } in &rows {
         assert!(
             STRUCTURES.iter().any(|(n, _)| n == name),
             "memory-budget.md lists {name}, which the test does not know"
@@ -66,11 +80,26 @@ fn no_structure_exceeds_its_row() {
 }
 
 #[test]
-fn total_is_the_sum_of_the_rows() {
+fn total_is_the_sum_of_the_rows_it_counts() {
     let (rows, total) = budget();
-    assert_eq!(
-        rows.iter().map(|(_, b)| b).sum::<usize>(),
-        total,
-        "the **total** row of memory-budget.md is not the sum"
-    );
+    let counted = rows.iter().filter(|r| r.place == "static" || r.place == "stack");
+    assert_eq!(counted.map(|r| r.bytes).sum::<usize>(), total, "the **total** row of memory-budget.md is not the sum");
+}
+
+#[test]
+fn parts_fit_in_their_container() {
+    let (rows, _) = budget();
+    for container in &rows {
+        let parts: usize = rows.iter().filter(|r| r.place == container.name).map(|r| r.bytes).sum();
+        assert!(
+            parts <= container.bytes,
+            "the rows in {} add up to {parts}, more than its {}",
+            container.name,
+            container.bytes
+        );
+    }
+    for r in &rows {
+        let known = ["static", "stack", "host"].contains(&r.place.as_str()) || rows.iter().any(|c| c.name == r.place);
+        assert!(known, "{} is in {}, which is neither a place nor a row", r.name, r.place);
+    }
 }

@@ -1,0 +1,80 @@
+//! An executive reactor: owns one timeline (RobotBase, PTU, Camera, Communication), turns the tokens it
+//! receives into functional-layer commands through a [`Device`], and publishes what the device reports.
+
+use super::log::Feedback;
+use super::value::Value;
+use super::{Context, Goal, GoalId, Reactor, ReactorError, TimelineId};
+use crate::port::{Device, DeviceError};
+
+/// The executive reactor of one timeline.
+pub struct Executive<'a> {
+    name: &'a str,
+    device: &'a mut dyn Device,
+    timeline: TimelineId,
+    /// The token being executed, and whether the device was seen doing it.
+    current: Option<(GoalId, Value, bool)>,
+}
+
+impl<'a> Executive<'a> {
+    pub fn new(name: &'a str, device: &'a mut dyn Device) -> Self {
+        Executive { name, device, timeline: TimelineId(0), current: None }
+    }
+
+    /// Stops the device at once (`CLSTP`, or the safe stop when autonomy is lowered).
+    pub fn stop(&mut self, cx: &mut Context<'_>) {
+        self.device.stop(cx.now);
+        if let Some((goal, _, _)) = self.current.take() {
+            cx.feedback(goal, Feedback::Dropped);
+        }
+    }
+}
+
+impl Reactor for Executive<'_> {
+    fn handle_init(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+        self.timeline = cx.own(self.name)?;
+        let state = self.device.state(cx.now);
+        cx.observe(self.timeline, state)?;
+        Ok(())
+    }
+
+    fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+        let state = self.device.state(cx.now);
+        cx.observe(self.timeline, state)?;
+        if let Some((goal, value, seen)) = &mut self.current {
+            if state == *value {
+                *seen = true;
+            } else if *seen || state.is_failed() {
+                let feedback = if state.is_failed() { Feedback::Failed } else { Feedback::Achieved };
+                cx.feedback(*goal, feedback);
+                self.current = None;
+            }
+        }
+        Ok(())
+    }
+
+    fn handle_request(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError> {
+        match self.current {
+            Some((_, _, true)) => return Err(ReactorError::Busy),
+            // Never seen running (a lost command): the new token replaces it.
+            Some((old, _, false)) => {
+                self.device.stop(cx.now);
+                cx.feedback(old, Feedback::Dropped);
+                self.current = None;
+            }
+            None => {}
+        }
+        self.device.command(&goal.value, cx.now).map_err(|e| match e {
+            DeviceError::Busy => ReactorError::Busy,
+            DeviceError::Unknown => ReactorError::BadValue,
+            DeviceError::Fault => ReactorError::Platform,
+        })?;
+        self.current = Some((goal.id, goal.value, false));
+        Ok(())
+    }
+
+    fn handle_recall(&mut self, cx: &mut Context<'_>, goal: GoalId) {
+        if self.current.is_some_and(|(g, _, _)| g == goal) {
+            self.stop(cx);
+        }
+    }
+}

@@ -1,0 +1,188 @@
+//! The agent's transaction log: every goal, feedback, dispatch, observation and plan change of every
+//! tick, in a fixed ring the host drains each tick (to print it, or to replay a run).
+
+use super::value::Value;
+use super::{GoalId, Tick, TimelineId};
+use crate::limits::MAX_LOG;
+use crate::num::Fixed;
+use heapless::Deque;
+
+/// What happened to a goal. Every goal post gets `Accepted` or `Rejected`, then at most one of the rest.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[repr(u8)]
+pub enum Feedback {
+    Accepted = 0,
+    Rejected = 1,
+    Achieved = 2,
+    /// Given up: a soft goal the plan cannot fit, a recalled goal, or one whose window has passed.
+    Dropped = 3,
+    /// The owner cannot achieve it (no plan even without the soft goals, or its action failed).
+    Failed = 4,
+}
+
+/// Why the Planning Reactor plans again.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[repr(u8)]
+pub enum Replan {
+    /// New goals arrived, or goals were recalled.
+    Goals = 0,
+    /// An observation the plan did not expect (the rover reached another waypoint).
+    Unexpected = 1,
+    /// A bound passed without its observation.
+    MissedBound = 2,
+    /// An action reported `Failed`.
+    ActionFailed = 3,
+}
+
+/// One logged transaction. Ids are explicit and never reused: telemetry decoders key on them.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[repr(u16)]
+#[non_exhaustive]
+pub enum Event {
+    /// A goal entered the agent, from ground (`from` = `None`) or a reactor.
+    GoalPosted {
+        goal: GoalId,
+        timeline: TimelineId,
+        value: Value,
+        from: Option<u8>,
+    } = 1,
+    GoalFeedback {
+        goal: GoalId,
+        feedback: Feedback,
+    } = 2,
+    /// A timeline's owner said what holds from this tick on.
+    Observed {
+        timeline: TimelineId,
+        value: Value,
+    } = 3,
+    /// The Planning Reactor sent a plan step to the owner of its timeline.
+    Dispatched {
+        step: u16,
+        goal: GoalId,
+        timeline: TimelineId,
+        value: Value,
+    } = 4,
+    /// A new plan is in force: its steps and metric.
+    PlanReady {
+        steps: u16,
+        metric: Fixed,
+    } = 5,
+    /// The Planning Reactor dropped its plan and plans again.
+    Replanning {
+        reason: Replan,
+    } = 6,
+    /// No plan achieves the hard goals: the autonomy level should be lowered.
+    NoPlan = 7,
+    /// A reactor failed to synchronise and was isolated; its timelines hold `Failed`.
+    ReactorFailed {
+        reactor: u8,
+    } = 8,
+    /// A reactor deliberated longer than its latency.
+    LatencyExceeded {
+        reactor: u8,
+    } = 9,
+    /// Entries lost because the ring was full (the host did not drain it).
+    Lost {
+        entries: u16,
+    } = 10,
+    /// The Planning Reactor could not build or ground the problem (a capacity ran out).
+    ProblemError = 11,
+    /// The independent validator refused the planner's plan (a planner bug caught on board): not run.
+    PlanInvalid = 12,
+}
+
+impl Event {
+    /// The event's telemetry id.
+    pub fn id(&self) -> u16 {
+        // SAFETY: `Event` is `repr(u16)`, so its layout starts with the `u16` discriminant (the
+        // Reference's "primitive representation of enums with fields").
+        unsafe { *(self as *const Event).cast::<u16>() }
+    }
+}
+
+/// A logged event and the tick it happened in.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct Entry {
+    pub tick: Tick,
+    pub event: Event,
+}
+
+/// The ring of the last [`MAX_LOG`] entries.
+#[derive(Default)]
+pub struct Log {
+    entries: Deque<Entry, MAX_LOG>,
+    lost: u16,
+}
+
+impl Log {
+    /// Appends, dropping the oldest entry when full (counted, and reported by the next drain).
+    pub fn push(&mut self, tick: Tick, event: Event) {
+        if self.entries.is_full() {
+            let _ = self.entries.pop_front();
+            self.lost = self.lost.saturating_add(1);
+        }
+        let _ = self.entries.push_back(Entry { tick, event });
+    }
+
+    /// The oldest entry, removed; a `Lost` entry first if some were dropped.
+    pub fn pop(&mut self) -> Option<Entry> {
+        if self.lost > 0 {
+            let tick = self.entries.front().map_or(0, |e| e.tick);
+            let entries = core::mem::take(&mut self.lost);
+            return Some(Entry { tick, event: Event::Lost { entries } });
+        }
+        self.entries.pop_front()
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &Entry> {
+        self.entries.iter()
+    }
+
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn event_ids_are_the_declared_ones() {
+        let v = Value::default();
+        let (g, t) = (GoalId(1), TimelineId(0));
+        let all = [
+            (Event::GoalPosted { goal: g, timeline: t, value: v, from: None }, 1),
+            (Event::GoalFeedback { goal: g, feedback: Feedback::Achieved }, 2),
+            (Event::Observed { timeline: t, value: v }, 3),
+            (Event::Dispatched { step: 0, goal: g, timeline: t, value: v }, 4),
+            (Event::PlanReady { steps: 1, metric: Fixed::ZERO }, 5),
+            (Event::Replanning { reason: Replan::Goals }, 6),
+            (Event::NoPlan, 7),
+            (Event::ReactorFailed { reactor: 0 }, 8),
+            (Event::LatencyExceeded { reactor: 0 }, 9),
+            (Event::Lost { entries: 1 }, 10),
+            (Event::ProblemError, 11),
+            (Event::PlanInvalid, 12),
+        ];
+        for (i, (e, id)) in all.iter().enumerate() {
+            assert_eq!(e.id(), *id);
+            assert!(all.iter().skip(i + 1).all(|(o, _)| o.id() != e.id()), "id {id} reused");
+        }
+    }
+
+    #[test]
+    fn a_full_ring_counts_what_it_lost() {
+        let mut log = Log::default();
+        for t in 0..(MAX_LOG as u32 + 3) {
+            log.push(t, Event::NoPlan);
+        }
+        assert_eq!(log.pop().map(|e| e.event), Some(Event::Lost { entries: 3 }));
+        assert_eq!(log.pop().map(|e| e.tick), Some(3));
+        assert_eq!(log.len(), MAX_LOG - 1);
+    }
+}

@@ -1,0 +1,788 @@
+//! The T-REX agent: reactors own internal timelines and subscribe to external ones; goals are tokens
+//! posted to a timeline's owner; a tick loop keeps every reactor's view of the timelines consistent.
+//!
+//! One [`Agent::tick`], in T-REX order:
+//! 1. goals waiting in the agent are delivered to their owner once their start can fall in the owner's
+//!    dispatch window `[now + latency, now + latency + look_ahead]` (a goal whose end has passed is
+//!    dropped); each gets `Accepted` or `Rejected` feedback;
+//! 2. every reactor's `handle_tick_start` (the Planning Reactor dispatches there), then delivery again, so
+//!    that a dispatched token reaches its owner in the same tick;
+//! 3. synchronisation in dependency order, owners before their subscribers: each reactor is first
+//!    `notify`-ed of this tick's observations on its external timelines, then `synchronize`s and posts
+//!    its own. A reactor that fails is isolated and `Failed` is posted on its timelines;
+//! 4. deliberation: up to `budget` bounded `resume` steps, each given to the reactor with work whose
+//!    latency is shortest (earliest deadline first).
+//!
+//! Everything is logged in [`log::Log`]. Capacities are [`crate::limits`] constants; running out is an
+//! [`AgentError`].
+
+pub mod executive;
+pub mod log;
+pub mod model;
+pub mod planning;
+pub mod value;
+pub mod world;
+
+use crate::limits::{Limit, MAX_MESSAGES, MAX_REACTORS, MAX_SUBSCRIPTIONS, MAX_TIMELINES};
+use crate::time::{Duration, Time};
+use core::fmt;
+use heapless::Vec;
+pub use log::{Event, Feedback, Log, Replan};
+pub use value::{Name, Value};
+
+/// Agent ticks since start (tick 0 is the first).
+pub type Tick = u32;
+
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, Default)]
+pub struct TimelineId(pub u8);
+
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, Default)]
+pub struct GoalId(pub u16);
+
+/// A goal: a value wanted on a timeline, with its start and end windows (absolute times, bounds
+/// included; [`Time::MAX`] for "no bound") and a priority (>= 10 hard, <= 9 soft, paper section 4.3).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct Goal {
+    /// Set by the agent when the goal is posted.
+    pub id: GoalId,
+    pub timeline: TimelineId,
+    pub value: Value,
+    pub start: (Time, Time),
+    pub end: (Time, Time),
+    pub priority: u8,
+}
+
+impl Goal {
+    /// A goal on `timeline` with open windows.
+    pub fn new(timeline: TimelineId, value: Value, priority: u8) -> Goal {
+        Goal { id: GoalId(0), timeline, value, start: (Time::ZERO, Time::MAX), end: (Time::ZERO, Time::MAX), priority }
+    }
+
+    /// Whether the goal is hard (priority >= 10).
+    pub fn is_hard(&self) -> bool {
+        self.priority >= 10
+    }
+
+    /// The end bound, if any: the goal's deadline.
+    pub fn deadline(&self) -> Option<Time> {
+        (self.end.1 != Time::MAX).then_some(self.end.1)
+    }
+}
+
+/// Why the agent refused something.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[non_exhaustive]
+pub enum AgentError {
+    LimitReached(Limit),
+    /// A timeline declared internal by two reactors.
+    AlreadyOwned(TimelineId),
+    /// An observation on a timeline the reactor does not own.
+    NotOwner(TimelineId),
+    UnknownTimeline,
+    /// Reactors subscribe to each other in a cycle: there is no synchronisation order.
+    Cycle,
+    /// The reactor's `handle_init` failed.
+    InitFailed {
+        reactor: u8,
+    },
+}
+
+impl From<Limit> for AgentError {
+    fn from(l: Limit) -> Self {
+        AgentError::LimitReached(l)
+    }
+}
+
+impl fmt::Display for AgentError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AgentError::LimitReached(l) => write!(f, "capacity exceeded: {l}"),
+            AgentError::AlreadyOwned(t) => write!(f, "timeline {} already has an owner", t.0),
+            AgentError::NotOwner(t) => write!(f, "observation on timeline {} by a reactor that does not own it", t.0),
+            AgentError::UnknownTimeline => f.write_str("unknown timeline"),
+            AgentError::Cycle => f.write_str("reactors depend on each other in a cycle"),
+            AgentError::InitFailed { reactor } => write!(f, "reactor {reactor} failed to initialise"),
+        }
+    }
+}
+
+/// Why a reactor refused a goal or failed a callback.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[non_exhaustive]
+pub enum ReactorError {
+    /// The goal's value is not one the timeline can take.
+    BadValue,
+    /// The reactor is busy with another goal on this timeline.
+    Busy,
+    /// A capacity of the reactor ran out.
+    LimitReached(Limit),
+    /// The platform below the reactor failed.
+    Platform,
+    Agent(AgentError),
+}
+
+impl From<AgentError> for ReactorError {
+    fn from(e: AgentError) -> Self {
+        ReactorError::Agent(e)
+    }
+}
+
+impl From<Limit> for ReactorError {
+    fn from(l: Limit) -> Self {
+        ReactorError::LimitReached(l)
+    }
+}
+
+/// One control loop of the agent. Every callback MUST be short compared with a tick; long work is cut
+/// into `resume` steps.
+pub trait Reactor {
+    /// Ticks it may need to deliberate before it must act.
+    fn latency(&self) -> u32 {
+        0
+    }
+    /// Ticks ahead it accepts goals for; 0 means it takes no goals.
+    fn look_ahead(&self) -> u32 {
+        1
+    }
+    /// Declares its timelines ([`Context::own`], [`Context::subscribe`]) and initial observations.
+    ///
+    /// # Errors
+    /// The reactor cannot start; the agent refuses to run.
+    fn handle_init(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError>;
+    fn handle_tick_start(&mut self, _cx: &mut Context<'_>) {}
+    /// An observation on one of its external timelines, delivered before its `synchronize`.
+    fn notify(&mut self, _timeline: TimelineId, _value: &Value) {}
+    /// Resolves its state for this tick and posts the observations of its internal timelines.
+    ///
+    /// # Errors
+    /// The reactor lost track of its timelines: it is isolated and they are marked `Failed`.
+    fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError>;
+    /// Whether it wants `resume` steps.
+    fn has_work(&self) -> bool {
+        false
+    }
+    /// One bounded deliberation step.
+    fn resume(&mut self, _cx: &mut Context<'_>) {}
+    /// A goal on one of its internal timelines.
+    ///
+    /// # Errors
+    /// The goal is rejected (the poster gets `Rejected` feedback).
+    fn handle_request(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError>;
+    /// A goal it accepted is withdrawn; it may not be able to undo what is under way.
+    fn handle_recall(&mut self, _cx: &mut Context<'_>, _goal: GoalId) {}
+}
+
+/// A timeline, its owner and subscribers, and what it holds now.
+#[derive(Clone, Copy, Debug)]
+struct Timeline {
+    name: Name,
+    owner: Option<u8>,
+    value: Value,
+}
+
+/// Every timeline of the agent, by [`TimelineId`].
+#[derive(Clone, Debug, Default)]
+pub struct Timelines(Vec<Timeline, MAX_TIMELINES>);
+
+impl Timelines {
+    /// The timeline called `name`.
+    pub fn find(&self, name: &str) -> Option<TimelineId> {
+        self.0.iter().position(|t| t.name.is(name)).map(|i| TimelineId(i as u8))
+    }
+
+    pub fn name(&self, id: TimelineId) -> Option<&str> {
+        self.0.get(usize::from(id.0)).map(|t| t.name.as_str())
+    }
+
+    /// What `timeline` holds now (its last observation).
+    pub fn value(&self, id: TimelineId) -> Option<&Value> {
+        self.0.get(usize::from(id.0)).map(|t| &t.value)
+    }
+}
+
+/// What reactors hand the agent during a callback.
+#[derive(Clone, Copy, Debug)]
+enum Message {
+    Goal(Goal),
+    Recall(GoalId),
+}
+
+/// The shared state a reactor sees and posts to during a callback.
+pub struct Context<'a> {
+    pub tick: Tick,
+    /// The start of this tick.
+    pub now: Time,
+    /// The length of a tick.
+    pub tick_length: Duration,
+    reactor: u8,
+    timelines: &'a mut Timelines,
+    subscriptions: &'a mut Vec<(u8, TimelineId), MAX_SUBSCRIPTIONS>,
+    /// Observations posted this tick, in order.
+    observations: &'a mut Vec<(TimelineId, Value), MAX_MESSAGES>,
+    outbox: &'a mut Vec<Message, MAX_MESSAGES>,
+    next_goal: &'a mut u16,
+    log: &'a mut Log,
+}
+
+impl Context<'_> {
+    fn find_or_add(&mut self, name: &str) -> Result<TimelineId, AgentError> {
+        if let Some(i) = self.timelines.0.iter().position(|t| t.name.is(name)) {
+            return Ok(TimelineId(i as u8));
+        }
+        let name = Name::new(name)?;
+        let id = TimelineId(self.timelines.0.len() as u8);
+        let value = Value::new("undefined", &[])?;
+        self.timelines.0.push(Timeline { name, owner: None, value }).map_err(|_| Limit::Timelines)?;
+        Ok(id)
+    }
+
+    /// Declares `name` internal: this reactor alone observes it and takes goals on it.
+    ///
+    /// # Errors
+    /// [`AgentError::AlreadyOwned`], or a capacity.
+    pub fn own(&mut self, name: &str) -> Result<TimelineId, AgentError> {
+        let id = self.find_or_add(name)?;
+        let t = self.timelines.0.get_mut(usize::from(id.0)).ok_or(AgentError::UnknownTimeline)?;
+        match t.owner {
+            Some(o) if o != self.reactor => Err(AgentError::AlreadyOwned(id)),
+            _ => {
+                t.owner = Some(self.reactor);
+                Ok(id)
+            }
+        }
+    }
+
+    /// Subscribes to `name`, an external timeline (its owner may declare it later).
+    ///
+    /// # Errors
+    /// A capacity.
+    pub fn subscribe(&mut self, name: &str) -> Result<TimelineId, AgentError> {
+        let id = self.find_or_add(name)?;
+        if !self.subscriptions.contains(&(self.reactor, id)) {
+            self.subscriptions.push((self.reactor, id)).map_err(|_| Limit::Subscriptions)?;
+        }
+        Ok(id)
+    }
+
+    /// The agent's timelines, as they are now.
+    pub fn timelines(&self) -> &Timelines {
+        self.timelines
+    }
+
+    /// Says what holds on one of this reactor's internal timelines from now on. Within a tick the last
+    /// observation wins; an unchanged value is not posted again.
+    ///
+    /// # Errors
+    /// [`AgentError::NotOwner`], or the tick's observations are full.
+    pub fn observe(&mut self, timeline: TimelineId, value: Value) -> Result<(), AgentError> {
+        let t = self.timelines.0.get_mut(usize::from(timeline.0)).ok_or(AgentError::UnknownTimeline)?;
+        if t.owner != Some(self.reactor) {
+            return Err(AgentError::NotOwner(timeline));
+        }
+        if t.value == value {
+            return Ok(());
+        }
+        t.value = value;
+        self.observations.push((timeline, value)).map_err(|_| Limit::Messages)?;
+        self.log.push(self.tick, Event::Observed { timeline, value });
+        Ok(())
+    }
+
+    /// Posts a goal to the owner of `goal.timeline`; the agent delivers it when its window opens.
+    ///
+    /// # Errors
+    /// The agent's queue is full.
+    pub fn post_goal(&mut self, mut goal: Goal) -> Result<GoalId, AgentError> {
+        *self.next_goal = self.next_goal.wrapping_add(1);
+        goal.id = GoalId(*self.next_goal);
+        self.outbox.push(Message::Goal(goal)).map_err(|_| Limit::Messages)?;
+        let from = Some(self.reactor);
+        self.log.push(self.tick, Event::GoalPosted { goal: goal.id, timeline: goal.timeline, value: goal.value, from });
+        Ok(goal.id)
+    }
+
+    /// Withdraws a goal this reactor posted.
+    ///
+    /// # Errors
+    /// The agent's queue is full.
+    pub fn recall(&mut self, goal: GoalId) -> Result<(), AgentError> {
+        self.outbox.push(Message::Recall(goal)).map_err(|_| Limit::Messages.into())
+    }
+
+    /// Reports what became of a goal this reactor accepted.
+    pub fn feedback(&mut self, goal: GoalId, feedback: Feedback) {
+        self.log.push(self.tick, Event::GoalFeedback { goal, feedback });
+    }
+
+    /// Logs an event.
+    pub fn event(&mut self, event: Event) {
+        self.log.push(self.tick, event);
+    }
+}
+
+/// A reactor in the agent.
+struct Slot<'r> {
+    reactor: &'r mut dyn Reactor,
+    failed: bool,
+    /// Its own latency plus the largest execution latency of the reactors it depends on.
+    exec_latency: u32,
+    look_ahead: u32,
+}
+
+/// The agent: reactors, timelines, goals in flight, the log.
+pub struct Agent<'r> {
+    slots: Vec<Slot<'r>, MAX_REACTORS>,
+    /// Reactor indices, owners before subscribers.
+    order: Vec<u8, MAX_REACTORS>,
+    timelines: Timelines,
+    subscriptions: Vec<(u8, TimelineId), MAX_SUBSCRIPTIONS>,
+    observations: Vec<(TimelineId, Value), MAX_MESSAGES>,
+    outbox: Vec<Message, MAX_MESSAGES>,
+    /// Goals waiting for their owner's dispatch window.
+    queue: Vec<Goal, MAX_MESSAGES>,
+    /// The last goal id given.
+    next_goal: u16,
+    pub log: Log,
+    tick: Tick,
+    tick_length: Duration,
+    started: bool,
+}
+
+/// What one tick did.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub struct TickReport {
+    pub tick: Tick,
+    /// Deliberation steps given.
+    pub steps: u32,
+}
+
+impl<'r> Agent<'r> {
+    pub fn new(tick_length: Duration) -> Self {
+        Agent {
+            slots: Vec::new(),
+            order: Vec::new(),
+            timelines: Timelines::default(),
+            subscriptions: Vec::new(),
+            observations: Vec::new(),
+            outbox: Vec::new(),
+            queue: Vec::new(),
+            next_goal: 0,
+            log: Log::default(),
+            tick: 0,
+            tick_length,
+            started: false,
+        }
+    }
+
+    /// Adds a reactor; returns its index.
+    ///
+    /// # Errors
+    /// [`Limit::Reactors`].
+    pub fn add(&mut self, reactor: &'r mut dyn Reactor) -> Result<u8, AgentError> {
+        let index = self.slots.len() as u8;
+        let (exec_latency, look_ahead) = (reactor.latency(), reactor.look_ahead());
+        self.slots.push(Slot { reactor, failed: false, exec_latency, look_ahead }).map_err(|_| Limit::Reactors)?;
+        Ok(index)
+    }
+
+    /// The start time of tick `tick`.
+    pub fn time_of(&self, tick: Tick) -> Time {
+        Time(i64::from(tick).saturating_mul(self.tick_length.0))
+    }
+
+    /// The tick the next [`Agent::tick`] runs.
+    pub fn next_tick(&self) -> Tick {
+        self.tick
+    }
+
+    /// The timelines, as they are now.
+    pub fn timelines(&self) -> &Timelines {
+        &self.timelines
+    }
+
+    /// Whether reactor `index` has been isolated.
+    pub fn is_failed(&self, index: u8) -> bool {
+        self.slots.get(usize::from(index)).is_some_and(|s| s.failed)
+    }
+
+    fn context(&mut self, reactor: u8) -> (Context<'_>, Option<&mut Slot<'r>>) {
+        let cx = Context {
+            tick: self.tick,
+            now: Time(i64::from(self.tick).saturating_mul(self.tick_length.0)),
+            tick_length: self.tick_length,
+            reactor,
+            timelines: &mut self.timelines,
+            subscriptions: &mut self.subscriptions,
+            observations: &mut self.observations,
+            outbox: &mut self.outbox,
+            next_goal: &mut self.next_goal,
+            log: &mut self.log,
+        };
+        (cx, self.slots.get_mut(usize::from(reactor)))
+    }
+
+    /// Initialises every reactor (they declare their timelines), then orders them owners first and
+    /// propagates execution latencies.
+    ///
+    /// # Errors
+    /// A reactor's `handle_init` failed, two reactors own a timeline, or they depend on each other in a
+    /// cycle.
+    pub fn init(&mut self) -> Result<(), AgentError> {
+        for r in 0..self.slots.len() as u8 {
+            let (mut cx, slot) = self.context(r);
+            let slot = slot.ok_or(AgentError::InitFailed { reactor: r })?;
+            slot.reactor.handle_init(&mut cx).map_err(|e| match e {
+                ReactorError::Agent(e) => e,
+                _ => AgentError::InitFailed { reactor: r },
+            })?;
+        }
+        self.route();
+        self.order_reactors()?;
+        self.observations.clear();
+        self.started = true;
+        Ok(())
+    }
+
+    /// Kahn's order of the dependency graph (a subscriber depends on the owner of each of its external
+    /// timelines), with execution latencies propagated along it.
+    fn order_reactors(&mut self) -> Result<(), AgentError> {
+        let n = self.slots.len();
+        self.order.clear();
+        for _ in 0..n {
+            let next = (0..n as u8).find(|&r| {
+                !self.order.contains(&r) && self.dependencies(r).all(|owner| owner == r || self.order.contains(&owner))
+            });
+            let r = next.ok_or(AgentError::Cycle)?;
+            let inherited = self
+                .dependencies(r)
+                .filter(|&o| o != r)
+                .filter_map(|o| self.slots.get(usize::from(o)).map(|s| s.exec_latency))
+                .max()
+                .unwrap_or(0);
+            if let Some(s) = self.slots.get_mut(usize::from(r)) {
+                s.exec_latency = s.exec_latency.saturating_add(inherited);
+            }
+            self.order.push(r).map_err(|_| Limit::Reactors)?;
+        }
+        Ok(())
+    }
+
+    /// The owners of reactor `r`'s external timelines.
+    fn dependencies(&self, r: u8) -> impl Iterator<Item = u8> + '_ {
+        self.subscriptions
+            .iter()
+            .filter(move |(s, _)| *s == r)
+            .filter_map(|(_, t)| self.timelines.0.get(usize::from(t.0)).and_then(|t| t.owner))
+    }
+
+    /// Posts a goal from outside the agent (ground); it is delivered when its window opens.
+    ///
+    /// # Errors
+    /// [`AgentError::UnknownTimeline`] or a full queue.
+    pub fn post_goal(&mut self, mut goal: Goal) -> Result<GoalId, AgentError> {
+        if self.timelines.0.get(usize::from(goal.timeline.0)).is_none() {
+            return Err(AgentError::UnknownTimeline);
+        }
+        self.next_goal = self.next_goal.wrapping_add(1);
+        goal.id = GoalId(self.next_goal);
+        self.queue.push(goal).map_err(|_| Limit::Messages)?;
+        let event = Event::GoalPosted { goal: goal.id, timeline: goal.timeline, value: goal.value, from: None };
+        self.log.push(self.tick, event);
+        Ok(goal.id)
+    }
+
+    /// Withdraws a goal: removed if still queued, else passed to its owner.
+    pub fn recall(&mut self, goal: GoalId) {
+        if let Some(i) = self.queue.iter().position(|g| g.id == goal) {
+            self.queue.remove(i);
+            self.log.push(self.tick, Event::GoalFeedback { goal, feedback: Feedback::Dropped });
+            return;
+        }
+        for r in 0..self.slots.len() as u8 {
+            let (mut cx, slot) = self.context(r);
+            if let Some(slot) = slot.filter(|s| !s.failed) {
+                slot.reactor.handle_recall(&mut cx, goal);
+            }
+        }
+    }
+
+    /// Moves what reactors posted into the queue.
+    fn route(&mut self) {
+        let messages = core::mem::take(&mut self.outbox);
+        for m in messages {
+            match m {
+                Message::Goal(g) => {
+                    if self.queue.push(g).is_err() {
+                        self.log.push(self.tick, Event::GoalFeedback { goal: g.id, feedback: Feedback::Rejected });
+                    }
+                }
+                Message::Recall(g) => self.recall(g),
+            }
+        }
+    }
+
+    /// Delivers the queued goals whose window is open to their owners.
+    fn deliver(&mut self) {
+        let now = self.time_of(self.tick);
+        let mut i = 0;
+        while let Some(goal) = self.queue.get(i).copied() {
+            let owner = self.timelines.0.get(usize::from(goal.timeline.0)).and_then(|t| t.owner);
+            let slot = owner.and_then(|o| self.slots.get(usize::from(o)));
+            let verdict = match slot {
+                None => Some(Feedback::Rejected),
+                Some(s) if s.failed || s.look_ahead == 0 => Some(Feedback::Rejected),
+                Some(_) if goal.end.1 < now => Some(Feedback::Dropped),
+                Some(s) => {
+                    let ticks = |n: u32| Duration(i64::from(n).saturating_mul(self.tick_length.0));
+                    let horizon = now.plus(ticks(s.exec_latency.saturating_add(s.look_ahead)));
+                    (goal.start.0 <= horizon).then_some(Feedback::Accepted)
+                }
+            };
+            let Some(verdict) = verdict else {
+                i += 1;
+                continue;
+            };
+            self.queue.remove(i);
+            let verdict = match (verdict, owner) {
+                (Feedback::Accepted, Some(o)) => {
+                    let (mut cx, slot) = self.context(o);
+                    match slot.map(|s| s.reactor.handle_request(&mut cx, &goal)) {
+                        Some(Ok(())) => Feedback::Accepted,
+                        _ => Feedback::Rejected,
+                    }
+                }
+                (v, _) => v,
+            };
+            self.log.push(self.tick, Event::GoalFeedback { goal: goal.id, feedback: verdict });
+            self.route();
+        }
+    }
+
+    /// Runs one tick with at most `budget` deliberation steps.
+    pub fn tick(&mut self, budget: u32) -> TickReport {
+        let mut report = TickReport { tick: self.tick, steps: 0 };
+        self.observations.clear();
+        self.deliver();
+        for r in 0..self.slots.len() as u8 {
+            let (mut cx, slot) = self.context(r);
+            if let Some(slot) = slot.filter(|s| !s.failed) {
+                slot.reactor.handle_tick_start(&mut cx);
+            }
+            self.route();
+        }
+        self.deliver();
+        self.synchronize();
+        while report.steps < budget {
+            let next = (0..self.slots.len() as u8)
+                .filter(|&r| self.slots.get(usize::from(r)).is_some_and(|s| !s.failed && s.reactor.has_work()))
+                .min_by_key(|&r| self.slots.get(usize::from(r)).map_or(u32::MAX, |s| s.exec_latency));
+            let Some(r) = next else { break };
+            let (mut cx, slot) = self.context(r);
+            if let Some(slot) = slot {
+                slot.reactor.resume(&mut cx);
+            }
+            self.route();
+            report.steps += 1;
+        }
+        self.tick = self.tick.saturating_add(1);
+        report
+    }
+
+    /// Step 3 of the tick: each reactor, owners first, hears this tick's observations on its external
+    /// timelines, then synchronises.
+    fn synchronize(&mut self) {
+        let order = self.order.clone();
+        for r in order {
+            if self.slots.get(usize::from(r)).is_none_or(|s| s.failed) {
+                continue;
+            }
+            let heard: Vec<(TimelineId, Value), MAX_MESSAGES> =
+                self.observations.iter().filter(|(t, _)| self.subscriptions.contains(&(r, *t))).copied().collect();
+            let (mut cx, slot) = self.context(r);
+            let Some(slot) = slot else { continue };
+            for (t, v) in &heard {
+                slot.reactor.notify(*t, v);
+            }
+            if slot.reactor.synchronize(&mut cx).is_err() {
+                slot.failed = true;
+                self.isolate(r);
+            }
+            self.route();
+        }
+    }
+
+    /// Marks reactor `r`'s timelines `Failed`, telling its subscribers.
+    fn isolate(&mut self, r: u8) {
+        self.log.push(self.tick, Event::ReactorFailed { reactor: r });
+        let failed = Value::new(Value::FAILED, &[]).unwrap_or_default();
+        for (i, t) in self.timelines.0.iter_mut().enumerate() {
+            if t.owner == Some(r) && t.value != failed {
+                t.value = failed;
+                let timeline = TimelineId(i as u8);
+                let _ = self.observations.push((timeline, failed));
+                self.log.push(self.tick, Event::Observed { timeline, value: failed });
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::vec::Vec as StdVec;
+
+    /// A reactor owning one timeline (posting `Count(n)` on it each tick), maybe subscribing to another,
+    /// recording what it hears and the goals it gets.
+    struct Toy {
+        own: &'static str,
+        sub: Option<&'static str>,
+        look_ahead: u32,
+        fail_at: Option<Tick>,
+        heard: StdVec<(Tick, Value)>,
+        goals: StdVec<(Tick, Value)>,
+        tick: Tick,
+        timeline: TimelineId,
+    }
+
+    fn toy(own: &'static str, sub: Option<&'static str>) -> Toy {
+        Toy {
+            own,
+            sub,
+            look_ahead: 5,
+            fail_at: None,
+            heard: StdVec::new(),
+            goals: StdVec::new(),
+            tick: 0,
+            timeline: TimelineId(0),
+        }
+    }
+
+    impl Reactor for Toy {
+        fn look_ahead(&self) -> u32 {
+            self.look_ahead
+        }
+        fn handle_init(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+            self.timeline = cx.own(self.own)?;
+            if let Some(s) = self.sub {
+                cx.subscribe(s)?;
+            }
+            Ok(())
+        }
+        fn handle_tick_start(&mut self, cx: &mut Context<'_>) {
+            self.tick = cx.tick;
+        }
+        fn notify(&mut self, _t: TimelineId, value: &Value) {
+            self.heard.push((self.tick, *value));
+        }
+        fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+            if self.fail_at == Some(cx.tick) {
+                return Err(ReactorError::Platform);
+            }
+            let n = std::format!("n{}", cx.tick);
+            cx.observe(self.timeline, Value::new("Count", &[&n])?)?;
+            Ok(())
+        }
+        fn handle_request(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError> {
+            if goal.value.state.is("Bad") {
+                return Err(ReactorError::BadValue);
+            }
+            self.goals.push((cx.tick, goal.value));
+            Ok(())
+        }
+    }
+
+    fn feedback(agent: &Agent<'_>, goal: GoalId) -> StdVec<(Tick, Feedback)> {
+        agent
+            .log
+            .iter()
+            .filter_map(|e| match e.event {
+                Event::GoalFeedback { goal: g, feedback } if g == goal => Some((e.tick, feedback)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn owners_synchronise_before_subscribers_whatever_the_order_they_were_added_in() {
+        let (mut sub, mut owner) = (toy("B", Some("A")), toy("A", None));
+        let mut agent = Agent::new(Duration(1_000_000));
+        agent.add(&mut sub).unwrap();
+        agent.add(&mut owner).unwrap();
+        agent.init().unwrap();
+        agent.tick(0);
+        agent.tick(0);
+        drop(agent);
+        // The subscriber hears the owner's observation in the tick it was made.
+        let heard: StdVec<std::string::String> = sub.heard.iter().map(|(t, v)| std::format!("{t}:{v}")).collect();
+        assert_eq!(heard, ["0:Count(n0)", "1:Count(n1)"]);
+    }
+
+    #[test]
+    fn goals_wait_for_their_owners_dispatch_window_and_always_get_feedback() {
+        let mut owner = toy("A", None);
+        owner.look_ahead = 3;
+        let mut agent = Agent::new(Duration(1_000_000));
+        agent.add(&mut owner).unwrap();
+        agent.init().unwrap();
+        let a = agent.timelines().find("A").unwrap();
+        let at = |s: i64| Time(s * 1_000_000);
+        let mut later = Goal::new(a, Value::new("Go", &[]).unwrap(), 10);
+        later.start = (at(10), at(20));
+        let later = agent.post_goal(later).unwrap();
+        let bad = agent.post_goal(Goal::new(a, Value::new("Bad", &[]).unwrap(), 10)).unwrap();
+        let mut past = Goal::new(a, Value::new("Go", &[]).unwrap(), 10);
+        past.end = (at(0), at(0));
+        agent.tick(0);
+        let past = agent.post_goal(past).unwrap();
+        for _ in 0..12 {
+            agent.tick(0);
+        }
+        // A start at 10 s falls in [now, now + 3 s] from tick 7 on.
+        assert_eq!(feedback(&agent, later), [(7, Feedback::Accepted)]);
+        assert_eq!(feedback(&agent, bad), [(0, Feedback::Rejected)]);
+        assert_eq!(feedback(&agent, past), [(1, Feedback::Dropped)]);
+        let nobody = Goal::new(TimelineId(9), Value::default(), 10);
+        assert_eq!(agent.post_goal(nobody), Err(AgentError::UnknownTimeline));
+        drop(agent);
+        assert_eq!(owner.goals.len(), 1);
+    }
+
+    #[test]
+    fn a_reactor_that_fails_to_synchronise_is_isolated_and_its_timelines_fail() {
+        let (mut owner, mut sub) = (toy("A", None), toy("B", Some("A")));
+        owner.fail_at = Some(2);
+        let mut agent = Agent::new(Duration(1_000_000));
+        agent.add(&mut owner).unwrap();
+        agent.add(&mut sub).unwrap();
+        agent.init().unwrap();
+        for _ in 0..4 {
+            agent.tick(0);
+        }
+        assert!(agent.is_failed(0) && !agent.is_failed(1));
+        let a = agent.timelines().find("A").unwrap();
+        assert!(agent.timelines().value(a).unwrap().is_failed());
+        assert_eq!(agent.log.iter().filter(|e| e.event == Event::ReactorFailed { reactor: 0 }).count(), 1);
+        // Goals to a failed owner are refused.
+        let g = agent.post_goal(Goal::new(a, Value::new("Go", &[]).unwrap(), 10)).unwrap();
+        agent.tick(0);
+        assert_eq!(feedback(&agent, g), [(4, Feedback::Rejected)]);
+        drop(agent);
+        let heard: StdVec<std::string::String> = sub.heard.iter().map(|(t, v)| std::format!("{t}:{v}")).collect();
+        assert_eq!(heard, ["0:Count(n0)", "1:Count(n1)", "2:Failed"]);
+    }
+
+    #[test]
+    fn two_owners_or_a_cycle_are_refused_at_init() {
+        let (mut a, mut b) = (toy("A", None), toy("A", None));
+        let mut agent = Agent::new(Duration(1_000_000));
+        agent.add(&mut a).unwrap();
+        agent.add(&mut b).unwrap();
+        assert_eq!(agent.init(), Err(AgentError::AlreadyOwned(TimelineId(0))));
+        let (mut a, mut b) = (toy("A", Some("B")), toy("B", Some("A")));
+        let mut agent = Agent::new(Duration(1_000_000));
+        agent.add(&mut a).unwrap();
+        agent.add(&mut b).unwrap();
+        assert_eq!(agent.init(), Err(AgentError::Cycle));
+    }
+}

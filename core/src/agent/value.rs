@@ -1,0 +1,174 @@
+//! What a timeline holds: a state name with a few object arguments, `GoingTo(w4-5)`, stored inline.
+
+use crate::limits::{Limit, MAX_NAME, MAX_VALUE_ARGS};
+use core::fmt;
+
+/// A name of at most [`MAX_NAME`] bytes, stored inline (`Copy`, no borrow, no allocator).
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Name {
+    len: u8,
+    bytes: [u8; MAX_NAME],
+}
+
+impl Name {
+    pub const EMPTY: Name = Name { len: 0, bytes: [0; MAX_NAME] };
+
+    /// # Errors
+    /// [`Limit::Name`] when `text` is longer than [`MAX_NAME`] bytes.
+    pub fn new(text: &str) -> Result<Name, Limit> {
+        let mut bytes = [0; MAX_NAME];
+        bytes.get_mut(..text.len()).ok_or(Limit::Name)?.copy_from_slice(text.as_bytes());
+        Ok(Name { len: text.len() as u8, bytes })
+    }
+
+    pub fn as_str(&self) -> &str {
+        let bytes = self.bytes.get(..usize::from(self.len)).unwrap_or_default();
+        core::str::from_utf8(bytes).unwrap_or("?")
+    }
+
+    /// PDDL names are case-insensitive.
+    pub fn is(&self, text: &str) -> bool {
+        self.as_str().eq_ignore_ascii_case(text)
+    }
+}
+
+impl fmt::Debug for Name {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self.as_str(), f)
+    }
+}
+
+impl fmt::Display for Name {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A state with its arguments: `At(w4-5)`, `Idle`, `Communicating(f1, w4-5, h35-45)`.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Value {
+    pub state: Name,
+    arity: u8,
+    args: [Name; MAX_VALUE_ARGS],
+}
+
+/// Why a value could not be read from text.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum ValueError {
+    /// Not `State` or `State(arg, ...)`.
+    Syntax,
+    LimitReached(Limit),
+}
+
+impl From<Limit> for ValueError {
+    fn from(l: Limit) -> Self {
+        ValueError::LimitReached(l)
+    }
+}
+
+impl Value {
+    /// The value every timeline holds when something went wrong with its owner (T-REX's `Failed`).
+    pub const FAILED: &'static str = "Failed";
+
+    /// # Errors
+    /// [`Limit::Name`] or [`Limit::ValueArgs`].
+    pub fn new(state: &str, args: &[&str]) -> Result<Value, Limit> {
+        let mut v = Value { state: Name::new(state)?, ..Value::default() };
+        for a in args {
+            v.push(Name::new(a)?)?;
+        }
+        Ok(v)
+    }
+
+    /// Adds an argument.
+    ///
+    /// # Errors
+    /// [`Limit::ValueArgs`].
+    pub fn push(&mut self, arg: Name) -> Result<(), Limit> {
+        *self.args.get_mut(usize::from(self.arity)).ok_or(Limit::ValueArgs)? = arg;
+        self.arity += 1;
+        Ok(())
+    }
+
+    pub fn args(&self) -> &[Name] {
+        self.args.get(..usize::from(self.arity)).unwrap_or_default()
+    }
+
+    pub fn is_failed(&self) -> bool {
+        self.state.is(Self::FAILED)
+    }
+
+    /// Reads `State` or `State(arg, arg)` (blanks around names ignored).
+    ///
+    /// # Errors
+    /// [`ValueError::Syntax`], or a name or argument list too long.
+    pub fn parse(text: &str) -> Result<Value, ValueError> {
+        let text = text.trim();
+        let (state, rest) = match text.split_once('(') {
+            None => (text, None),
+            Some((s, r)) => (s.trim_end(), Some(r.strip_suffix(')').ok_or(ValueError::Syntax)?)),
+        };
+        if state.is_empty() || !state.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-') {
+            return Err(ValueError::Syntax);
+        }
+        let mut v = Value { state: Name::new(state)?, ..Value::default() };
+        if let Some(args) = rest.filter(|r| !r.trim().is_empty()) {
+            for a in args.split(',').map(str::trim) {
+                if a.is_empty() || a.contains(|c: char| c.is_whitespace() || c == '(' || c == ')') {
+                    return Err(ValueError::Syntax);
+                }
+                v.push(Name::new(a)?)?;
+            }
+        }
+        Ok(v)
+    }
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.state.as_str())?;
+        if self.arity > 0 {
+            f.write_str("(")?;
+            for (i, a) in self.args().iter().enumerate() {
+                if i > 0 {
+                    f.write_str(", ")?;
+                }
+                f.write_str(a.as_str())?;
+            }
+            f.write_str(")")?;
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Debug for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(self, f)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::string::ToString;
+
+    #[test]
+    fn values_print_and_parse_back() {
+        let v = Value::new("Communicating", &["f1", "w4-5", "h35-45"]).unwrap();
+        assert_eq!(v.to_string(), "Communicating(f1, w4-5, h35-45)");
+        assert_eq!(Value::parse("Communicating( f1,w4-5 , h35-45)").unwrap(), v);
+        assert_eq!(Value::parse("Idle").unwrap().to_string(), "Idle");
+        assert_eq!(Value::parse("Idle()").unwrap(), Value::parse("Idle").unwrap());
+    }
+
+    #[test]
+    fn bad_values_are_errors() {
+        assert_eq!(Value::parse("At(w1"), Err(ValueError::Syntax));
+        assert_eq!(Value::parse("(w1)"), Err(ValueError::Syntax));
+        assert_eq!(Value::parse("At(a b)"), Err(ValueError::Syntax));
+        assert_eq!(Value::parse("At(a,,b)"), Err(ValueError::Syntax));
+        assert_eq!(Value::parse("At(a,b,c,d,e)"), Err(ValueError::LimitReached(Limit::ValueArgs)));
+        assert_eq!(Name::new("a-name-longer-than-fifteen"), Err(Limit::Name));
+    }
+}
