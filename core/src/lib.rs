@@ -19,6 +19,7 @@ pub mod plan;
 pub mod port;
 pub mod stn;
 pub mod task;
+pub mod tc;
 pub mod time;
 pub mod timeline;
 

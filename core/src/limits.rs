@@ -183,6 +183,9 @@ pub const MAX_MODEL_RULES: usize = 32;
 pub const MAX_MODEL_ATOMS: usize = 64;
 /// Bytes of a generated PDDL problem (the seed mission's is about 2 KB).
 pub const MAX_PROBLEM_TEXT: usize = 8192;
+/// Telecommands of one telecommand file (`crate::tc`): each command, time-tagged command, command of an
+/// event procedure, goal or level line takes one.
+pub const MAX_TELECOMMANDS: usize = 32;
 
 /// A capacity that can run out, named in errors.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -238,6 +241,7 @@ pub enum Limit {
     ModelRules,
     ModelAtoms,
     ProblemText,
+    Telecommands,
 }
 
 impl Limit {
@@ -294,6 +298,7 @@ impl Limit {
             Limit::ModelRules => "MAX_MODEL_RULES",
             Limit::ModelAtoms => "MAX_MODEL_ATOMS",
             Limit::ProblemText => "MAX_PROBLEM_TEXT",
+            Limit::Telecommands => "MAX_TELECOMMANDS",
         }
     }
 
@@ -350,6 +355,7 @@ impl Limit {
             Limit::ModelRules => MAX_MODEL_RULES,
             Limit::ModelAtoms => MAX_MODEL_ATOMS,
             Limit::ProblemText => MAX_PROBLEM_TEXT,
+            Limit::Telecommands => MAX_TELECOMMANDS,
         }
     }
 }

@@ -35,6 +35,7 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("agent::model::Model", size_of::<Model>()),
     ("agent::Agent", size_of::<agent::Agent>()),
     ("agent::Log", size_of::<agent::Log>()),
+    ("tc::Staging", size_of::<gotcha_core::tc::Staging>()),
 ];
 
 /// A row of the table: the structure's type, its budget, and where it lives.
