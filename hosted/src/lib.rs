@@ -3,7 +3,9 @@
 pub mod bench;
 pub mod check;
 pub mod diagnostic;
+pub mod mission;
 pub mod planning;
+pub mod sim;
 
 use gotcha_core::Zeroable;
 

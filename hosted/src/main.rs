@@ -16,6 +16,8 @@ const USAGE: &str = "usage:
   gotcha validate DOMAIN PROBLEM PLAN
                                   check a plan in IPC format as VAL does (-t 0.001) and print its
                                   makespan, metric and violated preferences, or why it is invalid
+  gotcha run                      run the seed mission (the paper's 7x7 grid, G1 hard, G2 soft) on the
+                                  simulated rover, printing the transaction log as it goes
   gotcha bench [--time-limit S] [--bench DIR] [--only SUBSTRING] [--no-peers]
                                   plan and validate every problem under DIR (default tests/bench) with S
                                   seconds each (default 1), run Kairos too if installed, and print the
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
         },
         ["validate", domain, problem, plan] => run_validate(domain, problem, plan),
         ["bench", rest @ ..] => gotcha_hosted::bench::main(rest),
+        ["run"] => run_mission(),
         ["help" | "--help" | "-h"] => {
             println!("{USAGE}");
             ExitCode::SUCCESS
@@ -215,4 +218,42 @@ fn run_validate(domain_path: &str, problem_path: &str, plan_path: &str) -> ExitC
             ExitCode::FAILURE
         }
     }
+}
+
+/// `gotcha run`: the seed mission, its log as it happens, then the goals' fate and what ticks cost.
+fn run_mission() -> ExitCode {
+    use gotcha_core::agent::{Event, Feedback};
+    use gotcha_hosted::mission::{self, Scenario};
+    let scenario = Scenario::seed();
+    println!(
+        "seed mission: 7x7 grid, rover at w0-0; G1 f1 at w4-5 h35-45 (hard), G2 f2 at w5-2 h55-45 (soft, priority 8)"
+    );
+    let started = Instant::now();
+    let out = mission::run(&scenario, |_, entries, names| {
+        for e in entries {
+            println!("{}", mission::describe(e, names));
+        }
+    });
+    let wall = started.elapsed();
+    let fate = |goal| {
+        out.log.iter().rev().find_map(|e| match e.event {
+            Event::GoalFeedback { goal: g, feedback } if g == goal => Some(feedback),
+            _ => None,
+        })
+    };
+    let achieved = out.goals.iter().filter(|&&g| fate(g) == Some(Feedback::Achieved)).count();
+    let worst = |deliberating: bool| {
+        out.ticks.iter().filter(|(_, steps)| (*steps > 0) == deliberating).map(|(d, _)| *d).max().unwrap_or_default()
+    };
+    println!();
+    println!("goals achieved: {achieved} of {}", out.goals.len());
+    println!("rover at w{}-{}, battery {}", out.at.0, out.at.1, out.battery);
+    println!(
+        "{} ticks in {:.3} s wall; worst tick {:.3} ms with deliberation, {:.3} ms without",
+        out.ticks.len(),
+        wall.as_secs_f64(),
+        worst(true).as_secs_f64() * 1e3,
+        worst(false).as_secs_f64() * 1e3
+    );
+    if achieved == out.goals.len() { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }

@@ -1,0 +1,304 @@
+//! A mission on the simulated rover: the agent with the Planning Reactor and the four executive reactors
+//! over [`crate::sim`], ticked once per simulated second, with goals posted at given ticks. Returns the
+//! whole transaction log, what the rover did, and what each tick cost. [`replay`] runs the Planning
+//! Reactor again against a log's observations (T-REX's log player).
+
+use crate::boxed;
+use crate::sim::{DEVICES, Fault, Map, PathPlanner, Picture, Sim, SimDevice};
+use gotcha_core::agent::executive::Executive;
+use gotcha_core::agent::log::Entry;
+use gotcha_core::agent::model::Model;
+use gotcha_core::agent::planning::{Config, Phase, PlanningMemory, PlanningReactor};
+use gotcha_core::agent::{Agent, Context, Event, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, Value};
+use gotcha_core::pddl::{Domain, Problem};
+use gotcha_core::plan::validate::Validator;
+use gotcha_core::time::{Duration, Time};
+use gotcha_core::timeline::Mapping;
+use std::time::Instant;
+
+pub const DOMAIN: &str = include_str!("../../domains/rover/domain.pddl");
+pub const INITIAL: &str = include_str!("../../domains/rover/initial.pddl");
+pub const MAPPING: &str = include_str!("../../domains/rover/timelines.txt");
+pub const MODEL: &str = include_str!("../../domains/rover/reactor.txt");
+
+/// One simulated second per tick.
+pub const TICK: Duration = Duration(1_000_000);
+
+/// A goal to post: at `tick`, `Communicating(file, waypoint, heading)` with `priority`.
+#[derive(Clone, Debug)]
+pub struct GoalAt {
+    pub tick: Tick,
+    pub file: String,
+    pub waypoint: String,
+    pub heading: String,
+    pub priority: u8,
+    /// Seconds from the start of the mission.
+    pub deadline: Option<i64>,
+}
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub map: Map,
+    pub battery: i64,
+    pub goals: Vec<GoalAt>,
+    pub faults: Vec<Fault>,
+    pub ticks: Tick,
+    /// Deliberation steps per tick.
+    pub budget: u32,
+    pub config: Config,
+}
+
+impl Scenario {
+    /// The paper's seed mission (Fig. 1): a 7x7 grid, the rover at w0-0, G1 hard (f1 at w4-5, heading
+    /// 35-45) and G2 soft with priority 8 (f2 at w5-2, heading 55-45), both posted at tick 0.
+    pub fn seed() -> Scenario {
+        let goal = |file: &str, waypoint: &str, heading: &str, priority| GoalAt {
+            tick: 0,
+            file: file.into(),
+            waypoint: waypoint.into(),
+            heading: heading.into(),
+            priority,
+            deadline: None,
+        };
+        Scenario {
+            map: Map::open(7, 7),
+            battery: 100,
+            goals: vec![goal("f1", "w4-5", "h35-45", 10), goal("f2", "w5-2", "h55-45", 8)],
+            faults: Vec::new(),
+            ticks: 300,
+            budget: 16,
+            config: Config::default(),
+        }
+    }
+}
+
+/// What a mission left behind.
+#[derive(Debug, Default)]
+pub struct Outcome {
+    pub log: Vec<Entry>,
+    /// Timeline names, by id.
+    pub timelines: Vec<String>,
+    /// The ids given to the scenario's goals, in its order.
+    pub goals: Vec<GoalId>,
+    pub commands: Vec<(Time, Value)>,
+    pub pictures: Vec<Picture>,
+    pub sent: Vec<String>,
+    pub at: (i64, i64),
+    pub battery: i64,
+    pub phase: Option<Phase>,
+    /// Wall time and deliberation steps of each tick.
+    pub ticks: Vec<(std::time::Duration, u32)>,
+    /// The last problem the Planning Reactor wrote.
+    pub problem: String,
+}
+
+impl Outcome {
+    pub fn timeline(&self, id: TimelineId) -> &str {
+        self.timelines.get(usize::from(id.0)).map_or("?", String::as_str)
+    }
+}
+
+/// The rover domain, its mapping and model, parsed (they borrow the texts above).
+pub struct Rover {
+    pub domain: Box<Domain<'static>>,
+    pub mapping: Mapping<'static>,
+    pub model: Model<'static>,
+}
+
+impl Rover {
+    /// # Panics
+    /// Never with the checked-in files (the tests parse them).
+    pub fn load() -> Rover {
+        let mut domain: Box<Domain<'static>> = Box::default();
+        domain.parse(DOMAIN).expect("domains/rover/domain.pddl parses");
+        let mapping = Mapping::parse(MAPPING).expect("domains/rover/timelines.txt parses");
+        let model = Model::parse(MODEL, &domain).expect("domains/rover/reactor.txt parses");
+        Rover { domain, mapping, model }
+    }
+
+    /// The rover's initial state (domains/rover/initial.pddl) with `battery` units, as `text`.
+    pub fn initial_text(battery: i64) -> String {
+        INITIAL.replace("(= (battery r1) 100)", &format!("(= (battery r1) {battery})"))
+    }
+
+    /// A Planning Reactor for the rover whose world starts as `initial`.
+    ///
+    /// # Panics
+    /// If the initial problem does not parse or its world does not fit.
+    pub fn reactor<'a>(
+        &'a self,
+        initial: &str,
+        paths: &'a mut dyn gotcha_core::port::ExternalFunctions,
+        mem: &'a mut PlanningMemory,
+        config: Config,
+    ) -> PlanningReactor<'a> {
+        let mut problem: Box<Problem> = Box::default();
+        problem.parse(initial, &self.domain).expect("the initial problem parses");
+        let (domain, mapping, model) = (&*self.domain, &self.mapping, &self.model);
+        PlanningReactor::new(domain, mapping, model, paths, mem, &problem, config).expect("the initial world fits")
+    }
+}
+
+fn goal_of(mission: TimelineId, g: &GoalAt) -> Goal {
+    let value = Value::new("Communicating", &[&g.file, &g.waypoint, &g.heading]).unwrap_or_default();
+    let mut goal = Goal::new(mission, value, g.priority);
+    if let Some(d) = g.deadline {
+        goal.end.1 = Time(d * TICK.0);
+    }
+    goal
+}
+
+/// Runs `scenario`, calling `each_tick` after every tick with the entries it logged.
+///
+/// # Panics
+/// If the agent cannot be set up (capacities too small for the rover domain).
+pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[String])) -> Outcome {
+    let rover = Rover::load();
+    let mut sim = Sim::new(scenario.map.clone(), scenario.battery);
+    sim.faults = scenario.faults.clone();
+    let sim = sim.shared();
+    let mut paths = PathPlanner { sim: sim.clone() };
+    let (mut mem, mut validator) = (boxed::<PlanningMemory>(), boxed::<Validator>());
+    let initial = Rover::initial_text(scenario.battery);
+    let mut planning = rover.reactor(&initial, &mut paths, &mut mem, scenario.config).with_validator(&mut validator);
+    let mut devices: Vec<SimDevice> = (0..4).map(|device| SimDevice { sim: sim.clone(), device }).collect();
+    let mut executives: Vec<Executive> =
+        devices.iter_mut().zip(DEVICES).map(|(d, name)| Executive::new(name, d)).collect();
+    let mut agent = Agent::new(TICK);
+    agent.add(&mut planning).expect("room for the Planning Reactor");
+    for e in &mut executives {
+        agent.add(e).expect("room for the executives");
+    }
+    agent.init().expect("the rover's reactors initialise");
+    let timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
+    let mut out = Outcome { timelines, ..Outcome::default() };
+    let mission = agent.timelines().find("Mission").expect("the model declares the Mission timeline");
+    for t in 0..scenario.ticks {
+        for g in scenario.goals.iter().filter(|g| g.tick == t) {
+            out.goals.push(agent.post_goal(goal_of(mission, g)).expect("room for the goal"));
+        }
+        let started = Instant::now();
+        let report = agent.tick(scenario.budget);
+        out.ticks.push((started.elapsed(), report.steps));
+        let first = out.log.len();
+        while let Some(e) = agent.log.pop() {
+            out.log.push(e);
+        }
+        each_tick(t, &out.log[first..], &out.timelines);
+    }
+    drop(agent);
+    drop(executives);
+    out.phase = Some(planning.phase());
+    out.problem = planning.mem.text.to_string();
+    let s = sim.borrow();
+    out.commands.clone_from(&s.commands);
+    out.pictures.clone_from(&s.pictures);
+    out.sent.clone_from(&s.sent);
+    out.at = s.at;
+    out.battery = s.battery;
+    out
+}
+
+/// Owns the executive timelines during a replay: posts the observations a log recorded on them, at their
+/// ticks, and accepts every goal.
+struct Player {
+    /// (tick, timeline name, value), in log order.
+    script: Vec<(Tick, String, Value)>,
+    next: usize,
+    ids: Vec<TimelineId>,
+}
+
+impl Reactor for Player {
+    fn handle_init(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+        for name in DEVICES {
+            self.ids.push(cx.own(name)?);
+        }
+        self.synchronize(cx)
+    }
+
+    fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+        while let Some((tick, name, value)) = self.script.get(self.next) {
+            if *tick > cx.tick {
+                break;
+            }
+            if let Some(id) = cx.timelines().find(name) {
+                cx.observe(id, *value)?;
+            }
+            self.next += 1;
+        }
+        Ok(())
+    }
+
+    fn handle_request(&mut self, _cx: &mut Context<'_>, _goal: &Goal) -> Result<(), ReactorError> {
+        Ok(())
+    }
+}
+
+/// The Planning Reactor run again against `outcome`'s log: the executive timelines replay the recorded
+/// observations and the scenario's goals arrive at their ticks. Returns the replayed log; with a
+/// deterministic controller its plans, dispatches and goal feedback are the original's.
+///
+/// # Panics
+/// As [`run`].
+pub fn replay(scenario: &Scenario, outcome: &Outcome) -> Vec<Entry> {
+    let rover = Rover::load();
+    let sim = Sim::new(scenario.map.clone(), scenario.battery).shared();
+    let mut paths = PathPlanner { sim };
+    let mut mem = boxed::<PlanningMemory>();
+    let initial = Rover::initial_text(scenario.battery);
+    let mut planning = rover.reactor(&initial, &mut paths, &mut mem, scenario.config);
+    let script = outcome
+        .log
+        .iter()
+        .filter_map(|e| match e.event {
+            Event::Observed { timeline, value } if DEVICES.contains(&outcome.timeline(timeline)) => {
+                Some((e.tick, outcome.timeline(timeline).to_string(), value))
+            }
+            _ => None,
+        })
+        .collect();
+    let mut player = Player { script, next: 0, ids: Vec::new() };
+    let mut agent = Agent::new(TICK);
+    agent.add(&mut planning).expect("room for the Planning Reactor");
+    agent.add(&mut player).expect("room for the player");
+    agent.init().expect("the replay initialises");
+    let mission = agent.timelines().find("Mission").expect("the Mission timeline");
+    let mut log = Vec::new();
+    for t in 0..scenario.ticks {
+        for g in scenario.goals.iter().filter(|g| g.tick == t) {
+            let _ = agent.post_goal(goal_of(mission, g));
+        }
+        agent.tick(scenario.budget);
+        while let Some(e) = agent.log.pop() {
+            log.push(e);
+        }
+    }
+    log
+}
+
+/// One log entry as a line: `  71  RobotBase       At(w5-2)`.
+pub fn describe(entry: &Entry, timelines: &[String]) -> String {
+    let name = |t: TimelineId| timelines.get(usize::from(t.0)).map_or("?", String::as_str);
+    let what = match entry.event {
+        Event::GoalPosted { goal, timeline, value, from } => {
+            let who = if from.is_some() { "reactor" } else { "ground" };
+            format!("goal {} posted by {who} on {}: {value}", goal.0, name(timeline))
+        }
+        Event::GoalFeedback { goal, feedback } => format!("goal {} {feedback:?}", goal.0),
+        Event::Observed { timeline, value } => format!("{:<14} {value}", name(timeline)),
+        Event::Dispatched { step, goal, timeline, value } => {
+            format!("dispatch step {step} as goal {} to {}: {value}", goal.0, name(timeline))
+        }
+        Event::PlanReady { steps, metric } => format!("plan ready: {steps} steps, metric {metric}"),
+        Event::Replanning { reason } => format!("re-planning: {reason:?}"),
+        Event::NoPlan => "NO PLAN for the hard goals".to_string(),
+        Event::ReactorFailed { reactor } => format!("reactor {reactor} failed and was isolated"),
+        Event::LatencyExceeded { reactor } => format!("reactor {reactor} exceeded its latency"),
+        Event::Lost { entries } => format!("{entries} log entries lost"),
+        Event::ProblemError => "the problem could not be written or grounded".to_string(),
+        Event::PlanInvalid => "the validator refused the plan".to_string(),
+        _ => format!("{:?}", entry.event),
+    };
+    format!("{:5}  {what}", entry.tick)
+}
