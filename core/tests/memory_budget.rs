@@ -36,6 +36,9 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("agent::Agent", size_of::<agent::Agent>()),
     ("agent::Log", size_of::<agent::Log>()),
     ("tc::Staging", size_of::<gotcha_core::tc::Staging>()),
+    ("agent::planning::GoalBook", size_of::<agent::planning::GoalBook>()),
+    ("agent::planning::PlanningReactor", size_of::<agent::planning::PlanningReactor>()),
+    ("agent::executive::Executive", size_of::<agent::executive::Executive>()),
 ];
 
 /// A row of the table: the structure's type, its budget, and where it lives.

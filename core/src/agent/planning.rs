@@ -68,6 +68,9 @@ pub struct BookGoal {
     pub failed: bool,
 }
 
+/// The goals the reactor works for, in the order they arrived.
+pub type GoalBook = Vec<BookGoal, MAX_BOOK_GOALS>;
+
 /// Where a plan step is in its execution.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
 enum Exec {
@@ -117,7 +120,7 @@ impl Phase {
 /// The reactor's large working memory, caller-owned (a `static`, a buffer, a zeroed heap block).
 pub struct PlanningMemory {
     pub world: World,
-    pub book: Vec<BookGoal, MAX_BOOK_GOALS>,
+    pub book: GoalBook,
     /// The last problem written, and the world's symbol of each of its objects.
     pub text: String<MAX_PROBLEM_TEXT>,
     objects: Vec<Sym, MAX_OBJECTS>,
