@@ -149,8 +149,10 @@ fn an_infeasible_hard_goal_is_reported_and_nothing_is_dispatched() {
     assert_eq!(feedback(&out, out.goals[0]), [Feedback::Accepted, Feedback::Failed]);
     assert_eq!(count(&out, |e| *e == Event::NoPlan), 1);
     assert_eq!(count(&out, |e| matches!(e, Event::Dispatched { .. })), 0);
-    assert!(out.commands.is_empty());
-    assert_eq!(out.phase, Some(Phase::NoPlan));
+    // The autonomy level drops to E3 (tests/commanding.rs): the rover is stopped, nothing else runs.
+    assert_eq!(drives(&out), Vec::<String>::new());
+    assert_eq!(out.commands.iter().map(|(_, v)| v.to_string()).collect::<Vec<_>>(), ["Stop"]);
+    assert_eq!(out.phase, Some(Phase::Suspended));
     assert_eq!(feedback(&out, out.goals[1]), [Feedback::Accepted]);
 }
 

@@ -181,6 +181,10 @@ pub const MAX_WORLD_TIMED: usize = 16;
 pub const MAX_MODEL_RULES: usize = 32;
 /// Atoms of all rules of a model together.
 pub const MAX_MODEL_ATOMS: usize = 64;
+/// Bytes of an uplinked telecommand file waiting for the next tick.
+pub const MAX_TC_FILE: usize = 4096;
+/// Telecommands waiting to run: E1 sequences, the E2 schedule, armed E3 procedures.
+pub const MAX_PROGRAM: usize = 32;
 /// Bytes of a generated PDDL problem (the seed mission's is about 2 KB).
 pub const MAX_PROBLEM_TEXT: usize = 8192;
 /// Telecommands of one telecommand file (`crate::tc`): each command, time-tagged command, command of an
@@ -241,6 +245,8 @@ pub enum Limit {
     ModelRules,
     ModelAtoms,
     ProblemText,
+    TcFile,
+    Program,
     Telecommands,
 }
 
@@ -298,6 +304,8 @@ impl Limit {
             Limit::ModelRules => "MAX_MODEL_RULES",
             Limit::ModelAtoms => "MAX_MODEL_ATOMS",
             Limit::ProblemText => "MAX_PROBLEM_TEXT",
+            Limit::TcFile => "MAX_TC_FILE",
+            Limit::Program => "MAX_PROGRAM",
             Limit::Telecommands => "MAX_TELECOMMANDS",
         }
     }
@@ -355,6 +363,8 @@ impl Limit {
             Limit::ModelRules => MAX_MODEL_RULES,
             Limit::ModelAtoms => MAX_MODEL_ATOMS,
             Limit::ProblemText => MAX_PROBLEM_TEXT,
+            Limit::TcFile => MAX_TC_FILE,
+            Limit::Program => MAX_PROGRAM,
             Limit::Telecommands => MAX_TELECOMMANDS,
         }
     }

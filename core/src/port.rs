@@ -17,7 +17,9 @@ pub trait Device {
     /// Stops what runs, safely (`CLSTP`).
     fn stop(&mut self, now: Time);
     /// What the device is doing or where it is at `now`: the activity while it runs, then its rest state
-    /// (`At(w4-5)`, `Idle`), or `Failed`. Called once per tick; it MUST be monotonic in `now`.
+    /// (`At(w4-5)`, `Idle`), or `Failed`. Called once per tick; it MUST be monotonic in `now`. After a
+    /// command it accepted, the next call MUST report the activity, even one that takes no time (a PTU
+    /// already pointing there): that is how the executive sees it start.
     fn state(&mut self, now: Time) -> Value;
 }
 

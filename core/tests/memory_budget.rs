@@ -36,6 +36,8 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("agent::Agent", size_of::<agent::Agent>()),
     ("agent::Log", size_of::<agent::Log>()),
     ("tc::Staging", size_of::<gotcha_core::tc::Staging>()),
+    ("agent::commanding::Commanding", size_of::<agent::commanding::Commanding>()),
+    ("agent::commanding::Mailbox", size_of::<core::cell::RefCell<agent::commanding::Mailbox>>()),
     ("agent::planning::GoalBook", size_of::<agent::planning::GoalBook>()),
     ("agent::planning::PlanningReactor", size_of::<agent::planning::PlanningReactor>()),
     ("agent::executive::Executive", size_of::<agent::executive::Executive>()),

@@ -6,6 +6,7 @@ pub mod diagnostic;
 pub mod mission;
 pub mod planning;
 pub mod sim;
+pub mod uplink;
 
 use gotcha_core::Zeroable;
 

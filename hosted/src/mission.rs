@@ -5,6 +5,7 @@
 
 use crate::boxed;
 use crate::sim::{DEVICES, Fault, Map, PathPlanner, Picture, Sim, SimDevice};
+use gotcha_core::agent::commanding::{Commanding, Mailbox};
 use gotcha_core::agent::executive::Executive;
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::model::Model;
@@ -12,8 +13,10 @@ use gotcha_core::agent::planning::{Config, Phase, PlanningMemory, PlanningReacto
 use gotcha_core::agent::{Agent, Context, Event, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, Value};
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::validate::Validator;
+use gotcha_core::tc::Level;
 use gotcha_core::time::{Duration, Time};
 use gotcha_core::timeline::Mapping;
+use std::cell::RefCell;
 use std::time::Instant;
 
 pub const DOMAIN: &str = include_str!("../../domains/rover/domain.pddl");
@@ -43,6 +46,10 @@ pub struct Scenario {
     pub battery: i64,
     pub goals: Vec<GoalAt>,
     pub faults: Vec<Fault>,
+    /// The autonomy level at the start.
+    pub level: Level,
+    /// Telecommand files uplinked at given ticks (their text, trailer included).
+    pub uplinks: Vec<(Tick, String)>,
     pub ticks: Tick,
     /// Deliberation steps per tick.
     pub budget: u32,
@@ -66,6 +73,8 @@ impl Scenario {
             battery: 100,
             goals: vec![goal("f1", "w4-5", "h35-45", 10), goal("f2", "w5-2", "h55-45", 8)],
             faults: Vec::new(),
+            level: Level::E4,
+            uplinks: Vec::new(),
             ticks: 300,
             budget: 16,
             config: Config::default(),
@@ -87,6 +96,8 @@ pub struct Outcome {
     pub at: (i64, i64),
     pub battery: i64,
     pub phase: Option<Phase>,
+    /// The autonomy level at the end.
+    pub level: Option<Level>,
     /// Wall time and deliberation steps of each tick.
     pub ticks: Vec<(std::time::Duration, u32)>,
     /// The last problem the Planning Reactor wrote.
@@ -165,11 +176,14 @@ pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[Stri
     let mut devices: Vec<SimDevice> = (0..4).map(|device| SimDevice { sim: sim.clone(), device }).collect();
     let mut executives: Vec<Executive> =
         devices.iter_mut().zip(DEVICES).map(|(d, name)| Executive::new(name, d)).collect();
+    let mailbox = RefCell::new(Mailbox::new());
+    let mut commanding = Commanding::new(&mailbox, scenario.level);
     let mut agent = Agent::new(TICK);
     agent.add(&mut planning).expect("room for the Planning Reactor");
     for e in &mut executives {
         agent.add(e).expect("room for the executives");
     }
+    agent.add(&mut commanding).expect("room for the Commanding reactor");
     agent.init().expect("the rover's reactors initialise");
     let timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
     let mut out = Outcome { timelines, ..Outcome::default() };
@@ -177,6 +191,10 @@ pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[Stri
     for t in 0..scenario.ticks {
         for g in scenario.goals.iter().filter(|g| g.tick == t) {
             out.goals.push(agent.post_goal(goal_of(mission, g)).expect("room for the goal"));
+        }
+        for (_, text) in scenario.uplinks.iter().filter(|(at, _)| *at == t) {
+            // One file per tick: a second one in the same tick waits in the inbox (hosted::uplink).
+            let _ = mailbox.borrow_mut().submit(text);
         }
         let started = Instant::now();
         let report = agent.tick(scenario.budget);
@@ -190,6 +208,7 @@ pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[Stri
     drop(agent);
     drop(executives);
     out.phase = Some(planning.phase());
+    out.level = Some(commanding.level());
     out.problem = planning.mem.text.to_string();
     let s = sim.borrow();
     out.commands.clone_from(&s.commands);
@@ -200,7 +219,10 @@ pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[Stri
     out
 }
 
-/// Owns the executive timelines during a replay: posts the observations a log recorded on them, at their
+/// The timelines a replay plays back: the executives' and the autonomy level.
+const PLAYED: [&str; 5] = ["RobotBase", "PTU", "Camera", "Communication", "Autonomy"];
+
+/// Owns the played timelines during a replay: posts the observations a log recorded on them, at their
 /// ticks, and accepts every goal.
 struct Player {
     /// (tick, timeline name, value), in log order.
@@ -211,7 +233,7 @@ struct Player {
 
 impl Reactor for Player {
     fn handle_init(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
-        for name in DEVICES {
+        for name in PLAYED {
             self.ids.push(cx.own(name)?);
         }
         self.synchronize(cx)
@@ -252,7 +274,7 @@ pub fn replay(scenario: &Scenario, outcome: &Outcome) -> Vec<Entry> {
         .log
         .iter()
         .filter_map(|e| match e.event {
-            Event::Observed { timeline, value } if DEVICES.contains(&outcome.timeline(timeline)) => {
+            Event::Observed { timeline, value } if PLAYED.contains(&outcome.timeline(timeline)) => {
                 Some((e.tick, outcome.timeline(timeline).to_string(), value))
             }
             _ => None,

@@ -104,6 +104,8 @@ struct Activity {
     end: Time,
     target: Cell,
     failed: bool,
+    /// Reported once at least (the port's contract, for activities that take no time).
+    shown: bool,
 }
 
 /// The simulated rover.
@@ -120,7 +122,7 @@ pub struct Sim {
     /// A device that failed reports `Failed` until its next command.
     failed: [bool; 4],
     counts: [usize; 4],
-    /// Every command, with its time.
+    /// Every command (and stop), with its time.
     pub commands: Vec<(Time, Value)>,
     pub pictures: Vec<Picture>,
     /// Files sent to ground.
@@ -191,7 +193,7 @@ impl Sim {
             .unwrap_or(0);
         let failed = self.faults.contains(&Fault::Fail { device, nth });
         let end = now.plus(Duration((seconds + delay) * 1_000_000));
-        self.running[device] = Some(Activity { value: *value, end, target, failed });
+        self.running[device] = Some(Activity { value: *value, end, target, failed, shown: false });
         match device {
             2 => self.pictures.push((arg, self.at, self.ptu)),
             3 => self.sent.push(arg),
@@ -201,10 +203,12 @@ impl Sim {
     }
 
     fn state(&mut self, device: usize, now: Time) -> Value {
-        if let Some(a) = self.running[device] {
-            if now < a.end {
+        if let Some(a) = &mut self.running[device] {
+            if now < a.end || !a.shown {
+                a.shown = true;
                 return a.value;
             }
+            let a = *a;
             self.running[device] = None;
             if a.failed {
                 self.failed[device] = true;
@@ -240,8 +244,10 @@ impl Device for SimDevice {
         self.sim.borrow_mut().command(self.device, value, now)
     }
 
-    fn stop(&mut self, _now: Time) {
-        self.sim.borrow_mut().running[self.device] = None;
+    fn stop(&mut self, now: Time) {
+        let mut sim = self.sim.borrow_mut();
+        sim.running[self.device] = None;
+        sim.commands.push((now, Value::new("Stop", &[]).unwrap_or_default()));
     }
 
     fn state(&mut self, now: Time) -> Value {

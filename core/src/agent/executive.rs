@@ -13,11 +13,16 @@ pub struct Executive<'a> {
     timeline: TimelineId,
     /// The token being executed, and whether the device was seen doing it.
     current: Option<(GoalId, Value, bool)>,
+    /// A `Stop` goal carried out, to report at the next synchronisation.
+    stopped: Option<GoalId>,
 }
+
+/// The goal value that stops a device at once (`CLSTP`, a safe stop).
+pub const STOP: &str = "Stop";
 
 impl<'a> Executive<'a> {
     pub fn new(name: &'a str, device: &'a mut dyn Device) -> Self {
-        Executive { name, device, timeline: TimelineId(0), current: None }
+        Executive { name, device, timeline: TimelineId(0), current: None, stopped: None }
     }
 
     /// Stops the device at once (`CLSTP`, or the safe stop when autonomy is lowered).
@@ -40,6 +45,9 @@ impl Reactor for Executive<'_> {
     fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
         let state = self.device.state(cx.now);
         cx.observe(self.timeline, state)?;
+        if let Some(goal) = self.stopped.take() {
+            cx.feedback(goal, Feedback::Achieved);
+        }
         if let Some((goal, value, seen)) = &mut self.current {
             if state == *value {
                 *seen = true;
@@ -53,6 +61,11 @@ impl Reactor for Executive<'_> {
     }
 
     fn handle_request(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError> {
+        if goal.value.state.is(STOP) {
+            self.stop(cx);
+            self.stopped = Some(goal.id);
+            return Ok(());
+        }
         match self.current {
             Some((_, _, true)) => return Err(ReactorError::Busy),
             // Never seen running (a lost command): the new token replaces it.

@@ -5,6 +5,7 @@ use super::value::Value;
 use super::{GoalId, Tick, TimelineId};
 use crate::limits::MAX_LOG;
 use crate::num::Fixed;
+use crate::tc::{Kind, Level, Rejection};
 use heapless::Deque;
 
 /// What happened to a goal. Every goal post gets `Accepted` or `Rejected`, then at most one of the rest.
@@ -89,6 +90,24 @@ pub enum Event {
     ProblemError = 11,
     /// The independent validator refused the planner's plan (a planner bug caught on board): not run.
     PlanInvalid = 12,
+    /// A telecommand file was accepted whole.
+    TcAccepted {
+        sequence: u32,
+        kind: Kind,
+    } = 13,
+    /// A telecommand file was rejected whole: nothing of it runs.
+    TcRejected(Rejection) = 14,
+    /// The autonomy level changed: by a ground `LEVEL` file, or on board (`automatic`) because no plan
+    /// reaches the hard goals.
+    AutonomyChanged {
+        from: Level,
+        to: Level,
+        automatic: bool,
+    } = 15,
+    /// A telecommand could not be run (its device refused it, or the program was full).
+    CommandFailed {
+        goal: GoalId,
+    } = 16,
 }
 
 impl Event {
@@ -150,6 +169,7 @@ impl Log {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tc::Reason;
 
     #[test]
     fn event_ids_are_the_declared_ones() {
@@ -168,6 +188,10 @@ mod tests {
             (Event::Lost { entries: 1 }, 10),
             (Event::ProblemError, 11),
             (Event::PlanInvalid, 12),
+            (Event::TcAccepted { sequence: 1, kind: Kind::SetLevel }, 13),
+            (Event::TcRejected(Rejection { line: 1, reason: Reason::BadCrc, sequence: None }), 14),
+            (Event::AutonomyChanged { from: Level::E4, to: Level::E3, automatic: true }, 15),
+            (Event::CommandFailed { goal: g }, 16),
         ];
         for (i, (e, id)) in all.iter().enumerate() {
             assert_eq!(e.id(), *id);

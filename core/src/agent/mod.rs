@@ -16,6 +16,7 @@
 //! Everything is logged in [`log::Log`]. Capacities are [`crate::limits`] constants; running out is an
 //! [`AgentError`].
 
+pub mod commanding;
 pub mod executive;
 pub mod log;
 pub mod model;
@@ -170,6 +171,9 @@ pub trait Reactor {
     fn handle_request(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError>;
     /// A goal it accepted is withdrawn; it may not be able to undo what is under way.
     fn handle_recall(&mut self, _cx: &mut Context<'_>, _goal: GoalId) {}
+    /// What became of a goal it posted (every post gets `Accepted` or `Rejected`, then at most one of
+    /// `Achieved`, `Dropped`, `Failed`).
+    fn handle_feedback(&mut self, _cx: &mut Context<'_>, _goal: GoalId, _feedback: Feedback) {}
 }
 
 /// A timeline, its owner and subscribers, and what it holds now.
@@ -203,8 +207,10 @@ impl Timelines {
 /// What reactors hand the agent during a callback.
 #[derive(Clone, Copy, Debug)]
 enum Message {
-    Goal(Goal),
+    /// A goal and the reactor that posted it.
+    Goal(Goal, u8),
     Recall(GoalId),
+    Feedback(GoalId, Feedback),
 }
 
 /// The shared state a reactor sees and posts to during a callback.
@@ -295,7 +301,7 @@ impl Context<'_> {
     pub fn post_goal(&mut self, mut goal: Goal) -> Result<GoalId, AgentError> {
         *self.next_goal = self.next_goal.wrapping_add(1);
         goal.id = GoalId(*self.next_goal);
-        self.outbox.push(Message::Goal(goal)).map_err(|_| Limit::Messages)?;
+        self.outbox.push(Message::Goal(goal, self.reactor)).map_err(|_| Limit::Messages)?;
         let from = Some(self.reactor);
         self.log.push(self.tick, Event::GoalPosted { goal: goal.id, timeline: goal.timeline, value: goal.value, from });
         Ok(goal.id)
@@ -309,9 +315,13 @@ impl Context<'_> {
         self.outbox.push(Message::Recall(goal)).map_err(|_| Limit::Messages.into())
     }
 
-    /// Reports what became of a goal this reactor accepted.
+    /// Reports what became of a goal this reactor accepted; the agent logs it and tells the poster.
     pub fn feedback(&mut self, goal: GoalId, feedback: Feedback) {
-        self.log.push(self.tick, Event::GoalFeedback { goal, feedback });
+        if self.outbox.push(Message::Feedback(goal, feedback)).is_err() {
+            // Still logged, but the poster will not hear it: say so in the log.
+            self.log.push(self.tick, Event::GoalFeedback { goal, feedback });
+            self.log.push(self.tick, Event::Lost { entries: 1 });
+        }
     }
 
     /// Logs an event.
@@ -340,6 +350,8 @@ pub struct Agent<'r> {
     outbox: Vec<Message, MAX_MESSAGES>,
     /// Goals waiting for their owner's dispatch window.
     queue: Vec<Goal, MAX_MESSAGES>,
+    /// Goals posted by reactors and not yet finished, with their poster (to hear their feedback).
+    posters: Vec<(GoalId, u8), MAX_MESSAGES>,
     /// The last goal id given.
     next_goal: u16,
     pub log: Log,
@@ -366,6 +378,7 @@ impl<'r> Agent<'r> {
             observations: Vec::new(),
             outbox: Vec::new(),
             queue: Vec::new(),
+            posters: Vec::new(),
             next_goal: 0,
             log: Log::default(),
             tick: 0,
@@ -495,7 +508,7 @@ impl<'r> Agent<'r> {
     pub fn recall(&mut self, goal: GoalId) {
         if let Some(i) = self.queue.iter().position(|g| g.id == goal) {
             self.queue.remove(i);
-            self.log.push(self.tick, Event::GoalFeedback { goal, feedback: Feedback::Dropped });
+            self.feedback(goal, Feedback::Dropped);
             return;
         }
         for r in 0..self.slots.len() as u8 {
@@ -506,18 +519,43 @@ impl<'r> Agent<'r> {
         }
     }
 
-    /// Moves what reactors posted into the queue.
+    /// Moves what reactors posted into the queue, and hands feedback to the posters (whose callbacks
+    /// may post more: bounded rounds).
     fn route(&mut self) {
-        let messages = core::mem::take(&mut self.outbox);
-        for m in messages {
-            match m {
-                Message::Goal(g) => {
-                    if self.queue.push(g).is_err() {
-                        self.log.push(self.tick, Event::GoalFeedback { goal: g.id, feedback: Feedback::Rejected });
-                    }
-                }
-                Message::Recall(g) => self.recall(g),
+        for _ in 0..MAX_MESSAGES {
+            if self.outbox.is_empty() {
+                return;
             }
+            let messages = core::mem::take(&mut self.outbox);
+            for m in messages {
+                match m {
+                    Message::Goal(g, from) => {
+                        if self.queue.push(g).is_err() {
+                            self.feedback(g.id, Feedback::Rejected);
+                        } else if self.posters.push((g.id, from)).is_err() {
+                            // The oldest unfinished post loses its feedback callback (still logged).
+                            self.posters.remove(0);
+                            let _ = self.posters.push((g.id, from));
+                        }
+                    }
+                    Message::Recall(g) => self.recall(g),
+                    Message::Feedback(g, f) => self.feedback(g, f),
+                }
+            }
+        }
+    }
+
+    /// Logs a goal's feedback and tells the reactor that posted it.
+    fn feedback(&mut self, goal: GoalId, feedback: Feedback) {
+        self.log.push(self.tick, Event::GoalFeedback { goal, feedback });
+        let Some(i) = self.posters.iter().position(|(g, _)| *g == goal) else { return };
+        let poster = self.posters.get(i).map_or(0, |p| p.1);
+        if feedback != Feedback::Accepted {
+            self.posters.remove(i);
+        }
+        let (mut cx, slot) = self.context(poster);
+        if let Some(slot) = slot.filter(|s| !s.failed) {
+            slot.reactor.handle_feedback(&mut cx, goal, feedback);
         }
     }
 
@@ -553,7 +591,7 @@ impl<'r> Agent<'r> {
                 }
                 (v, _) => v,
             };
-            self.log.push(self.tick, Event::GoalFeedback { goal: goal.id, feedback: verdict });
+            self.feedback(goal.id, verdict);
             self.route();
         }
     }
@@ -643,6 +681,11 @@ mod tests {
         goals: StdVec<(Tick, Value)>,
         tick: Tick,
         timeline: TimelineId,
+        /// Posts this value on the timeline it subscribes to, at tick 0.
+        post: Option<&'static str>,
+        /// Reports `Achieved` for the goals it accepted, at tick 2.
+        achieve: StdVec<GoalId>,
+        feedback: StdVec<(Tick, GoalId, Feedback)>,
     }
 
     fn toy(own: &'static str, sub: Option<&'static str>) -> Toy {
@@ -655,6 +698,9 @@ mod tests {
             goals: StdVec::new(),
             tick: 0,
             timeline: TimelineId(0),
+            post: None,
+            achieve: StdVec::new(),
+            feedback: StdVec::new(),
         }
     }
 
@@ -671,6 +717,17 @@ mod tests {
         }
         fn handle_tick_start(&mut self, cx: &mut Context<'_>) {
             self.tick = cx.tick;
+            if let (0, Some(v), Some(s)) = (cx.tick, self.post, self.sub.and_then(|s| cx.timelines().find(s))) {
+                cx.post_goal(Goal::new(s, Value::new(v, &[]).unwrap(), 10)).unwrap();
+            }
+            if cx.tick == 2 {
+                for g in self.achieve.drain(..) {
+                    cx.feedback(g, Feedback::Achieved);
+                }
+            }
+        }
+        fn handle_feedback(&mut self, cx: &mut Context<'_>, goal: GoalId, feedback: Feedback) {
+            self.feedback.push((cx.tick, goal, feedback));
         }
         fn notify(&mut self, _t: TimelineId, value: &Value) {
             self.heard.push((self.tick, *value));
@@ -688,6 +745,7 @@ mod tests {
                 return Err(ReactorError::BadValue);
             }
             self.goals.push((cx.tick, goal.value));
+            self.achieve.push(goal.id);
             Ok(())
         }
     }
@@ -770,6 +828,25 @@ mod tests {
         drop(agent);
         let heard: StdVec<std::string::String> = sub.heard.iter().map(|(t, v)| std::format!("{t}:{v}")).collect();
         assert_eq!(heard, ["0:Count(n0)", "1:Count(n1)", "2:Failed"]);
+    }
+
+    #[test]
+    fn the_poster_of_a_goal_hears_its_feedback() {
+        let (mut owner, mut good, mut bad) = (toy("A", None), toy("B", Some("A")), toy("C", Some("A")));
+        good.post = Some("Go");
+        bad.post = Some("Bad");
+        let mut agent = Agent::new(Duration(1_000_000));
+        agent.add(&mut owner).unwrap();
+        agent.add(&mut good).unwrap();
+        agent.add(&mut bad).unwrap();
+        agent.init().unwrap();
+        for _ in 0..4 {
+            agent.tick(0);
+        }
+        drop(agent);
+        let heard = |t: &Toy| t.feedback.iter().map(|(tick, _, f)| (*tick, *f)).collect::<StdVec<_>>();
+        assert_eq!(heard(&good), [(0, Feedback::Accepted), (2, Feedback::Achieved)]);
+        assert_eq!(heard(&bad), [(0, Feedback::Rejected)]);
     }
 
     #[test]

@@ -64,7 +64,8 @@ pub struct BookGoal {
     pub fact: Ground,
     pub priority: u8,
     pub deadline: Option<Time>,
-    /// A hard goal no plan could achieve: kept, but left out of planning until [`PlanningReactor::retry`].
+    /// A hard goal no plan could achieve: kept, but left out of planning until the autonomy level is
+    /// raised to E4 again.
     pub failed: bool,
 }
 
@@ -90,6 +91,8 @@ struct StepExec {
     timeline: Option<TimelineId>,
     value: Value,
     exec: Exec,
+    /// The goal it was dispatched as.
+    goal: GoalId,
 }
 
 /// What the reactor is doing.
@@ -104,6 +107,8 @@ pub enum Phase {
     Executing,
     /// The hard goals cannot be planned: nothing is dispatched.
     NoPlan,
+    /// The autonomy level is below E4: ground commands, the reactor only keeps its world and goals.
+    Suspended,
 }
 
 impl Phase {
@@ -113,6 +118,7 @@ impl Phase {
             Phase::Waiting | Phase::Deliberating => "Planning",
             Phase::Executing => "Executing",
             Phase::NoPlan => "NoPlan",
+            Phase::Suspended => "Suspended",
         }
     }
 }
@@ -150,6 +156,8 @@ pub struct PlanningReactor<'a> {
     validator: Option<&'a mut Validator>,
     config: Config,
     mission: TimelineId,
+    /// The Commanding reactor's level; dispatching only at E4 (or with no such timeline).
+    autonomy: TimelineId,
     phase: Phase,
     /// Plan time 0.
     origin: Time,
@@ -186,6 +194,7 @@ impl<'a> PlanningReactor<'a> {
             validator: None,
             config,
             mission,
+            autonomy: TimelineId(u8::MAX),
             phase,
             origin,
             since: 0,
@@ -209,19 +218,10 @@ impl<'a> PlanningReactor<'a> {
         self.origin
     }
 
-    /// Puts the hard goals no plan could achieve back into planning (ground raised the autonomy again).
-    pub fn retry(&mut self, cx: &mut Context<'_>) {
-        let mut any = false;
-        for g in self.mem.book.iter_mut().filter(|g| g.failed) {
-            g.failed = false;
-            any = true;
-        }
-        if any {
-            self.replan(cx, Replan::Goals);
-        }
-    }
-
     fn replan(&mut self, cx: &mut Context<'_>, reason: Replan) {
+        if self.phase == Phase::Suspended {
+            return;
+        }
         if self.phase != Phase::Waiting {
             cx.event(Event::Replanning { reason });
         }
@@ -465,7 +465,24 @@ impl<'a> PlanningReactor<'a> {
     /// What an observation on `timeline` means for the plan and the world.
     fn observed(&mut self, cx: &mut Context<'_>, timeline: TimelineId, value: &Value) -> Result<Option<Replan>, Limit> {
         let mut reason = None;
-        let executing = matches!(self.phase, Phase::Executing | Phase::Waiting);
+        if timeline == self.autonomy {
+            let autonomous = value.state.is("E4") || value.state.is("undefined");
+            if !autonomous && self.phase != Phase::Suspended {
+                for s in self.mem.steps.iter_mut().filter(|s| s.exec == Exec::Dispatched) {
+                    s.exec = Exec::Pending;
+                }
+                self.phase = Phase::Suspended;
+            } else if autonomous && self.phase == Phase::Suspended {
+                // Back at E4: every goal is tried again, those no plan reached before included.
+                for g in self.mem.book.iter_mut() {
+                    g.failed = false;
+                }
+                cx.event(Event::Replanning { reason: Replan::Goals });
+                self.phase = Phase::Waiting;
+            }
+            return Ok(None);
+        }
+        let executing = matches!(self.phase, Phase::Executing | Phase::Waiting | Phase::Suspended);
         let at = self.rel(cx.now);
         let on = |s: &StepExec, e: Exec| s.timeline == Some(timeline) && s.exec == e;
         if executing {
@@ -554,6 +571,7 @@ impl Reactor for PlanningReactor<'_> {
             first.get_or_insert(id);
         }
         self.mission = first.ok_or(ReactorError::BadValue)?;
+        self.autonomy = cx.subscribe(super::commanding::AUTONOMY)?;
         for e in &self.mapping.entries {
             cx.subscribe(e.timeline)?;
         }
@@ -597,6 +615,7 @@ impl Reactor for PlanningReactor<'_> {
                 cx.event(Event::Dispatched { step: i as u16, goal: id, timeline, value: s.value });
                 if let Some(s) = self.mem.steps.get_mut(i) {
                     s.exec = Exec::Dispatched;
+                    s.goal = id;
                 }
             }
         }
@@ -695,6 +714,19 @@ impl Reactor for PlanningReactor<'_> {
         self.mem.book.push(entry).map_err(|_| Limit::BookGoals)?;
         self.replan(cx, Replan::Goals);
         Ok(())
+    }
+
+    /// A step its owner refused or could not do: the plan cannot go on as planned.
+    fn handle_feedback(&mut self, cx: &mut Context<'_>, goal: GoalId, feedback: Feedback) {
+        let failed = matches!(feedback, Feedback::Rejected | Feedback::Failed);
+        let Some(s) = self.mem.steps.iter_mut().find(|s| s.goal == goal && s.exec != Exec::Pending) else { return };
+        if failed && matches!(self.phase, Phase::Executing | Phase::Waiting) {
+            if s.exec == Exec::Dispatched {
+                // Never started: nothing of it happened.
+                s.exec = Exec::Pending;
+            }
+            self.replan(cx, Replan::ActionFailed);
+        }
     }
 
     fn handle_recall(&mut self, cx: &mut Context<'_>, goal: GoalId) {

@@ -1,0 +1,171 @@
+//! The ground interface end to end (paper section 5.2): telecommand files uplinked to the simulated
+//! rover at E1 (direct), E2 (time-tagged), E3 (event-based) and E4 (goals), files rejected whole with
+//! nothing of them run, and the automatic decrease of autonomy when no plan reaches a hard goal.
+
+use gotcha_core::agent::planning::Phase;
+use gotcha_core::agent::{Event, Feedback};
+use gotcha_core::tc::{Kind, Level, Reason};
+use gotcha_hosted::mission::{self, Outcome, Scenario};
+use gotcha_hosted::uplink::sealed;
+
+/// A scenario with no goals at `level`, uplinking `files` (whole texts, trailer included) at the given
+/// ticks.
+fn commanded(level: Level, files: &[(u32, String)], ticks: u32) -> Outcome {
+    let mut s = Scenario::seed();
+    s.goals.clear();
+    s.level = level;
+    s.ticks = ticks;
+    s.uplinks = files.to_vec();
+    let out = mission::run(&s, |_, _, _| {});
+    if std::env::var_os("AGENT_TRACE").is_some() {
+        for e in &out.log {
+            eprintln!("{}", mission::describe(e, &out.timelines));
+        }
+    }
+    out
+}
+
+fn commands(out: &Outcome) -> Vec<(i64, String)> {
+    out.commands.iter().map(|(t, v)| (t.0 / 1_000_000, v.to_string())).collect()
+}
+
+fn rejections(out: &Outcome) -> Vec<(u32, Reason)> {
+    out.log
+        .iter()
+        .filter_map(|e| if let Event::TcRejected(r) = e.event { Some((r.line, r.reason)) } else { None })
+        .collect()
+}
+
+fn accepted(out: &Outcome) -> Vec<(u32, Kind)> {
+    out.log
+        .iter()
+        .filter_map(|e| if let Event::TcAccepted { sequence, kind } = e.event { Some((sequence, kind)) } else { None })
+        .collect()
+}
+
+#[test]
+fn an_e1_file_drives_the_rover_command_after_command() {
+    let out = commanded(Level::E1, &[(2, include_str!("../domains/rover/tc/e1-drive.tc").to_string())], 200);
+    assert_eq!(accepted(&out), [(1, Kind::Commands(Level::E1))]);
+    let c = commands(&out);
+    let names: Vec<&str> = c.iter().map(|(_, v)| v.as_str()).collect();
+    assert_eq!(
+        names,
+        ["PointingTo(h0-0)", "GoingTo(w4-5)", "PointingTo(h35-45)", "TakingPicture(f1)", "Communicating(f1)", "Stop"]
+    );
+    // Each command starts once the previous one is over: the drive takes 90 s.
+    assert!(c[2].0 >= c[1].0 + 90, "{c:?}");
+    assert_eq!(out.at, (4, 5));
+    assert_eq!(out.pictures, [("f1".to_string(), (4, 5), (35, 45))]);
+    assert_eq!(out.sent, ["f1"]);
+}
+
+#[test]
+fn an_e2_schedule_runs_at_its_times() {
+    let body = "TCFILE 7 E2\nAT 10 CPTU 20 0\nAT 12.5 CMOV 1 0\nAT 40 CCAM 3\n";
+    let out = commanded(Level::E2, &[(1, sealed(body))], 60);
+    assert_eq!(accepted(&out), [(7, Kind::Commands(Level::E2))]);
+    // Ticks are whole seconds: 12.5 s runs at the first tick at or after it.
+    assert_eq!(
+        commands(&out),
+        [(10, "PointingTo(h20-0)".into()), (13, "GoingTo(w1-0)".into()), (40, "TakingPicture(f3)".into())]
+    );
+}
+
+#[test]
+fn an_e3_procedure_fires_on_its_observation() {
+    // The first block fires at once (the rover is at w0-0); the second when the drive it sent ends.
+    let body =
+        "TCFILE 3 E3\nWHEN RobotBase At(w0-0)\n  CMOV 2 0\nEND\nWHEN RobotBase At(w2-0)\n  CPTU 40 0\n  CCAM 5\nEND\n";
+    let out = commanded(Level::E3, &[(1, sealed(body))], 40);
+    assert_eq!(accepted(&out), [(3, Kind::Commands(Level::E3))]);
+    // Accepted at tick 1, the first block runs at tick 2; the 2-step drive ends at 22 s, when At(w2-0)
+    // is observed; the procedure runs from the next tick: the PTU (2 s), then the picture.
+    assert_eq!(
+        commands(&out),
+        [(2, "GoingTo(w2-0)".into()), (23, "PointingTo(h40-0)".into()), (26, "TakingPicture(f5)".into())]
+    );
+    assert_eq!(out.pictures, [("f5".to_string(), (2, 0), (40, 0))]);
+}
+
+#[test]
+fn malformed_files_are_rejected_whole_and_nothing_of_them_runs() {
+    let good = "TCFILE 10 E1\nCMOV 1 0\n";
+    let mut bad_crc = sealed("TCFILE 11 E1\nCMOV 2 0\n");
+    bad_crc = bad_crc.replace("CMOV 2 0", "CMOV 3 0");
+    let unknown = sealed("TCFILE 12 E1\nCMOV 2 0\nCFLY 1\n");
+    let wrong_level = sealed("TCFILE 13 E4\nGOAL Mission Communicating(f1, w4-5, h35-45) PRIORITY 10\n");
+    // Cut short: the upload ended before the trailer.
+    let truncated = "TCFILE 14 E1\nCMOV 2 0\nCMOV 3 0\n".to_string();
+    let replayed = sealed("TCFILE 10 E1\nCMOV 2 0\n");
+    let too_many = sealed(&format!("TCFILE 15 E1\n{}", "CPTU 10 10\n".repeat(33)));
+    let files = [good.to_string(), bad_crc, unknown, wrong_level, truncated, replayed, too_many];
+    let uplinks: Vec<(u32, String)> =
+        files.iter().enumerate().map(|(i, f)| (1 + i as u32, if i == 0 { sealed(f) } else { f.clone() })).collect();
+    let out = commanded(Level::E1, &uplinks, 30);
+    assert_eq!(accepted(&out), [(10, Kind::Commands(Level::E1))]);
+    assert_eq!(
+        rejections(&out),
+        [
+            (3, Reason::BadCrc),
+            (3, Reason::UnknownCommand),
+            (1, Reason::WrongLevel),
+            (3, Reason::MissingTrailer),
+            (1, Reason::Replayed),
+            (34, Reason::TooManyCommands),
+        ]
+    );
+    // Only the good file's command ran: none of the rejected files' CMOV 2 0 / 3 0 / CPTU.
+    // (Accepted in tick 1's synchronisation, run from tick 2.)
+    assert_eq!(commands(&out), [(2, "GoingTo(w1-0)".to_string())]);
+}
+
+#[test]
+fn an_impossible_hard_goal_lowers_the_autonomy_and_ground_can_raise_it_again() {
+    let mut s = Scenario::seed();
+    // 5 battery units: G1 at w4-5 needs 9.
+    s.battery = 5;
+    s.goals.truncate(1);
+    s.ticks = 40;
+    s.uplinks = vec![(20, sealed("TCFILE 1 LEVEL\nLEVEL E4\n"))];
+    let out = mission::run(&s, |_, _, _| {});
+    let changes: Vec<(u32, Level, Level, bool)> = out
+        .log
+        .iter()
+        .filter_map(|e| match e.event {
+            Event::AutonomyChanged { from, to, automatic } => Some((e.tick, from, to, automatic)),
+            _ => None,
+        })
+        .collect();
+    // Down on board as soon as the reactor says NoPlan, up by ground at tick 20, down again: the goal
+    // was kept, tried again, and is still impossible.
+    assert_eq!(changes.len(), 3, "{changes:?}");
+    assert_eq!((changes[0].1, changes[0].2, changes[0].3), (Level::E4, Level::E3, true));
+    assert_eq!((changes[1].0, changes[1].2, changes[1].3), (20, Level::E4, false));
+    assert_eq!((changes[2].2, changes[2].3), (Level::E3, true));
+    let no_plans = out.log.iter().filter(|e| e.event == Event::NoPlan).count();
+    assert_eq!(no_plans, 2);
+    let failed = out.log.iter().filter(|e| matches!(e.event, Event::GoalFeedback { feedback: Feedback::Failed, .. }));
+    assert_eq!(failed.count(), 2, "Failed each time it is tried");
+    assert_eq!(out.level, Some(Level::E3));
+    assert_eq!(out.phase, Some(Phase::Suspended));
+    // Stopped safely each time, and nothing else commanded.
+    assert!(out.commands.iter().all(|(_, v)| v.state.as_str() == "Stop"));
+    assert_eq!(out.commands.len(), 2);
+}
+
+#[test]
+fn an_e4_file_hands_the_seed_goals_to_the_planning_reactor() {
+    let mut s = Scenario::seed();
+    s.goals.clear();
+    s.uplinks = vec![(0, include_str!("../domains/rover/tc/e4-goals.tc").to_string())];
+    let out = mission::run(&s, |_, _, _| {});
+    assert_eq!(accepted(&out), [(4, Kind::Commands(Level::E4))]);
+    let achieved =
+        out.log.iter().filter(|e| matches!(e.event, Event::GoalFeedback { feedback: Feedback::Achieved, .. }));
+    // 8 steps and the two mission goals.
+    assert!(achieved.count() >= 10);
+    let mut sent = out.sent.clone();
+    sent.sort();
+    assert_eq!(sent, ["f1", "f2"]);
+}
