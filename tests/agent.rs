@@ -79,6 +79,14 @@ fn nominal_both_goals_achieved_in_one_plan() {
     let dispatched = count(&out, |e| matches!(e, Event::Dispatched { .. }));
     assert_eq!(Some(dispatched as u16), steps);
     assert_eq!(dispatched, out.commands.len());
+    // Each command was issued inside its token's start window, and the plan reads back in IPC format.
+    let plan = &out.plans[0];
+    assert_eq!(plan.text.lines().count(), dispatched);
+    assert!(plan.text.starts_with("0.000: (robotbase_goingto r1 w0-0 w5-2) [70.000]"), "{}", plan.text);
+    for (at, value) in &out.commands {
+        let (_, _, start, _) = plan.tokens.iter().find(|(_, v, _, _)| v == value).expect("a token per command");
+        assert!(start.0 <= *at && *at <= start.1, "{value} at {at} outside [{}, {}]", start.0, start.1);
+    }
     // The rover drives from tick 1 (plan time 0) and sends its last file 119-120 s later (the ticks
     // round each epsilon-separated start up to the next second).
     let done = ticks(&out, |e| *e == Event::GoalFeedback { goal: out.goals[0], feedback: Feedback::Achieved });

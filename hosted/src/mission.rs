@@ -9,7 +9,7 @@ use gotcha_core::agent::commanding::{Commanding, Mailbox};
 use gotcha_core::agent::executive::Executive;
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::model::Model;
-use gotcha_core::agent::planning::{Config, Phase, PlanningMemory, PlanningReactor};
+use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanningMemory, PlanningReactor};
 use gotcha_core::agent::{Agent, Context, Event, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, Value};
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::validate::Validator;
@@ -82,6 +82,44 @@ impl Scenario {
     }
 }
 
+/// A plan the Planning Reactor adopted.
+#[derive(Clone, Debug, Default)]
+pub struct PlanRecord {
+    /// Agent time of the plan's time 0.
+    pub origin: Time,
+    /// In IPC format: `0.000: (robotbase_goingto r1 w0-0 w5-2) [70.000]`.
+    pub text: String,
+    pub tokens: Vec<PlannedToken>,
+}
+
+/// A step's token and windows (agent time): timeline, value, start window, end window.
+pub type PlannedToken = (TimelineId, Value, (Time, Time), (Time, Time));
+
+/// Keeps every adopted plan.
+#[derive(Default)]
+struct Recorder {
+    plans: Vec<PlanRecord>,
+}
+
+impl PlanObserver for Recorder {
+    fn plan_adopted(&mut self, origin: Time, domain: &Domain<'_>, mem: &PlanningMemory) {
+        use gotcha_core::plan::Seconds;
+        let mut record = PlanRecord { origin, ..PlanRecord::default() };
+        let abs = |t: Time| origin.plus(Duration(t.0));
+        for (i, step) in mem.plan.steps.iter().enumerate() {
+            let name = domain.actions.name(usize::from(step.action)).unwrap_or("?");
+            let args: Vec<&str> = step.args.iter().map(|&o| mem.object_name(o)).collect();
+            let line =
+                format!("{}: ({name} {}) [{}]\n", Seconds(step.start.0), args.join(" "), Seconds(step.duration.0));
+            record.text.push_str(&line);
+            if let (Some((timeline, value)), Some(w)) = (mem.token(i), mem.window(i)) {
+                record.tokens.push((timeline, value, (abs(w.start.0), abs(w.start.1)), (abs(w.end.0), abs(w.end.1))));
+            }
+        }
+        self.plans.push(record);
+    }
+}
+
 /// What a mission left behind.
 #[derive(Debug, Default)]
 pub struct Outcome {
@@ -102,6 +140,8 @@ pub struct Outcome {
     pub ticks: Vec<(std::time::Duration, u32)>,
     /// The last problem the Planning Reactor wrote.
     pub problem: String,
+    /// Every plan it adopted, in order.
+    pub plans: Vec<PlanRecord>,
 }
 
 impl Outcome {
@@ -171,8 +211,12 @@ pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[Stri
     let sim = sim.shared();
     let mut paths = PathPlanner { sim: sim.clone() };
     let (mut mem, mut validator) = (boxed::<PlanningMemory>(), boxed::<Validator>());
+    let mut recorder = Recorder::default();
     let initial = Rover::initial_text(scenario.battery);
-    let mut planning = rover.reactor(&initial, &mut paths, &mut mem, scenario.config).with_validator(&mut validator);
+    let mut planning = rover
+        .reactor(&initial, &mut paths, &mut mem, scenario.config)
+        .with_validator(&mut validator)
+        .with_observer(&mut recorder);
     let mut devices: Vec<SimDevice> = (0..4).map(|device| SimDevice { sim: sim.clone(), device }).collect();
     let mut executives: Vec<Executive> =
         devices.iter_mut().zip(DEVICES).map(|(d, name)| Executive::new(name, d)).collect();
@@ -210,6 +254,7 @@ pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[Stri
     out.phase = Some(planning.phase());
     out.level = Some(commanding.level());
     out.problem = planning.mem.text.to_string();
+    out.plans = recorder.plans;
     let s = sim.borrow();
     out.commands.clone_from(&s.commands);
     out.pictures.clone_from(&s.pictures);

@@ -145,6 +145,30 @@ pub struct PlanningMemory {
 // SAFETY: every field is Zeroable or a heapless container of integers, `Value`s and `Option`s with a tag.
 unsafe impl crate::Zeroable for PlanningMemory {}
 
+/// Told of every plan the reactor adopts (to downlink it, draw it, log it), with the reactor's memory
+/// to read it from: [`PlanningMemory::plan`], [`PlanningMemory::window`], [`PlanningMemory::token`].
+pub trait PlanObserver {
+    /// A plan is in force from `origin` (agent time of its time 0).
+    fn plan_adopted(&mut self, origin: Time, domain: &Domain<'_>, mem: &PlanningMemory);
+}
+
+impl PlanningMemory {
+    /// The name of an object of the current problem.
+    pub fn object_name(&self, o: ObjectId) -> &str {
+        self.objects.get(usize::from(o.0)).map_or("?", |&s| self.world.name(s))
+    }
+
+    /// Step `i`'s windows in the current plan (plan time).
+    pub fn window(&self, i: usize) -> Option<crate::flex::StepWindow> {
+        self.flexible.window(&self.stn, i).ok()
+    }
+
+    /// Step `i`'s timeline and value (`None`: a step no timeline shows).
+    pub fn token(&self, i: usize) -> Option<(TimelineId, Value)> {
+        self.steps.get(i).and_then(|s| s.timeline.map(|t| (t, s.value)))
+    }
+}
+
 /// The Planning Reactor.
 pub struct PlanningReactor<'a> {
     domain: &'a Domain<'a>,
@@ -154,6 +178,7 @@ pub struct PlanningReactor<'a> {
     pub mem: &'a mut PlanningMemory,
     /// When set, every plan is checked by the validator (which shares no code with search) before it runs.
     validator: Option<&'a mut Validator>,
+    observer: Option<&'a mut dyn PlanObserver>,
     config: Config,
     mission: TimelineId,
     /// The Commanding reactor's level; dispatching only at E4 (or with no such timeline).
@@ -192,6 +217,7 @@ impl<'a> PlanningReactor<'a> {
             functions,
             mem,
             validator: None,
+            observer: None,
             config,
             mission,
             autonomy: TimelineId(u8::MAX),
@@ -206,6 +232,12 @@ impl<'a> PlanningReactor<'a> {
     /// ([`Event::PlanInvalid`]) and treated as no plan.
     pub fn with_validator(mut self, validator: &'a mut Validator) -> Self {
         self.validator = Some(validator);
+        self
+    }
+
+    /// Tells `observer` of every plan adopted.
+    pub fn with_observer(mut self, observer: &'a mut dyn PlanObserver) -> Self {
+        self.observer = Some(observer);
         self
     }
 
@@ -438,6 +470,9 @@ impl<'a> PlanningReactor<'a> {
         }
         cx.event(Event::PlanReady { steps: mem.steps.len() as u16, metric: mem.solution.metric });
         self.phase = Phase::Executing;
+        if let Some(o) = self.observer.as_deref_mut() {
+            o.plan_adopted(self.origin, self.domain, self.mem);
+        }
     }
 
     /// Plan time of `now`.
