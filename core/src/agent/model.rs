@@ -14,7 +14,8 @@
 //!   `(PREDICATE a b c)`.
 //! - `observe TIMELINE STATE ATOM...`: observing `STATE(x)` on `TIMELINE` means these atoms hold (`$N` is
 //!   argument N); each replaces the world's atoms of its predicate that agree with it on its constant
-//!   arguments (`(robot_at r1 w4-0)` replaces `(robot_at r1 w4-5)`).
+//!   arguments (`(robot_at r1 w4-0)` replaces `(robot_at r1 w4-5)`). An atom may also be a fluent's
+//!   value, `(= (battery r1) $0)`: observing `Level(87)` sets it to 87.
 //! - `relevant PREDICATE...`: the objects these facts mention are always in the problem, with the goals'
 //!   objects; a fact or value of the world is written only when all its objects are in it.
 //! - `new TYPE ATOM...`: what holds of an object of `TYPE` the world meets for the first time in a goal.
@@ -67,11 +68,28 @@ pub enum Slot<'s> {
     Object(&'s str),
 }
 
-/// An atom with holes for a value's arguments.
+/// An atom `(p a $0)`, or a fluent's value `(= (f a) $0)`, with holes for a value's arguments.
 #[derive(Clone, PartialEq, Eq, Debug)]
 pub struct Template<'s> {
-    pub predicate: PredicateId,
+    /// The predicate's index, or the function's when `value` is set.
+    pub head: u8,
     pub args: Vec<Slot<'s>, MAX_ARITY>,
+    /// The fluent's value (a number, or `$N` read as one).
+    pub value: Option<Slot<'s>>,
+}
+
+impl Template<'_> {
+    pub fn predicate(&self) -> Option<PredicateId> {
+        self.value.is_none().then_some(PredicateId(self.head))
+    }
+}
+
+/// `$N` or a name.
+fn slot(word: &str, line: u32) -> Result<Slot<'_>, ModelError> {
+    match word.strip_prefix('$') {
+        Some(n) => Ok(Slot::Arg(n.parse().map_err(|_| ModelError::Syntax { line })?)),
+        None => Ok(Slot::Object(word)),
+    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -181,30 +199,50 @@ impl<'s> Model<'s> {
         Ok(m)
     }
 
-    /// Reads `(p a $0) (q b)` into the atom pool.
+    /// Reads `(p a $0) (= (f b) $1)` into the atom pool.
     fn templates(&mut self, text: &'s str, domain: &Domain<'_>, line: u32) -> Result<Span, ModelError> {
         let start = self.atoms.len() as u16;
+        let syntax = ModelError::Syntax { line };
         let mut rest = text.trim();
         while !rest.is_empty() {
-            let inner = rest.strip_prefix('(').ok_or(ModelError::Syntax { line })?;
-            let (inner, after) = inner.split_once(')').ok_or(ModelError::Syntax { line })?;
+            let inner = rest.strip_prefix('(').ok_or(syntax)?.trim_start();
+            let (atom, value, after) = match inner.strip_prefix('=') {
+                // `(= (f args) value)`
+                Some(fluent) => {
+                    let fluent = fluent.trim_start().strip_prefix('(').ok_or(syntax)?;
+                    let (atom, after) = fluent.split_once(')').ok_or(syntax)?;
+                    let (value, after) = after.split_once(')').ok_or(syntax)?;
+                    let mut value = value.split_whitespace();
+                    let (Some(v), None) = (value.next(), value.next()) else { return Err(syntax) };
+                    (atom, Some(slot(v, line)?), after)
+                }
+                None => {
+                    let (atom, after) = inner.split_once(')').ok_or(syntax)?;
+                    (atom, None, after)
+                }
+            };
             rest = after.trim_start();
-            let mut words = inner.split_whitespace();
-            let name = words.next().ok_or(ModelError::Syntax { line })?;
-            let p = domain.predicates.find(name).ok_or(ModelError::Unknown { line })?;
-            let predicate = PredicateId(p as u8);
+            let mut words = atom.split_whitespace();
+            let name = words.next().ok_or(syntax)?;
+            let (head, arity) = match value {
+                None => {
+                    let p = domain.predicates.find(name).ok_or(ModelError::Unknown { line })?;
+                    (p as u8, domain.predicate_params(PredicateId(p as u8)).len())
+                }
+                Some(_) => {
+                    let f = domain.functions.find(name).ok_or(ModelError::Unknown { line })?;
+                    (f as u8, domain.function_params(FunctionId(f as u8)).len())
+                }
+            };
             let mut args = Vec::new();
             for w in words {
-                let slot = match w.strip_prefix('$') {
-                    Some(n) => Slot::Arg(n.parse().map_err(|_| ModelError::Syntax { line })?),
-                    None => Slot::Object(w),
-                };
-                args.push(slot).map_err(|_| ModelError::Arity { line })?;
+                args.push(slot(w, line)?).map_err(|_| ModelError::Arity { line })?;
             }
-            if args.len() != domain.predicate_params(predicate).len() {
+            if args.len() != arity {
                 return Err(ModelError::Arity { line });
             }
-            self.atoms.push(Template { predicate, args }).map_err(|_| ModelError::LimitReached(Limit::ModelAtoms))?;
+            let template = Template { head, args, value };
+            self.atoms.push(template).map_err(|_| ModelError::LimitReached(Limit::ModelAtoms))?;
         }
         Ok(Span { start, len: self.atoms.len() as u16 - start })
     }
@@ -251,6 +289,12 @@ mod tests {
         let atoms = m.atoms_of(o.atoms);
         assert_eq!(atoms.len(), 2);
         assert_eq!(atoms[0].args.as_slice(), &[Slot::Object("r1"), Slot::Arg(0)]);
+        assert_eq!(atoms[0].predicate(), Some(PredicateId(0)));
+        let text = "observe Power Level (= (cost a b) $0) (stopped r1)\n";
+        let power = Model::parse(text, &d).unwrap();
+        let atoms = power.atoms_of(power.observe_rule("Power", "Level").unwrap().atoms);
+        assert_eq!((atoms[0].head, atoms[0].value, atoms[0].predicate()), (0, Some(Slot::Arg(0)), None));
+        assert_eq!(atoms[1].predicate(), Some(PredicateId(1)));
         assert_eq!(m.relevant.as_slice(), &[PredicateId(0)]);
         assert_eq!(m.new[0].ty, TypeId(2));
         assert_eq!(m.externals.as_slice(), &[External::Function(FunctionId(0)), External::Predicate(PredicateId(1))]);
@@ -266,5 +310,8 @@ mod tests {
         assert_eq!(Model::parse("observe B At (at r1 $0\n", &d), Err(ModelError::Syntax { line: 1 }));
         assert_eq!(Model::parse("new robot (stopped $x)\n", &d), Err(ModelError::Syntax { line: 1 }));
         assert_eq!(Model::parse("external nothing\n", &d), Err(ModelError::Unknown { line: 1 }));
+        assert_eq!(Model::parse("observe P L (= (cost a) $0)\n", &d), Err(ModelError::Arity { line: 1 }));
+        assert_eq!(Model::parse("observe P L (= (cost a b) $0 1)\n", &d), Err(ModelError::Syntax { line: 1 }));
+        assert_eq!(Model::parse("observe P L (= (nope a b) 1)\n", &d), Err(ModelError::Unknown { line: 1 }));
     }
 }

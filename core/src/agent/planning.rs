@@ -736,10 +736,7 @@ impl Reactor for PlanningReactor<'_> {
             let (s, new) = self.mem.world.intern(a.as_str(), p.ty)?;
             if new {
                 for rule in self.model.new.iter().filter(|r| self.domain.is_subtype(p.ty, r.ty)) {
-                    for t in self.model.atoms_of(rule.atoms) {
-                        let fact = self.mem.world.instantiate(self.domain, t, &[*a])?;
-                        self.mem.world.set(fact, true)?;
-                    }
+                    self.mem.world.add(self.domain, self.model.atoms_of(rule.atoms), &[*a])?;
                 }
             }
             syms.push(s).map_err(|_| Limit::Arity)?;

@@ -203,26 +203,43 @@ impl World {
         Ok(changed)
     }
 
-    /// The template's atom for a value's arguments, its objects interned with their parameter types.
+    /// The template's atom (or fluent) for a value's arguments, its objects interned with their
+    /// parameter types.
     ///
     /// # Errors
     /// A `$N` past `args` ([`Limit::ValueArgs`]), or a world capacity.
     pub fn instantiate(&mut self, domain: &Domain<'_>, t: &Template<'_>, args: &[Name]) -> Result<Ground, Limit> {
-        let params = domain.predicate_params(t.predicate);
+        let params = match t.predicate() {
+            Some(p) => domain.predicate_params(p),
+            None => domain.function_params(FunctionId(t.head)),
+        };
         let mut syms: Vec<Sym, MAX_ARITY> = Vec::new();
         for (i, slot) in t.args.iter().enumerate() {
-            let name = match slot {
-                Slot::Arg(n) => args.get(usize::from(*n)).ok_or(Limit::ValueArgs)?.as_str(),
-                Slot::Object(o) => o,
-            };
             let ty = params.get(i).map_or(TypeId::OBJECT, |p| p.ty);
-            syms.push(self.intern(name, ty)?.0).map_err(|_| Limit::Arity)?;
+            syms.push(self.intern(fill(*slot, args)?, ty)?.0).map_err(|_| Limit::Arity)?;
         }
-        Ground::new(t.predicate.0, &syms)
+        Ground::new(t.head, &syms)
+    }
+
+    /// Makes the templates' atoms true and sets their fluents, replacing nothing (what a new object
+    /// starts with).
+    ///
+    /// # Errors
+    /// A world capacity, or a fluent's value that is not a number ([`Limit::ValueArgs`]).
+    pub fn add(&mut self, domain: &Domain<'_>, templates: &[Template<'_>], args: &[Name]) -> Result<(), Limit> {
+        for t in templates {
+            let g = self.instantiate(domain, t, args)?;
+            match t.value {
+                Some(v) => self.set_value(g, Fixed::parse(fill(v, args)?).map_err(|_| Limit::ValueArgs)?)?,
+                None => drop(self.set(g, true)?),
+            }
+        }
+        Ok(())
     }
 
     /// Makes the atoms of an observation rule hold, each replacing the atoms of its predicate that agree
-    /// with it on the template's constant arguments; whether the world changed.
+    /// with it on the template's constant arguments, and sets the fluents it gives; whether the world
+    /// changed. A fluent's value that is not a number is ignored.
     ///
     /// # Errors
     /// A world capacity.
@@ -230,6 +247,12 @@ impl World {
         let mut changed = false;
         for t in templates {
             let atom = self.instantiate(domain, t, args)?;
+            if let Some(v) = t.value {
+                let Ok(value) = Fixed::parse(fill(v, args)?) else { continue };
+                changed |= self.value(&atom) != Some(value);
+                self.set_value(atom, value)?;
+                continue;
+            }
             let fixed = |f: &Ground| {
                 f.head == atom.head
                     && t.args
@@ -406,6 +429,14 @@ impl World {
                 *i = 0;
             }
         }
+    }
+}
+
+/// The text of a template slot for a value's arguments.
+fn fill<'a>(slot: Slot<'a>, args: &'a [Name]) -> Result<&'a str, Limit> {
+    match slot {
+        Slot::Arg(n) => args.get(usize::from(n)).map(Name::as_str).ok_or(Limit::ValueArgs),
+        Slot::Object(o) => Ok(o),
     }
 }
 
