@@ -16,6 +16,13 @@
 //! reaching the hard goals is a candidate priced with the metric, so the search goes on improving the
 //! best plan, pruning nodes whose lower bound (makespan bound and the penalties no completion can
 //! avoid) cannot beat it.
+//!
+//! Each new best plan is also improved by local search (`Planner::improve_once`), which gets as
+//! much work as the search while it lasts: candidates are replays of the best plan with a step
+//! dropped (action elimination, with the steps that no longer apply re-targeted), a goal's achiever
+//! dropped and the goal achieved again greedily where the schedule has room, or a step moved a few
+//! places in the order. Every candidate is a replay of real applications, so it is as valid as the
+//! search's plans.
 
 use super::heuristic::{Estimate, Heuristic};
 use super::schedule::{Journal, Placement, State};
@@ -98,6 +105,78 @@ enum Ties {
 /// States the newest-first search may expand without a plan before the oldest-first one takes over.
 const STALL: u32 = 4096;
 
+/// How many places earlier or later the local search tries to move a step of the best plan.
+const REORDER: usize = 8;
+
+/// How a candidate of the local search is replayed.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Replay {
+    /// Skip the steps that do not apply.
+    Skip,
+    /// Replace them by a variant that does (see `Planner::substitute`), else skip them.
+    Repair,
+    /// Repair, then complete the plan greedily if it misses goals (see `Planner::complete`).
+    Reassign,
+}
+
+/// Actions the local search may append to re-achieve the goals of a dropped step.
+const COMPLETE: usize = 16;
+
+/// The next move of the local search on the best plan.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Move {
+    /// Drop the step at this index.
+    Drop(usize),
+    /// Move the step at the first index as the second number says (see [`shifted`]).
+    Shift(usize, usize),
+    /// Drop the step at this index, which achieves a goal, and complete the plan again.
+    Reassign(usize),
+}
+
+/// The sum of the plan's step ends: with the same metric, the plan that finishes its work sooner leaves
+/// more room to improve (one image fewer on the busiest of two equally late satellites).
+fn flow(plan: &Solution) -> i64 {
+    plan.steps.iter().fold(0i64, |sum, (_, p)| sum.saturating_add(p.start.plus(p.duration).0))
+}
+
+/// Whether action `a` adds a positive literal of the hard goal.
+fn achieves_goal(task: &Task, a: ActionId) -> bool {
+    let goal = task.goal.of(&task.lits);
+    task.action(a).is_some_and(|act| {
+        act.add.iter().flat_map(|s| s.of(&task.lits)).any(|l| goal.iter().any(|g| g.positive() && g.fact() == l.fact()))
+    })
+}
+
+/// Where shift `k` (1, 2, 3, ... for -1, +1, -2, +2, ...) moves step `j` of `n`: its index among the
+/// others, if within the plan and the window.
+fn shifted(j: usize, k: usize, n: usize) -> Option<usize> {
+    let by = k.div_ceil(2);
+    let to = if k % 2 == 1 { j.checked_sub(by)? } else { j + by };
+    (to < n).then_some(to)
+}
+
+/// The actions of `plan` without step `j`, or with step `j` moved to index `to` among the others.
+fn reordered(plan: &Solution, j: usize, to: Option<usize>) -> Vec<ActionId, MAX_PLAN_STEPS> {
+    let mut out: Vec<ActionId, MAX_PLAN_STEPS> = Vec::new();
+    for (i, &(a, _)) in plan.steps.iter().enumerate() {
+        if i != j {
+            let _ = out.push(a);
+        }
+    }
+    if let (Some(to), Some(&(a, _))) = (to, plan.steps.get(j)) {
+        let _ = out.insert(to, a);
+    }
+    out
+}
+
+/// Where the local search on the best plan is.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+struct Sweep {
+    next: Move,
+    /// Whether this sweep of drops has changed the plan.
+    changed: bool,
+}
+
 /// The planner's working memory: node pool, open list, duplicate table, state and heuristic.
 pub struct Planner {
     mode: Mode,
@@ -125,6 +204,12 @@ pub struct Planner {
     /// The node `journal` restores when undone: the parent of the last application.
     undo_to: u32,
     best: Option<Solution>,
+    /// The local search on the best plan; `None` when the best plan is a local optimum.
+    sweep: Option<Sweep>,
+    /// Work the local search may still do before the search's next expansion (negative: owed).
+    local_credit: i64,
+    /// Replays and heuristic evaluations the local search has made.
+    local_work: u32,
     finished: Option<Outcome>,
     pub expanded: u32,
     pub generated: u32,
@@ -163,6 +248,9 @@ impl Planner {
             loaded: NO_PARENT,
             undo_to: NO_PARENT,
             best: None,
+            sweep: None,
+            local_credit: 0,
+            local_work: 0,
             finished: None,
             expanded: 0,
             generated: 0,
@@ -175,6 +263,8 @@ impl Planner {
     /// The [`Limit`] a preparation step ran out of.
     pub fn start(&mut self, task: &Task) -> Result<(), Limit> {
         self.best = None;
+        self.sweep = None;
+        self.local_credit = 0;
         self.finished = None;
         self.expanded = 0;
         self.generated = 0;
@@ -201,49 +291,220 @@ impl Planner {
         self.admit(task, NO_PARENT, 0, placement)
     }
 
-    /// Drops the steps the best plan does not need (action elimination): each step in turn is removed,
-    /// the others replayed at their earliest starts, skipping those that no longer apply; if the
-    /// goals are still reached with a metric no worse, the shorter plan is kept. Search can leave moves
-    /// that cost nothing in makespan (a PTU turned and turned back) but would waste energy on board.
-    /// Quadratic in the plan length; call it once the search is over or before dispatching.
+    /// Finishes dropping from the best plan every step it does not need (the first moves of the local
+    /// search, `improve_once`). Search can leave moves that cost nothing in makespan (a PTU
+    /// turned and turned back) but would waste energy on board. Quadratic in the plan length; call it
+    /// once the search is over or before dispatching.
     pub fn polish(&mut self, task: &Task) {
-        let Some(mut best) = self.best.take() else { return };
-        let mut i = 0;
-        while i < best.steps.len() {
-            let mut candidate: Vec<ActionId, MAX_PLAN_STEPS> = Vec::new();
-            for (j, &(a, _)) in best.steps.iter().enumerate() {
-                if j != i {
-                    let _ = candidate.push(a);
-                }
+        // Each dropped step shortens the plan, so a plan of n steps takes at most n + 1 sweeps.
+        for _ in 0..(MAX_PLAN_STEPS + 1) * (MAX_PLAN_STEPS + 1) {
+            if !matches!(self.sweep, Some(Sweep { next: Move::Drop(_), .. })) {
+                break;
             }
-            match self.replay(task, &candidate) {
-                Some(shorter) if shorter.metric <= best.metric => best = shorter,
-                _ => i += 1,
-            }
+            self.improve_once(task);
         }
-        self.best = Some(best);
-        self.loaded = NO_PARENT; // `state` no longer holds a node's state
+        self.sweep = None;
     }
 
-    /// The solution the actions give when applied in order from the initial state, skipping those that
-    /// do not apply, if it reaches the goals.
-    fn replay(&mut self, task: &Task, actions: &[ActionId]) -> Option<Solution> {
+    /// One move of the local search on the best plan, each a candidate replayed from the initial state
+    /// with every step at its earliest start:
+    /// - drop a step (action elimination), skipping the steps that no longer apply: kept if the goals
+    ///   are reached with a metric no worse; failing that, with a variant in place of each step that no
+    ///   longer applies (see [`Planner::substitute`]: a chain of turns `A-B`, `B-C`, `C-D` without
+    ///   `B-C` becomes `A-B`, `B-D`), kept only if the metric is better, as the variant changes what
+    ///   the plan does; sweeps of drops repeat until one drops nothing;
+    /// - then drop a step that achieves a goal and let [`Planner::complete`] achieve it again, on the
+    ///   agent the schedule leaves free soonest (an image moved from the busiest satellite);
+    /// - then move a step up to [`REORDER`] places earlier or later (the order decides which action
+    ///   takes a shared resource first: the rover whose data is ready talks first).
+    ///
+    /// These two are kept if the metric is better, or the same with a smaller [`flow`], and the sweeps
+    /// start again from the drops. Every accepted move makes the plan shorter or better, so the local
+    /// search ends.
+    fn improve_once(&mut self, task: &Task) {
+        let Some(Sweep { next, changed }) = self.sweep else { return };
+        let Some(best) = &self.best else {
+            self.sweep = None;
+            return;
+        };
+        let (n, metric) = (best.steps.len(), best.metric);
+        let (candidate, later) = match next {
+            Move::Drop(at) if at < n => (reordered(best, at, None), Move::Drop(at + 1)),
+            Move::Drop(_) => {
+                let next = if changed { Move::Drop(0) } else { Move::Reassign(0) };
+                self.sweep = Some(Sweep { next, changed: false });
+                return;
+            }
+            Move::Shift(j, k) => {
+                // The next shift that stays inside the plan: -1, +1, -2, +2, ...
+                let mut found = None;
+                let (mut j, mut k) = (j, k);
+                for _ in 0..=n * 2 * REORDER {
+                    if j >= n {
+                        break;
+                    }
+                    if k <= 2 * REORDER
+                        && let Some(to) = shifted(j, k, n)
+                    {
+                        found = Some(to);
+                        break;
+                    }
+                    (j, k) = if k < 2 * REORDER { (j, k + 1) } else { (j + 1, 1) };
+                }
+                let Some(to) = found else {
+                    self.sweep = None; // a local optimum
+                    return;
+                };
+                (reordered(best, j, Some(to)), Move::Shift(j, k + 1))
+            }
+            Move::Reassign(j) => {
+                // Only the steps that achieve a goal: what is left of their work the completion redoes.
+                let Some(j) = (j..n).find(|&j| best.steps.get(j).is_some_and(|&(a, _)| achieves_goal(task, a))) else {
+                    self.sweep = Some(Sweep { next: Move::Shift(0, 1), changed: false });
+                    return;
+                };
+                (reordered(best, j, None), Move::Reassign(j + 1))
+            }
+        };
+        // Ties on the metric: any flow beats `i64::MAX`, none `i64::MIN`.
+        let better = match next {
+            // Substitutes are only worth a second replay if a step did not apply.
+            Move::Drop(_) => match self.replay(task, &candidate, Replay::Skip, (metric, i64::MAX)) {
+                (None, true) => self.replay(task, &candidate, Replay::Repair, (metric, i64::MIN)).0,
+                (found, _) => found,
+            },
+            Move::Shift(..) => self.replay(task, &candidate, Replay::Skip, (metric, flow(best))).0,
+            Move::Reassign(_) => self.replay(task, &candidate, Replay::Reassign, (metric, flow(best))).0,
+        };
+        self.sweep = Some(match (better, next) {
+            (Some(s), Move::Drop(_)) => {
+                self.best = Some(s);
+                Sweep { next, changed: true } // the same place again: it holds the next step now
+            }
+            (Some(s), Move::Shift(..) | Move::Reassign(_)) => {
+                self.best = Some(s);
+                Sweep { next: Move::Drop(0), changed: false }
+            }
+            (None, _) => Sweep { next: later, changed },
+        });
+    }
+
+    /// The solution the actions give when applied in order from the initial state, if it reaches the
+    /// goals with a better metric than `beat.0`, or the same and a smaller [`flow`] than `beat.1`, and
+    /// whether some action did not apply before the replay ended. Such an action is skipped or, unless
+    /// `how` skips, replaced by its first applicable variant. The replay ends as soon as the makespan
+    /// so far rules the metric out.
+    fn replay(
+        &mut self,
+        task: &Task,
+        actions: &[ActionId],
+        how: Replay,
+        beat: (Fixed, i64),
+    ) -> (Option<Solution>, bool) {
+        self.local_work = self.local_work.wrapping_add(1);
         self.state.reset(task);
-        self.loaded = NO_PARENT;
+        self.loaded = NO_PARENT; // `state` no longer holds a node's state
         self.undo_to = NO_PARENT;
         let mut sol = Solution::default();
+        let mut missed = false;
         for &a in actions {
-            self.journal.clear();
-            if let Ok(placement) = self.state.apply(task, a, &mut self.journal) {
-                sol.steps.push((a, placement)).ok()?;
+            let placed = match self.try_apply(task, a) {
+                Some(p) => Some((a, p)),
+                None => {
+                    missed = true;
+                    if how == Replay::Skip { None } else { self.substitute(task, a) }
+                }
+            };
+            if let Some(step) = placed
+                && (sol.steps.push(step).is_err()
+                    || self.cannot_beat(task, self.state.makespan(), Fixed::ZERO, (beat.0, true)))
+            {
+                return (None, missed);
             }
         }
-        if !self.is_goal(task) {
-            return None;
+        let reached = self.is_goal(task) || (how == Replay::Reassign && self.complete(task, &mut sol, beat));
+        if !reached {
+            return (None, missed);
         }
         sol.makespan = self.state.makespan();
         sol.metric = self.metric(task);
-        Some(sol)
+        let better = sol.metric < beat.0 || (sol.metric == beat.0 && flow(&sol) < beat.1);
+        (better.then_some(sol), missed)
+    }
+
+    /// Extends `sol`, whose replay is loaded and misses goals, greedily: each time with the helpful
+    /// action after which the schedule-aware relaxation promises the earliest end (then the fewest
+    /// actions left), so that the goals go to the agent free soonest. Whether the goals are reached.
+    fn complete(&mut self, task: &Task, sol: &mut Solution, beat: (Fixed, i64)) -> bool {
+        for _ in 0..COMPLETE {
+            if self.is_goal(task) {
+                return true;
+            }
+            self.local_work = self.local_work.wrapping_add(1);
+            let Ok(est) = self.heuristic.evaluate(task, &self.state, true) else { return false };
+            if est.dead_end
+                || self.cannot_beat(task, self.state.makespan().max(est.makespan), est.forgone, (beat.0, true))
+            {
+                return false;
+            }
+            let mut choice: Option<((Time, u32), ActionId)> = None;
+            for &a in est.helpful.iter() {
+                if self.try_apply(task, a).is_none() {
+                    continue;
+                }
+                self.local_work = self.local_work.wrapping_add(1);
+                let after = self.heuristic.evaluate(task, &self.state, true);
+                let end = self.state.makespan();
+                if !self.state.undo(&mut self.journal) {
+                    return false; // the state cannot be restored
+                }
+                let Ok(after) = after else { continue };
+                let key = (end.max(after.makespan), after.actions);
+                if !after.dead_end && choice.is_none_or(|(k, _)| key < k) {
+                    choice = Some((key, a));
+                }
+            }
+            let Some((_, a)) = choice else { return false };
+            let Some(p) = self.try_apply(task, a) else { return false };
+            if sol.steps.push((a, p)).is_err() {
+                return false;
+            }
+        }
+        self.is_goal(task)
+    }
+
+    /// Applies `a` to the state, leaving it unchanged when `a` does not apply.
+    fn try_apply(&mut self, task: &Task, a: ActionId) -> Option<Placement> {
+        self.journal.clear();
+        match self.state.apply(task, a, &mut self.journal) {
+            Ok(p) => Some(p),
+            Err(_) => {
+                self.state.undo(&mut self.journal);
+                None
+            }
+        }
+    }
+
+    /// Applies the first action (in task order) that instantiates the same schema as `a` with the same
+    /// arguments but one, and applies: the step re-targeted to where the plan now is.
+    fn substitute(&mut self, task: &Task, a: ActionId) -> Option<(ActionId, Placement)> {
+        let act = task.action(a)?;
+        let args = act.args.of(&task.args);
+        for b in 0..task.actions.len() {
+            let Some(other) = task.actions.get(b) else { break };
+            if other.schema != act.schema || b == usize::from(a.0) {
+                continue;
+            }
+            let theirs = other.args.of(&task.args);
+            if theirs.len() != args.len() || theirs.iter().zip(args).filter(|(x, y)| x != y).count() != 1 {
+                continue;
+            }
+            let b = ActionId(b as u16);
+            if let Some(p) = self.try_apply(task, b) {
+                return Some((b, p));
+            }
+        }
+        None
     }
 
     /// The smallest relaxed plan met so far (search progress).
@@ -256,12 +517,28 @@ impl Planner {
         self.best.as_ref()
     }
 
-    /// Expands up to `budget` nodes.
+    /// Spends up to `budget` units of work: node expansions, and the local search's replays and
+    /// heuristic evaluations (its last move may go over by the rest of its own cost).
     pub fn step(&mut self, task: &Task, budget: u32) -> Progress {
         if let Some(outcome) = self.finished {
             return Progress::Done(outcome);
         }
-        for _ in 0..budget {
+        // Every iteration spends at least one unit: an expansion, or a replay or heuristic evaluation
+        // of the local search.
+        let mut left = budget;
+        while left > 0 {
+            if self.sweep.is_some() && self.local_credit >= 0 {
+                // The local search on the best plan gets as much work as the search: neither starves
+                // the other.
+                let before = self.local_work;
+                self.improve_once(task);
+                let spent = self.local_work.wrapping_sub(before).max(1);
+                left = left.saturating_sub(spent);
+                self.local_credit -= i64::from(spent);
+                continue;
+            }
+            left -= 1;
+            self.local_credit = if self.sweep.is_some() { self.local_credit + 1 } else { 0 };
             let from_preferred = !self.preferred.is_empty() && (self.boost > 0 || self.turn);
             self.turn = !self.turn;
             let entry = if from_preferred {
@@ -502,11 +779,17 @@ impl Planner {
     /// Whether a node whose completions all have makespan at least `makespan` and pay at least
     /// `forgone` in penalties cannot beat the best solution.
     fn pruned(&self, task: &Task, makespan: Time, forgone: Fixed) -> bool {
-        let Some(best) = &self.best else { return false };
+        self.best.as_ref().is_some_and(|best| self.cannot_beat(task, makespan, forgone, (best.metric, false)))
+    }
+
+    /// Whether such completions all score worse than `beat.0` (or equal to it, unless `beat.1` allows
+    /// ties).
+    fn cannot_beat(&self, task: &Task, makespan: Time, forgone: Fixed, beat: (Fixed, bool)) -> bool {
         if task.metric.per_time < Fixed::ZERO {
             return false; // maximising time: no bound
         }
-        self.bound(task, makespan, forgone) >= best.metric
+        let bound = self.bound(task, makespan, forgone);
+        if beat.1 { bound > beat.0 } else { bound >= beat.0 }
     }
 
     /// Records node `n`, whose state is loaded and reaches the goals, if it beats the best solution.
@@ -528,6 +811,7 @@ impl Planner {
         }
         sol.steps.reverse();
         self.best = Some(sol);
+        self.sweep = Some(Sweep { next: Move::Drop(0), changed: false });
     }
 
     fn lookup(&self, hash: u64) -> Option<u32> {
