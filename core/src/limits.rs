@@ -1,47 +1,77 @@
 //! Every capacity of the core, in one place.
 //!
-//! The default profile is the flight profile: sized for the problems the Planning Reactor generates on
-//! board (only the relevant objects, paper section 4.2), the GOTCHA rover missions of `p01-g5`, and the
-//! IPC-2002 rovers instances up to 10. The `large` feature is the ground profile: every benchmark file,
-//! including the standalone `p00-seed` files that list a fully connected 49-waypoint grid (7074 initial
-//! facts and values). Running out of any capacity is a [`Limit`] in a typed error, never a crash.
+//! The default profile is the flight profile: the whole on-board controller (the rows of
+//! `memory-budget.md` marked `static` or `stack`) fits the 256 KiB of RAM of the bare-metal images
+//! (`ports/cortex-m4`, `ports/leon3`) with its painted stack high-water mark, the plan validator included.
+//! It is sized for what the Planning Reactor generates on board (only the relevant objects, paper section
+//! 4.2), with the largest case being **four goals pending at once at distinct places**
+//! (`domains/rover/online-g4.pddl`: 218 facts, 240 ground actions, 1564 ground arguments, 1644
+//! literals, a 16-step plan of 33 time points, a 3.3 KB problem text); the seed mission (two goals) grounds
+//! to 48 facts and 48 actions, a fifth of that. From that case:
+//!
+//! - grounding: 256 facts and 256 ground actions (4 goals: 218 and 240), 2048 ground arguments and
+//!   literals (1564, 1644), 256 numeric conditions and effects (IPC rovers-time 5 to 7 need more than
+//!   128), 128 linear expressions, 32 state variables;
+//! - problem: 64 objects (`MAX_WORLD_OBJECTS`: a generated problem has no more than the world), 192
+//!   initial facts and 128 initial values (4 goals: 34 and 63; IPC rovers 7: 96 facts), 1024 terms;
+//!   domain: 128 parameters, conditions, effects and expression nodes, 512 terms (the rover domain uses
+//!   38, 14, 16, 7 and 52);
+//! - search: 256 nodes and 1024 open-list entries. The seed search (53 expanded, 296 generated) is
+//!   exhausted well within them and finds what the large profile finds; for four goals the open list
+//!   fills after 120 expansions and the best plan so far stands (`Outcome::LimitReached`: the same metric
+//!   the large profile reaches there);
+//! - plan and network: 24 plan steps and 40 time points (19 durative steps; 4 goals: 16 steps, 33
+//!   points), whose 8 N^2 distance matrix is 12.8 KiB; validator: 256 atoms and 128 fluents;
+//! - agent: a 32-entry log (the busiest tick of the seed mission logs 12), models of 16 rules and 32
+//!   atoms, a 6 KiB problem text.
+//!
+//! What no longer fits: the GOTCHA missions of five goals at once (`p01-g5`: 381 facts, 420 actions,
+//! `MAX_FACTS`), the IPC-2002 rovers instances 8 to 10 (`MAX_GROUND_ACTIONS`; 1 to 7 fit), the
+//! standalone `p00-seed` grid. The `large` feature is the ground profile: every benchmark file, including
+//! the standalone `p00-seed` files that list a fully connected 49-waypoint grid (7074 initial facts and
+//! values); the hosted tools and the benchmark use it. Running out of any capacity is a [`Limit`] in a
+//! typed error, never a crash.
 
 use core::fmt;
 
 #[cfg(not(feature = "large"))]
 mod profile {
     pub const TYPES: usize = 32;
-    pub const OBJECTS: usize = 160;
+    pub const OBJECTS: usize = 64;
     pub const PREDICATES: usize = 64;
     pub const FUNCTIONS: usize = 32;
     pub const ACTIONS: usize = 32;
-    pub const DOMAIN_PARAMS: usize = 256;
-    pub const DOMAIN_TERMS: usize = 1024;
-    pub const CONDITIONS: usize = 256;
-    pub const EFFECTS: usize = 256;
-    pub const DOMAIN_EXPRS: usize = 256;
-    pub const INIT_FACTS: usize = 512;
-    pub const INIT_VALUES: usize = 768;
-    pub const TIMED_LITERALS: usize = 64;
-    pub const GOALS: usize = 96;
-    pub const PREFERENCES: usize = 32;
-    pub const PROBLEM_TERMS: usize = 3072;
+    pub const DOMAIN_PARAMS: usize = 128;
+    pub const DOMAIN_TERMS: usize = 512;
+    pub const CONDITIONS: usize = 128;
+    pub const EFFECTS: usize = 128;
+    pub const DOMAIN_EXPRS: usize = 128;
+    pub const INIT_FACTS: usize = 192;
+    pub const INIT_VALUES: usize = 128;
+    pub const TIMED_LITERALS: usize = 32;
+    pub const GOALS: usize = 32;
+    pub const PREFERENCES: usize = 16;
+    pub const PROBLEM_TERMS: usize = 1024;
     pub const PROBLEM_EXPRS: usize = 64;
-    pub const FACTS: usize = 512;
-    pub const VARS: usize = 64;
-    pub const GROUND_ARGS: usize = 4096;
-    pub const GROUND_ACTIONS: usize = 512;
-    pub const TASK_LITS: usize = 4096;
-    pub const NUM_CONDITIONS: usize = 512;
-    pub const NUM_EFFECTS: usize = 512;
-    pub const LINEARS: usize = 256;
-    pub const LINEAR_TERMS: usize = 512;
-    pub const PLAN_STEPS: usize = 128;
-    pub const NODES: usize = 768;
-    pub const OPEN: usize = 2048;
-    pub const STATE_ATOMS: usize = 1024;
-    pub const STATE_FLUENTS: usize = 1024;
-    pub const TIME_POINTS: usize = 64;
+    pub const FACTS: usize = 256;
+    pub const VARS: usize = 32;
+    pub const GROUND_ARGS: usize = 2048;
+    pub const GROUND_ACTIONS: usize = 256;
+    pub const TASK_LITS: usize = 2048;
+    pub const NUM_CONDITIONS: usize = 256;
+    pub const NUM_EFFECTS: usize = 256;
+    pub const LINEARS: usize = 128;
+    pub const LINEAR_TERMS: usize = 256;
+    pub const PLAN_STEPS: usize = 24;
+    pub const NODES: usize = 256;
+    pub const OPEN: usize = 1024;
+    pub const STATE_ATOMS: usize = 256;
+    pub const STATE_FLUENTS: usize = 128;
+    pub const TIME_POINTS: usize = 40;
+    pub const LOG: usize = 32;
+    pub const MODEL_RULES: usize = 16;
+    pub const MODEL_ATOMS: usize = 32;
+    pub const PROBLEM_TEXT: usize = 6144;
 }
 
 #[cfg(feature = "large")]
@@ -78,6 +108,10 @@ mod profile {
     pub const STATE_ATOMS: usize = 16384;
     pub const STATE_FLUENTS: usize = 16384;
     pub const TIME_POINTS: usize = 512;
+    pub const LOG: usize = 64;
+    pub const MODEL_RULES: usize = 32;
+    pub const MODEL_ATOMS: usize = 64;
+    pub const PROBLEM_TEXT: usize = 8192;
 }
 
 /// Declared types, `object` included.
@@ -166,7 +200,7 @@ pub const MAX_NAME: usize = 15;
 /// Arguments of a timeline value: `Communicating(f1, w4-5, h35-45)`.
 pub const MAX_VALUE_ARGS: usize = 4;
 /// Entries of the agent's transaction log, a ring the host drains every tick.
-pub const MAX_LOG: usize = 64;
+pub const MAX_LOG: usize = profile::LOG;
 /// Goals the Planning Reactor keeps at once, pending and in the plan.
 pub const MAX_BOOK_GOALS: usize = 16;
 /// Objects the Planning Reactor's world knows (every waypoint, heading and file it has seen).
@@ -178,15 +212,15 @@ pub const MAX_WORLD_VALUES: usize = 64;
 /// Timed facts of the world (communication windows), at absolute times.
 pub const MAX_WORLD_TIMED: usize = 16;
 /// Lines of a domain's Planning Reactor model (`crate::agent::model`).
-pub const MAX_MODEL_RULES: usize = 32;
+pub const MAX_MODEL_RULES: usize = profile::MODEL_RULES;
 /// Atoms of all rules of a model together.
-pub const MAX_MODEL_ATOMS: usize = 64;
+pub const MAX_MODEL_ATOMS: usize = profile::MODEL_ATOMS;
 /// Bytes of an uplinked telecommand file waiting for the next tick.
 pub const MAX_TC_FILE: usize = 4096;
 /// Telecommands waiting to run: E1 sequences, the E2 schedule, armed E3 procedures.
 pub const MAX_PROGRAM: usize = 32;
 /// Bytes of a generated PDDL problem (the seed mission's is about 2 KB).
-pub const MAX_PROBLEM_TEXT: usize = 8192;
+pub const MAX_PROBLEM_TEXT: usize = profile::PROBLEM_TEXT;
 /// Telecommands of one telecommand file (`crate::tc`): each command, time-tagged command, command of an
 /// event procedure, goal or level line takes one.
 pub const MAX_TELECOMMANDS: usize = 32;

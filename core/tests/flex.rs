@@ -38,5 +38,5 @@ fn the_seed_plan_has_a_movable_pointing_and_too_many_steps_name_the_limit() {
     }
     let err = flex::build(&task, &big, s(10_000), &mut stn, &mut scratch).unwrap_err();
     assert_eq!(err, FlexError::LimitReached(Limit::TimePoints));
-    assert_eq!(err.to_string(), "capacity exceeded: MAX_TIME_POINTS = 64");
+    assert_eq!(err.to_string(), format!("capacity exceeded: MAX_TIME_POINTS = {MAX_TIME_POINTS}"));
 }

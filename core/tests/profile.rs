@@ -1,4 +1,5 @@
-//! The default (flight) profile holds what limits.rs promises, and says which limit a bigger file hits.
+//! The default (flight) profile holds what limits.rs promises (the on-board problems up to four goals at
+//! once, IPC-2002 rovers 1 to 7), and says which limit a bigger file hits.
 #![cfg(not(feature = "large"))]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
@@ -32,16 +33,34 @@ fn parse(domain: &str, problem: &str) -> Result<(), Failure> {
 }
 
 #[test]
-fn default_profile_fits_the_rover_missions_and_rovers_up_to_10() {
+fn default_profile_fits_the_on_board_problems_and_rovers_up_to_7() {
     for suite in ["rovers-time", "rovers-time-simple"] {
-        for i in 1..=10 {
+        for i in 1..=7 {
             let dir = format!("tests/bench/ipc2002/{suite}");
             parse(&format!("{dir}/domain.pddl"), &format!("{dir}/instances/instance-{i}.pddl"))
                 .unwrap_or_else(|e| panic!("{suite} {i}: {e:?}"));
         }
     }
-    for p in ["tests/bench/gotcha/p01-g5.pddl", "tests/bench/gotcha/p01-g5-hard.pddl", "domains/rover/seed.pddl"] {
+    for p in ["domains/rover/seed.pddl", "domains/rover/online-g4.pddl"] {
         parse("domains/rover/domain.pddl", p).unwrap_or_else(|e| panic!("{p}: {e:?}"));
+    }
+}
+
+/// What no longer fits the flight profile since it was sized for the 256 KiB images (limits.rs): the
+/// GOTCHA five-goal missions, IPC rovers 8 to 10, the full 49-waypoint seed grid. Each says its limit.
+#[test]
+fn bigger_problems_need_the_large_profile_and_say_which_limit() {
+    for p in ["tests/bench/gotcha/p01-g5.pddl", "tests/bench/gotcha/p01-g5-hard.pddl"] {
+        let err = parse("domains/rover/domain.pddl", p).unwrap_err();
+        assert!(matches!(err, Failure::Ground(GroundError::LimitReached(Limit::Facts))), "{p}: {err:?}");
+    }
+    for suite in ["rovers-time", "rovers-time-simple"] {
+        for i in 8..=10 {
+            let dir = format!("tests/bench/ipc2002/{suite}");
+            let err = parse(&format!("{dir}/domain.pddl"), &format!("{dir}/instances/instance-{i}.pddl")).unwrap_err();
+            let Failure::Ground(GroundError::LimitReached(limit)) = err else { panic!("{suite} {i}: {err:?}") };
+            assert!(matches!(limit, Limit::GroundActions | Limit::NumConditions), "{suite} {i}: {limit:?}");
+        }
     }
 }
 
@@ -52,7 +71,40 @@ fn the_full_seed_grid_needs_the_large_profile_and_says_which_limit() {
         panic!("expected a parse error")
     };
     assert_eq!(err.kind, ErrorKind::Capacity(Limit::InitValues));
-    assert_eq!(err.to_string(), "capacity exceeded: MAX_INIT_VALUES = 768");
+    assert_eq!(err.to_string(), "capacity exceeded: MAX_INIT_VALUES = 128");
+}
+
+/// The largest on-board problem the profile is sized for, four goals at once, plans within its search
+/// pools (the search may end on a full pool: the best plan so far stands), the plan is valid, and its
+/// flexible plan fits the network.
+#[test]
+fn four_goals_at_once_plan_in_the_default_profile() {
+    use gotcha_core::flex::{self, FlexScratch};
+    use gotcha_core::plan::search::{Planner, Progress};
+    use gotcha_core::plan::validate::{Validator, validate};
+    use gotcha_core::stn::Stn;
+    let dsrc = std::fs::read_to_string(root().join("domains/rover/domain.pddl")).unwrap();
+    let psrc = std::fs::read_to_string(root().join("domains/rover/online-g4.pddl")).unwrap();
+    let mut d = Box::new(Domain::new());
+    d.parse(&dsrc).unwrap();
+    let mut p = Box::new(Problem::new());
+    p.parse(&psrc, &d).unwrap();
+    let mut task = Box::new(Task::new());
+    Box::new(Grounder::new()).ground(&d, &p, &mut task).unwrap();
+    assert_eq!((task.facts.len(), task.actions.len()), (218, 240));
+    let mut planner = Box::new(Planner::new());
+    planner.start(&task).unwrap();
+    while !matches!(planner.step(&task, 64), Progress::Done(_)) {}
+    planner.polish(&task);
+    let best = planner.best().unwrap();
+    // Every goal, the soft ones too: no preference is violated.
+    assert_eq!(best.steps.len(), 16);
+    let plan = gotcha_core::plan::Plan::from_solution(&task, best);
+    let report = validate(&d, &p, &plan, &mut Box::new(Validator::new())).unwrap();
+    assert_eq!(report.metric, Some(best.metric));
+    assert!(report.violated.is_empty());
+    let (mut stn, mut scratch) = (Box::new(Stn::new()), Box::new(FlexScratch::new()));
+    flex::build(&task, best, best.makespan, &mut stn, &mut scratch).unwrap();
 }
 
 #[test]

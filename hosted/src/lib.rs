@@ -3,8 +3,10 @@
 pub mod bench;
 pub mod check;
 pub mod diagnostic;
+pub mod gantt;
 pub mod mission;
 pub mod planning;
+pub mod scenario;
 pub mod sim;
 pub mod uplink;
 

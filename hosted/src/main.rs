@@ -16,8 +16,13 @@ const USAGE: &str = "usage:
   gotcha validate DOMAIN PROBLEM PLAN
                                   check a plan in IPC format as VAL does (-t 0.001) and print its
                                   makespan, metric and violated preferences, or why it is invalid
-  gotcha run                      run the seed mission (the paper's 7x7 grid, G1 hard, G2 soft) on the
-                                  simulated rover, printing the transaction log as it goes
+  gotcha run [SCENARIO] [--uplink DIR] [--speed X] [--quiet]
+                                  run a scenario file (domains/rover/scenarios/*.toml; default the seed
+                                  mission: the paper's 7x7 grid, G1 hard, G2 soft) on the simulated rover,
+                                  printing its progress and each adopted plan; with DIR, take telecommand
+                                  files from DIR/inbox/ and downlink to DIR/downlink/, else write the
+                                  telemetry, plans and Gantt chart to target/gotcha-run/; X simulated
+                                  seconds per wall second (default: as fast as it goes, 10 with DIR)
   gotcha bench [--time-limit S] [--bench DIR] [--only SUBSTRING] [--no-peers]
                                   plan and validate every problem under DIR (default tests/bench) with S
                                   seconds each (default 1), run Kairos too if installed, and print the
@@ -38,7 +43,13 @@ fn main() -> ExitCode {
         },
         ["validate", domain, problem, plan] => run_validate(domain, problem, plan),
         ["bench", rest @ ..] => gotcha_hosted::bench::main(rest),
-        ["run"] => run_mission(),
+        ["run", rest @ ..] => match run_options(rest) {
+            Some(options) => run_mission(&options),
+            None => {
+                eprintln!("{USAGE}");
+                ExitCode::from(2)
+            }
+        },
         ["help" | "--help" | "-h"] => {
             println!("{USAGE}");
             ExitCode::SUCCESS
@@ -220,34 +231,168 @@ fn run_validate(domain_path: &str, problem_path: &str, plan_path: &str) -> ExitC
     }
 }
 
-/// `gotcha run`: the seed mission, its log as it happens, then the goals' fate and what ticks cost.
-fn run_mission() -> ExitCode {
-    use gotcha_core::agent::{Event, Feedback};
-    use gotcha_hosted::mission::{self, Scenario};
-    let scenario = Scenario::seed();
-    println!(
-        "seed mission: 7x7 grid, rover at w0-0; G1 f1 at w4-5 h35-45 (hard), G2 f2 at w5-2 h55-45 (soft, priority 8)"
-    );
-    let started = Instant::now();
-    let out = mission::run(&scenario, |_, entries, names| {
-        for e in entries {
-            println!("{}", mission::describe(e, names));
+/// `gotcha run`'s arguments.
+#[derive(Default)]
+struct RunOptions<'a> {
+    scenario: Option<&'a str>,
+    uplink: Option<&'a str>,
+    speed: Option<f64>,
+    quiet: bool,
+}
+
+fn run_options<'a>(args: &[&'a str]) -> Option<RunOptions<'a>> {
+    let mut options = RunOptions::default();
+    let mut rest = args.iter();
+    while let Some(&arg) = rest.next() {
+        match arg {
+            "--quiet" => options.quiet = true,
+            "--uplink" => options.uplink = Some(*rest.next()?),
+            "--speed" => options.speed = Some(rest.next()?.parse().ok().filter(|s: &f64| *s > 0.0)?),
+            _ if arg.starts_with('-') || options.scenario.is_some() => return None,
+            _ => options.scenario = Some(arg),
         }
-    });
-    let wall = started.elapsed();
-    let fate = |goal| {
-        out.log.iter().rev().find_map(|e| match e.event {
-            Event::GoalFeedback { goal: g, feedback } if g == goal => Some(feedback),
-            _ => None,
-        })
+    }
+    Some(options)
+}
+
+/// The ground segment of `gotcha run`: the folders, the progress lines, the pace.
+struct Ground {
+    link: gotcha_hosted::uplink::Link,
+    quiet: bool,
+    /// When the run started, and simulated seconds per wall second.
+    pace: Option<(Instant, f64)>,
+    /// Each timeline's value, for the progress lines.
+    values: std::collections::BTreeMap<String, String>,
+    /// Goals the Planning Reactor dispatched: their posts and acceptances are not shown.
+    dispatched: std::collections::BTreeSet<u16>,
+}
+
+impl Ground {
+    /// The tick's log lines, then one line with every timeline's value if one changed.
+    fn progress(&mut self, entries: &[gotcha_core::agent::log::Entry], timelines: &[String]) {
+        use gotcha_core::agent::{Event, Feedback};
+        use gotcha_hosted::mission::describe;
+        let mut changed = None;
+        for e in entries {
+            match e.event {
+                Event::Observed { timeline, value } => {
+                    let name = timelines.get(usize::from(timeline.0)).cloned().unwrap_or_default();
+                    self.values.insert(name, value.to_string());
+                    changed = Some(e.tick);
+                    continue;
+                }
+                Event::Dispatched { goal, .. } => {
+                    self.dispatched.insert(goal.0);
+                }
+                Event::GoalPosted { goal, from: Some(_), .. }
+                    if entries.iter().any(|d| matches!(d.event, Event::Dispatched { goal: g, .. } if g == goal)) =>
+                {
+                    continue;
+                }
+                Event::GoalFeedback { goal, feedback: Feedback::Accepted } if self.dispatched.contains(&goal.0) => {
+                    continue;
+                }
+                _ => {}
+            }
+            println!("{}", describe(e, timelines));
+        }
+        if let Some(tick) = changed {
+            let all: Vec<String> = gotcha_hosted::gantt::ROWS
+                .iter()
+                .chain(&["Power"])
+                .filter_map(|t| self.values.get(*t).map(|v| format!("{t} {v}")))
+                .collect();
+            println!("{tick:5}  | {}", all.join(" | "));
+        }
+    }
+}
+
+/// FNV-1a of a plan's text, as the bare-metal images print it (ports/run-images compares the two).
+fn plan_hash(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3))
+}
+
+impl gotcha_hosted::mission::Station for Ground {
+    fn uplink(&mut self, tick: u32) -> Option<String> {
+        self.link.uplink(tick)
+    }
+
+    fn downlink(&mut self, tick: u32, entries: &[gotcha_core::agent::log::Entry], timelines: &[String]) {
+        self.link.downlink(tick, entries, timelines);
+        if !self.quiet {
+            self.progress(entries, timelines);
+        }
+        if let Some((started, speed)) = self.pace {
+            let due = std::time::Duration::from_secs_f64(f64::from(tick + 1) / speed);
+            std::thread::sleep(due.saturating_sub(started.elapsed()));
+        }
+    }
+
+    fn plan(&mut self, number: usize, plan: &gotcha_hosted::mission::PlanRecord) {
+        self.link.plan(number, plan);
+        if !self.quiet {
+            println!("\nplan {number}, time 0 at {} s:", gotcha_core::plan::Seconds(plan.origin.0));
+            print!("{}", plan.text);
+            println!("plan-hash {:016x}\n", plan_hash(&plan.text));
+        }
+    }
+}
+
+/// `gotcha run`: a scenario on the simulated rover, its progress as it happens, then the goals' fate,
+/// what the ticks cost and where the outputs went. Exit status 0 iff the scenario's expectation is met.
+fn run_mission(options: &RunOptions<'_>) -> ExitCode {
+    use gotcha_hosted::scenario::{self, Expect, Loaded};
+    use gotcha_hosted::uplink::Link;
+    use gotcha_hosted::{gantt, mission};
+    use std::path::{Path, PathBuf};
+    let loaded = match options.scenario.map(|p| scenario::load(Path::new(p))).transpose() {
+        Ok(loaded) => loaded.unwrap_or_else(Loaded::seed),
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
     };
-    let achieved = out.goals.iter().filter(|&&g| fate(g) == Some(Feedback::Achieved)).count();
+    let dir = options.uplink.map(PathBuf::from).or_else(|| loaded.uplink.clone());
+    let link = match Link::open(dir.as_deref(), Path::new("target/gotcha-run")) {
+        Ok(link) => link,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    println!("{}: {}", loaded.path.display(), loaded.description);
+    if let Some(dir) = &dir {
+        println!("taking telecommand files from {}", dir.join("inbox").display());
+    }
+    let speed = options.speed.or(dir.as_ref().map(|_| 10.0));
+    let started = Instant::now();
+    let mut ground = Ground {
+        link,
+        quiet: options.quiet,
+        pace: speed.map(|s| (started, s)),
+        values: Default::default(),
+        dispatched: Default::default(),
+    };
+    let out = mission::run_with(&loaded.scenario, &mut ground);
+    let wall = started.elapsed();
+    let title = format!("gotcha run: {}", loaded.description);
+    let link = &mut ground.link;
+    if let Err(e) = link.downlink.write("gantt.svg", &gantt::svg(&out, &title)) {
+        link.error.get_or_insert(format!("gantt: {e}"));
+    }
     let worst = |deliberating: bool| {
         out.ticks.iter().filter(|(_, steps)| (*steps > 0) == deliberating).map(|(d, _)| *d).max().unwrap_or_default()
     };
+    let ((hard, hards), (soft, softs)) = (out.achieved(true), out.achieved(false));
     println!();
-    println!("goals achieved: {achieved} of {}", out.goals.len());
-    println!("rover at w{}-{}, battery {}", out.at.0, out.at.1, out.battery);
+    println!("goals achieved: {hard} of {hards} hard, {soft} of {softs} soft");
+    println!(
+        "rover at w{}-{}, battery {}, autonomy {}",
+        out.at.0,
+        out.at.1,
+        out.battery,
+        out.level.map_or("?", |l| l.as_str())
+    );
     println!(
         "{} ticks in {:.3} s wall; worst tick {:.3} ms with deliberation, {:.3} ms without",
         out.ticks.len(),
@@ -255,5 +400,16 @@ fn run_mission() -> ExitCode {
         worst(true).as_secs_f64() * 1e3,
         worst(false).as_secs_f64() * 1e3
     );
-    if achieved == out.goals.len() { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+    println!("telemetry, {} plan(s) and the Gantt chart written to {}/", out.plans.len(), link.downlink.dir.display());
+    if let Some(e) = &link.error {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
+    let met = loaded.expect.met(&out);
+    let expected = match loaded.expect {
+        Expect::Goals => "every hard goal achieved",
+        Expect::AutonomyLowered => "autonomy lowered on board",
+    };
+    println!("expected {expected}: {}", if met { "yes" } else { "NO" });
+    if met { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }

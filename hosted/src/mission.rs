@@ -1,22 +1,29 @@
-//! A mission on the simulated rover: the agent with the Planning Reactor and the four executive reactors
-//! over [`crate::sim`], ticked once per simulated second, with goals posted at given ticks. Returns the
-//! whole transaction log, what the rover did, and what each tick cost. [`replay`] runs the Planning
-//! Reactor again against a log's observations (T-REX's log player).
+//! A mission on the simulated rover: the agent with the Planning Reactor, the five executive reactors
+//! over [`crate::sim`] (RobotBase, PTU, Camera, Communication, Power) and the Commanding reactor, ticked
+//! once per simulated second, with goals posted and telecommand files uplinked at given ticks. A
+//! [`Station`] (the ground segment: [`crate::uplink`]'s folders, the `gotcha run` progress) can uplink
+//! more files and is told each tick's log entries and each adopted plan. Returns the whole transaction
+//! log, what the rover did, and what each tick cost. [`replay`] runs the Planning Reactor again against a
+//! log's observations (T-REX's log player).
 
 use crate::boxed;
-use crate::sim::{DEVICES, Fault, Map, PathPlanner, Picture, Sim, SimDevice};
+use crate::sim::{Cell, DEVICES, Fault, Map, PathPlanner, Picture, Sim, SimDevice, waypoint};
 use gotcha_core::agent::commanding::{Commanding, Mailbox};
 use gotcha_core::agent::executive::Executive;
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::model::Model;
 use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanningMemory, PlanningReactor};
-use gotcha_core::agent::{Agent, Context, Event, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, Value};
+use gotcha_core::agent::{
+    Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, Value,
+};
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::validate::Validator;
-use gotcha_core::tc::Level;
+use gotcha_core::tc::{self, Kind, Level, Staging, Telecommand};
 use gotcha_core::time::{Duration, Time};
 use gotcha_core::timeline::Mapping;
 use std::cell::RefCell;
+use std::collections::VecDeque;
+use std::fmt::Write;
 use std::time::Instant;
 
 pub const DOMAIN: &str = include_str!("../../domains/rover/domain.pddl");
@@ -43,7 +50,13 @@ pub struct GoalAt {
 #[derive(Clone, Debug)]
 pub struct Scenario {
     pub map: Map,
+    /// Where the rover starts (its PTU at h0-0).
+    pub start: Cell,
     pub battery: i64,
+    /// Communication visibility windows, `[start, end)` seconds; empty: always visible.
+    pub windows: Vec<(i64, i64)>,
+    /// The Planning Reactor's initial problem, when it is not [`Scenario::initial_problem`]'s.
+    pub initial: Option<String>,
     pub goals: Vec<GoalAt>,
     pub faults: Vec<Fault>,
     /// The autonomy level at the start.
@@ -70,7 +83,10 @@ impl Scenario {
         };
         Scenario {
             map: Map::open(7, 7),
+            start: (0, 0),
             battery: 100,
+            windows: Vec::new(),
+            initial: None,
             goals: vec![goal("f1", "w4-5", "h35-45", 10), goal("f2", "w5-2", "h55-45", 8)],
             faults: Vec::new(),
             level: Level::E4,
@@ -79,6 +95,30 @@ impl Scenario {
             budget: 16,
             config: Config::default(),
         }
+    }
+
+    /// The Planning Reactor's initial problem: `initial`, or domains/rover/initial.pddl with the rover at
+    /// `start`, `battery` units, and the visibility windows as timed initial literals
+    /// (`(at 200 (comm_visible)) (at 260 (not (comm_visible)))`).
+    pub fn initial_problem(&self) -> String {
+        if let Some(text) = &self.initial {
+            return text.clone();
+        }
+        let battery = format!("(= (battery r1) {})", self.battery);
+        let mut text = INITIAL.replace("w0-0", &waypoint(self.start)).replace("(= (battery r1) 100)", &battery);
+        if !self.windows.is_empty() {
+            let mut comm = String::new();
+            for &(start, end) in &self.windows {
+                if start <= 0 && 0 < end {
+                    comm.push_str(" (comm_visible)");
+                } else if start > 0 {
+                    let _ = write!(comm, " (at {start} (comm_visible))");
+                }
+                let _ = write!(comm, " (at {end} (not (comm_visible)))");
+            }
+            text = text.replace(" (comm_visible)\n", &format!("{comm}\n"));
+        }
+        text
     }
 }
 
@@ -95,13 +135,10 @@ pub struct PlanRecord {
 /// A step's token and windows (agent time): timeline, value, start window, end window.
 pub type PlannedToken = (TimelineId, Value, (Time, Time), (Time, Time));
 
-/// Keeps every adopted plan.
-#[derive(Default)]
-struct Recorder {
-    plans: Vec<PlanRecord>,
-}
+/// Keeps every adopted plan where the tick loop can read it between ticks.
+struct Recorder<'a>(&'a RefCell<Vec<PlanRecord>>);
 
-impl PlanObserver for Recorder {
+impl PlanObserver for Recorder<'_> {
     fn plan_adopted(&mut self, origin: Time, domain: &Domain<'_>, mem: &PlanningMemory) {
         use gotcha_core::plan::Seconds;
         let mut record = PlanRecord { origin, ..PlanRecord::default() };
@@ -116,7 +153,37 @@ impl PlanObserver for Recorder {
                 record.tokens.push((timeline, value, (abs(w.start.0), abs(w.start.1)), (abs(w.end.0), abs(w.end.1))));
             }
         }
-        self.plans.push(record);
+        self.0.borrow_mut().push(record);
+    }
+}
+
+/// A goal on the Mission timeline, posted by the scenario or an E4 file, and its priority.
+#[derive(Clone, Copy, Debug)]
+pub struct MissionGoal {
+    pub id: GoalId,
+    pub value: Value,
+    /// >= 10 hard.
+    pub priority: u8,
+}
+
+/// The ground segment of a run: files to uplink besides the scenario's, and what it is told.
+pub trait Station {
+    /// Asked before tick `tick` when the mailbox is free and no scenario file is waiting.
+    fn uplink(&mut self, _tick: Tick) -> Option<String> {
+        None
+    }
+    /// After each tick, with the entries it logged (`timelines`: names by id).
+    fn downlink(&mut self, tick: Tick, entries: &[Entry], timelines: &[String]);
+    /// After [`Station::downlink`], each plan adopted during that tick, numbered from 1.
+    fn plan(&mut self, _number: usize, _plan: &PlanRecord) {}
+}
+
+/// A closure as a station that only listens.
+struct Listener<F>(F);
+
+impl<F: FnMut(Tick, &[Entry], &[String])> Station for Listener<F> {
+    fn downlink(&mut self, tick: Tick, entries: &[Entry], timelines: &[String]) {
+        (self.0)(tick, entries, timelines);
     }
 }
 
@@ -128,6 +195,8 @@ pub struct Outcome {
     pub timelines: Vec<String>,
     /// The ids given to the scenario's goals, in its order.
     pub goals: Vec<GoalId>,
+    /// Every goal posted on the Mission timeline (the scenario's, then E4 files' as they came).
+    pub mission: Vec<MissionGoal>,
     pub commands: Vec<(Time, Value)>,
     pub pictures: Vec<Picture>,
     pub sent: Vec<String>,
@@ -148,6 +217,26 @@ impl Outcome {
     pub fn timeline(&self, id: TimelineId) -> &str {
         self.timelines.get(usize::from(id.0)).map_or("?", String::as_str)
     }
+
+    /// The last feedback `goal` got.
+    pub fn fate(&self, goal: GoalId) -> Option<Feedback> {
+        self.log.iter().rev().find_map(|e| match e.event {
+            Event::GoalFeedback { goal: g, feedback } if g == goal => Some(feedback),
+            _ => None,
+        })
+    }
+
+    /// How many of the hard (or soft) mission goals were achieved, of how many.
+    pub fn achieved(&self, hard: bool) -> (usize, usize) {
+        let goals: Vec<&MissionGoal> = self.mission.iter().filter(|g| (g.priority >= 10) == hard).collect();
+        let achieved = goals.iter().filter(|g| self.fate(g.id) == Some(Feedback::Achieved)).count();
+        (achieved, goals.len())
+    }
+
+    /// Whether the autonomy level was lowered on board.
+    pub fn autonomy_lowered(&self) -> bool {
+        self.log.iter().any(|e| matches!(e.event, Event::AutonomyChanged { automatic: true, .. }))
+    }
 }
 
 /// The rover domain, its mapping and model, parsed (they borrow the texts above).
@@ -166,11 +255,6 @@ impl Rover {
         let mapping = Mapping::parse(MAPPING).expect("domains/rover/timelines.txt parses");
         let model = Model::parse(MODEL, &domain).expect("domains/rover/reactor.txt parses");
         Rover { domain, mapping, model }
-    }
-
-    /// The rover's initial state (domains/rover/initial.pddl) with `battery` units, as `text`.
-    pub fn initial_text(battery: i64) -> String {
-        INITIAL.replace("(= (battery r1) 100)", &format!("(= (battery r1) {battery})"))
     }
 
     /// A Planning Reactor for the rover whose world starts as `initial`.
@@ -204,20 +288,32 @@ fn goal_of(mission: TimelineId, g: &GoalAt) -> Goal {
 ///
 /// # Panics
 /// If the agent cannot be set up (capacities too small for the rover domain).
-pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[String])) -> Outcome {
+pub fn run(scenario: &Scenario, each_tick: impl FnMut(Tick, &[Entry], &[String])) -> Outcome {
+    run_with(scenario, &mut Listener(each_tick))
+}
+
+/// Runs `scenario` with `station` as its ground segment. The scenario's files are uplinked at their
+/// ticks, and the station's when none is waiting: one file per tick, the others wait their turn.
+///
+/// # Panics
+/// As [`run`].
+pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
     let rover = Rover::load();
     let mut sim = Sim::new(scenario.map.clone(), scenario.battery);
+    sim.at = scenario.start;
+    sim.windows.clone_from(&scenario.windows);
     sim.faults = scenario.faults.clone();
     let sim = sim.shared();
     let mut paths = PathPlanner { sim: sim.clone() };
     let (mut mem, mut validator) = (boxed::<PlanningMemory>(), boxed::<Validator>());
-    let mut recorder = Recorder::default();
-    let initial = Rover::initial_text(scenario.battery);
+    let adopted = RefCell::new(Vec::new());
+    let mut recorder = Recorder(&adopted);
+    let initial = scenario.initial_problem();
     let mut planning = rover
         .reactor(&initial, &mut paths, &mut mem, scenario.config)
         .with_validator(&mut validator)
         .with_observer(&mut recorder);
-    let mut devices: Vec<SimDevice> = (0..4).map(|device| SimDevice { sim: sim.clone(), device }).collect();
+    let mut devices: Vec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim: sim.clone(), device }).collect();
     let mut executives: Vec<Executive> =
         devices.iter_mut().zip(DEVICES).map(|(d, name)| Executive::new(name, d)).collect();
     let mailbox = RefCell::new(Mailbox::new());
@@ -232,13 +328,21 @@ pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[Stri
     let timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
     let mut out = Outcome { timelines, ..Outcome::default() };
     let mission = agent.timelines().find("Mission").expect("the model declares the Mission timeline");
+    let mut waiting: VecDeque<&str> = VecDeque::new();
     for t in 0..scenario.ticks {
         for g in scenario.goals.iter().filter(|g| g.tick == t) {
-            out.goals.push(agent.post_goal(goal_of(mission, g)).expect("room for the goal"));
+            let id = agent.post_goal(goal_of(mission, g)).expect("room for the goal");
+            out.goals.push(id);
+            out.mission.push(MissionGoal { id, value: goal_of(mission, g).value, priority: g.priority });
         }
-        for (_, text) in scenario.uplinks.iter().filter(|(at, _)| *at == t) {
-            // One file per tick: a second one in the same tick waits in the inbox (hosted::uplink).
-            let _ = mailbox.borrow_mut().submit(text);
+        waiting.extend(scenario.uplinks.iter().filter(|(at, _)| *at == t).map(|(_, text)| text.as_str()));
+        let mut uplinked = None;
+        if !mailbox.borrow().is_full() {
+            uplinked = waiting.pop_front().map(str::to_string).or_else(|| station.uplink(t));
+            if let Some(text) = &uplinked {
+                // A file longer than the mailbox is refused: hosted::uplink rejects those itself.
+                let _ = mailbox.borrow_mut().submit(text);
+            }
         }
         let started = Instant::now();
         let report = agent.tick(scenario.budget);
@@ -247,14 +351,19 @@ pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[Stri
         while let Some(e) = agent.log.pop() {
             out.log.push(e);
         }
-        each_tick(t, &out.log[first..], &out.timelines);
+        let entries = &out.log[first..];
+        out.mission.extend(uplinked_goals(uplinked.as_deref(), mission, entries));
+        station.downlink(t, entries, &out.timelines);
+        for plan in adopted.borrow().iter().skip(out.plans.len()) {
+            out.plans.push(plan.clone());
+            station.plan(out.plans.len(), plan);
+        }
     }
     drop(agent);
     drop(executives);
     out.phase = Some(planning.phase());
     out.level = Some(commanding.level());
     out.problem = planning.mem.text.to_string();
-    out.plans = recorder.plans;
     let s = sim.borrow();
     out.commands.clone_from(&s.commands);
     out.pictures.clone_from(&s.pictures);
@@ -264,8 +373,32 @@ pub fn run(scenario: &Scenario, mut each_tick: impl FnMut(Tick, &[Entry], &[Stri
     out
 }
 
+/// The mission goals an accepted E4 file posted in a tick, with the priorities the file gave them.
+fn uplinked_goals(text: Option<&str>, mission: TimelineId, entries: &[Entry]) -> Vec<MissionGoal> {
+    let e4 = entries.iter().any(|e| matches!(e.event, Event::TcAccepted { kind: Kind::Commands(Level::E4), .. }));
+    let Some(text) = text.filter(|_| e4) else { return Vec::new() };
+    // The same file, decoded again on the ground side (decoding is a pure function of the text).
+    let mut staging = Box::new(Staging::new());
+    let Ok(file) = tc::decode(text, Level::E4, None, &mut staging) else { return Vec::new() };
+    let mut specs: Vec<(Value, u8)> = file
+        .commands
+        .iter()
+        .filter_map(|t| if let Telecommand::Goal(g) = t { Some((g.value, g.priority)) } else { None })
+        .collect();
+    let mut goals = Vec::new();
+    for e in entries {
+        if let Event::GoalPosted { goal, timeline, value, from: Some(_) } = e.event
+            && timeline == mission
+            && let Some(i) = specs.iter().position(|(v, _)| *v == value)
+        {
+            goals.push(MissionGoal { id: goal, value, priority: specs.remove(i).1 });
+        }
+    }
+    goals
+}
+
 /// The timelines a replay plays back: the executives' and the autonomy level.
-const PLAYED: [&str; 5] = ["RobotBase", "PTU", "Camera", "Communication", "Autonomy"];
+const PLAYED: [&str; 6] = ["RobotBase", "PTU", "Camera", "Communication", "Power", "Autonomy"];
 
 /// Owns the played timelines during a replay: posts the observations a log recorded on them, at their
 /// ticks, and accepts every goal.
@@ -313,7 +446,7 @@ pub fn replay(scenario: &Scenario, outcome: &Outcome) -> Vec<Entry> {
     let sim = Sim::new(scenario.map.clone(), scenario.battery).shared();
     let mut paths = PathPlanner { sim };
     let mut mem = boxed::<PlanningMemory>();
-    let initial = Rover::initial_text(scenario.battery);
+    let initial = scenario.initial_problem();
     let mut planning = rover.reactor(&initial, &mut paths, &mut mem, scenario.config);
     let script = outcome
         .log

@@ -1,7 +1,8 @@
 //! The simulated rover: a grid map with obstacles, a base that drives cell by cell, a pan-tilt unit, a
-//! camera, a radio, a battery, and the faults a test or scenario injects. It plugs into the agent through
-//! the same port traits as the flight build: a [`Device`] per timeline and [`ExternalFunctions`] (the
-//! path planner: A* on the map). Everything is a function of simulated time: deterministic.
+//! camera, a radio that reaches ground only inside its visibility windows, a battery, and the faults a
+//! test or scenario injects. It plugs into the agent through the same port traits as the flight build: a
+//! [`Device`] per timeline and [`ExternalFunctions`] (the path planner: A* on the map). Everything is a
+//! function of simulated time: deterministic.
 
 use gotcha_core::agent::Value;
 use gotcha_core::num::Fixed;
@@ -78,8 +79,17 @@ impl Default for Params {
     }
 }
 
-/// The devices, by index: the timelines they sit behind.
-pub const DEVICES: [&str; 4] = ["RobotBase", "PTU", "Camera", "Communication"];
+/// The devices, by index: the timelines they sit behind. `Power` reports the battery (`Level(N)`) and
+/// takes no command.
+pub const DEVICES: [&str; 5] = ["RobotBase", "PTU", "Camera", "Communication", "Power"];
+
+const COMMUNICATION: usize = 3;
+const POWER: usize = 4;
+
+/// A device by its timeline's name.
+pub fn device(name: &str) -> Option<usize> {
+    DEVICES.iter().position(|d| d.eq_ignore_ascii_case(name))
+}
 
 /// A fault to inject. `nth` counts the device's commands from 1.
 #[derive(Clone, Debug, PartialEq)]
@@ -92,6 +102,11 @@ pub enum Fault {
     Delay { device: usize, nth: usize, seconds: i64 },
     /// The device's nth command ends in `Failed`.
     Fail { device: usize, nth: usize },
+    /// The radio fails during the nth communication window (from 1): a transmission then ends in
+    /// `Failed`, though the planner was told the window is open.
+    LoseWindow { nth: usize },
+    /// The battery falls by `units` at `second` (a short circuit, a cold night).
+    BatteryDrop { second: i64, units: i64 },
 }
 
 /// A picture taken: its file, where the rover was, where the PTU pointed.
@@ -117,11 +132,15 @@ pub struct Sim {
     /// Pan and tilt, degrees.
     pub ptu: Cell,
     pub battery: i64,
+    /// When the radio reaches ground: `[start, end)` seconds; empty: always.
+    pub windows: Vec<(i64, i64)>,
     pub faults: Vec<Fault>,
     running: [Option<Activity>; 4],
     /// A device that failed reports `Failed` until its next command.
     failed: [bool; 4],
     counts: [usize; 4],
+    /// The battery drops already applied, by index in `faults`.
+    dropped: BTreeSet<usize>,
     /// Every command (and stop), with its time.
     pub commands: Vec<(Time, Value)>,
     pub pictures: Vec<Picture>,
@@ -152,7 +171,34 @@ impl Sim {
         ((self.ptu.0 - to.0).abs() + (self.ptu.1 - to.1).abs()) / self.params.ptu_degrees_per_second
     }
 
+    /// Whether the radio reaches ground all through `[from, to)` seconds: inside one window that is not
+    /// lost.
+    pub fn visible(&self, from: i64, to: i64) -> bool {
+        if self.windows.is_empty() {
+            return true;
+        }
+        self.windows.iter().enumerate().any(|(i, &(start, end))| {
+            start <= from && to <= end && !self.faults.contains(&Fault::LoseWindow { nth: i + 1 })
+        })
+    }
+
+    /// Applies the battery drops due at `now`.
+    fn advance(&mut self, now: Time) {
+        for (i, f) in self.faults.iter().enumerate() {
+            if let Fault::BatteryDrop { second, units } = *f
+                && Time(second * 1_000_000) <= now
+                && self.dropped.insert(i)
+            {
+                self.battery -= units;
+            }
+        }
+    }
+
     fn command(&mut self, device: usize, value: &Value, now: Time) -> Result<(), DeviceError> {
+        self.advance(now);
+        if device == POWER {
+            return Err(DeviceError::Unknown);
+        }
         self.commands.push((now, *value));
         if self.running[device].is_some() {
             return Err(DeviceError::Busy);
@@ -169,7 +215,10 @@ impl Sim {
                     Fault::Divert { nth: n, at } if *n == nth => Some(*at),
                     _ => None,
                 });
-                self.battery -= steps * self.params.step_energy;
+                if !self.faults.contains(&Fault::Lose { device, nth }) {
+                    // At the start of the drive, as the domain's effect says; a lost command costs nothing.
+                    self.battery -= steps * self.params.step_energy;
+                }
                 (steps * self.params.step_seconds, at.unwrap_or(to))
             }
             (1, "PointingTo") => {
@@ -191,18 +240,24 @@ impl Sim {
                 _ => None,
             })
             .unwrap_or(0);
-        let failed = self.faults.contains(&Fault::Fail { device, nth });
         let end = now.plus(Duration((seconds + delay) * 1_000_000));
+        let seconds = |t: Time| t.0.div_euclid(1_000_000);
+        let unseen = device == COMMUNICATION && !self.visible(seconds(now), seconds(end.plus(Duration(999_999))));
+        let failed = unseen || self.faults.contains(&Fault::Fail { device, nth });
         self.running[device] = Some(Activity { value: *value, end, target, failed, shown: false });
         match device {
             2 => self.pictures.push((arg, self.at, self.ptu)),
-            3 => self.sent.push(arg),
+            COMMUNICATION if !failed => self.sent.push(arg),
             _ => {}
         }
         Ok(())
     }
 
     fn state(&mut self, device: usize, now: Time) -> Value {
+        self.advance(now);
+        if device == POWER {
+            return Value::new("Level", &[&self.battery.to_string()]).unwrap_or_default();
+        }
         if let Some(a) = &mut self.running[device] {
             if now < a.end || !a.shown {
                 a.shown = true;
@@ -246,7 +301,8 @@ impl Device for SimDevice {
 
     fn stop(&mut self, now: Time) {
         let mut sim = self.sim.borrow_mut();
-        sim.running[self.device] = None;
+        let Some(running) = sim.running.get_mut(self.device) else { return };
+        *running = None;
         sim.commands.push((now, Value::new("Stop", &[]).unwrap_or_default()));
     }
 
@@ -292,5 +348,28 @@ mod tests {
         assert_eq!(map.steps((0, 0), (4, 0)), Some(4 + 12));
         assert_eq!(map.steps((0, 0), (2, 3)), None);
         assert_eq!(map.steps((0, 0), (9, 9)), None);
+    }
+
+    #[test]
+    fn the_radio_reaches_ground_only_inside_a_window_that_is_not_lost() {
+        let mut sim = Sim::new(Map::open(3, 3), 10);
+        assert!(sim.visible(0, 1_000), "no windows: always visible");
+        sim.windows = vec![(10, 20), (30, 40)];
+        assert!(sim.visible(10, 20) && sim.visible(32, 37));
+        assert!(!sim.visible(5, 12) && !sim.visible(18, 32));
+        sim.faults = vec![Fault::LoseWindow { nth: 2 }];
+        assert!(sim.visible(10, 15) && !sim.visible(30, 35));
+    }
+
+    #[test]
+    fn the_power_device_reports_the_battery_and_its_drops() {
+        let mut sim = Sim::new(Map::open(3, 3), 50);
+        sim.faults = vec![Fault::BatteryDrop { second: 5, units: 20 }];
+        let level = |sim: &mut Sim, s: i64| sim.state(POWER, Time(s * 1_000_000)).to_string();
+        assert_eq!(level(&mut sim, 0), "Level(50)");
+        assert_eq!(level(&mut sim, 5), "Level(30)");
+        assert_eq!(level(&mut sim, 6), "Level(30)", "a drop happens once");
+        let refused = sim.command(POWER, &Value::new("Level", &["1"]).unwrap(), Time(0));
+        assert_eq!(refused, Err(DeviceError::Unknown));
     }
 }

@@ -1,6 +1,34 @@
-//! Telecommand files on the ground side: sealing a file's content with its CRC trailer.
+//! The ground side of the link: sealing telecommand files, the uplink folder the rover takes files from,
+//! and the downlink folder its telemetry goes to.
+//!
+//! A run's folder `DIR` (`gotcha run --uplink DIR`) holds:
+//!
+//! | path | what |
+//! |---|---|
+//! | `inbox/` | files to uplink; ground drops `*.tc` files here |
+//! | `accepted/` | files the rover accepted, moved out of the inbox after the tick that logged the verdict |
+//! | `rejected/` | files it rejected, each with `NAME.reason` beside it (line, reason, sequence number) |
+//! | `downlink/telemetry.jsonl` | every log entry as one JSON line, as it happens |
+//! | `downlink/plan-N.txt` | each adopted plan, in IPC format |
+//! | `downlink/gantt.svg` | the timelines, planned against executed ([`crate::gantt`]) |
+//!
+//! **When a file is taken.** [`Inbox::poll`] lists `inbox/` each tick and takes a `*.tc` file once its
+//! size is the same as at the previous poll: a file renamed into the inbox (write `NAME.part` or
+//! `.NAME`, then rename to `NAME.tc`: atomic) is taken at the poll after it appears; one written in place
+//! is taken once its size has held still for a poll, which is safe only if the writer never pauses
+//! longer than a tick (at `--speed`). Dot-files, `*.part` and other names are never taken. One file per
+//! tick, in name order; the next waits for the verdict on the one before.
 
+use crate::mission::{PlanRecord, Station};
+use gotcha_core::agent::log::Entry;
+use gotcha_core::agent::{Event, Tick};
+use gotcha_core::limits::MAX_TC_FILE;
 use gotcha_core::tc::crc32;
+use serde_json::{Map, Value, json};
+use std::collections::BTreeMap;
+use std::fs;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
 
 /// `body` (header and telecommands) with its `CRC32` trailer, ready to uplink.
 pub fn sealed(body: &str) -> String {
@@ -11,4 +39,230 @@ pub fn sealed(body: &str) -> String {
     let crc = crc32(text.as_bytes());
     text.push_str(&format!("CRC32 {crc:08X}\n"));
     text
+}
+
+/// The uplink folder: `inbox/`, `accepted/`, `rejected/`.
+pub struct Inbox {
+    dir: PathBuf,
+    /// Each candidate's size at the previous poll.
+    sizes: BTreeMap<String, u64>,
+    /// The file handed to the rover, waiting for its verdict.
+    pending: Option<String>,
+}
+
+impl Inbox {
+    /// Opens `dir`, creating its folders.
+    ///
+    /// # Errors
+    /// A folder cannot be created.
+    pub fn open(dir: &Path) -> io::Result<Inbox> {
+        for sub in ["inbox", "accepted", "rejected"] {
+            fs::create_dir_all(dir.join(sub))?;
+        }
+        Ok(Inbox { dir: dir.to_path_buf(), sizes: BTreeMap::new(), pending: None })
+    }
+
+    /// The next complete file's text, unless one is still waiting for its verdict. A file the rover
+    /// could not even read (not UTF-8, longer than `MAX_TC_FILE`) is rejected here.
+    ///
+    /// # Errors
+    /// The inbox cannot be listed, or a file read or moved.
+    pub fn poll(&mut self) -> io::Result<Option<String>> {
+        let mut sizes = BTreeMap::new();
+        for entry in fs::read_dir(self.dir.join("inbox"))? {
+            let entry = entry?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.') || !name.ends_with(".tc") || !entry.file_type()?.is_file() {
+                continue;
+            }
+            sizes.insert(name, entry.metadata()?.len());
+        }
+        let complete: Vec<String> =
+            sizes.iter().filter(|(name, size)| self.sizes.get(*name) == Some(size)).map(|(n, _)| n.clone()).collect();
+        self.sizes = sizes;
+        if self.pending.is_some() {
+            return Ok(None);
+        }
+        for name in complete {
+            self.sizes.remove(&name);
+            let bytes = fs::read(self.dir.join("inbox").join(&name))?;
+            match String::from_utf8(bytes) {
+                Ok(text) if text.len() <= MAX_TC_FILE => {
+                    self.pending = Some(name);
+                    return Ok(Some(text));
+                }
+                Ok(_) => self.reject(&name, &format!("longer than MAX_TC_FILE = {MAX_TC_FILE} bytes"))?,
+                Err(_) => self.reject(&name, "not UTF-8 text")?,
+            }
+        }
+        Ok(None)
+    }
+
+    /// After a tick: moves the pending file to `accepted/` or `rejected/` if the tick logged its verdict.
+    ///
+    /// # Errors
+    /// The file cannot be moved.
+    pub fn settle(&mut self, entries: &[Entry]) -> io::Result<()> {
+        let Some(name) = self.pending.clone() else { return Ok(()) };
+        for e in entries {
+            match e.event {
+                Event::TcAccepted { .. } => {
+                    fs::rename(self.dir.join("inbox").join(&name), self.dir.join("accepted").join(&name))?;
+                }
+                Event::TcRejected(r) => {
+                    let sequence = r.sequence.map_or(String::new(), |s| format!(", sequence {s}"));
+                    self.reject(&name, &format!("{r} ({:?}{sequence})", r.reason))?;
+                }
+                _ => continue,
+            }
+            self.pending = None;
+            break;
+        }
+        Ok(())
+    }
+
+    fn reject(&self, name: &str, reason: &str) -> io::Result<()> {
+        fs::rename(self.dir.join("inbox").join(name), self.dir.join("rejected").join(name))?;
+        fs::write(self.dir.join("rejected").join(format!("{name}.reason")), format!("{reason}\n"))
+    }
+}
+
+/// The downlink folder: telemetry as JSON lines, the plans, the Gantt chart.
+pub struct Downlink {
+    pub dir: PathBuf,
+    telemetry: io::BufWriter<fs::File>,
+}
+
+impl Downlink {
+    /// Creates `dir` and an empty `dir/telemetry.jsonl`.
+    ///
+    /// # Errors
+    /// The folder or file cannot be created.
+    pub fn create(dir: &Path) -> io::Result<Downlink> {
+        fs::create_dir_all(dir)?;
+        let telemetry = io::BufWriter::new(fs::File::create(dir.join("telemetry.jsonl"))?);
+        Ok(Downlink { dir: dir.to_path_buf(), telemetry })
+    }
+
+    /// Appends a tick's entries, one JSON line each.
+    ///
+    /// # Errors
+    /// Writing fails.
+    pub fn entries(&mut self, entries: &[Entry], timelines: &[String]) -> io::Result<()> {
+        for e in entries {
+            writeln!(self.telemetry, "{}", json_line(e, timelines))?;
+        }
+        self.telemetry.flush()
+    }
+
+    /// Writes a file of the folder (`plan-1.txt`, `gantt.svg`); its path.
+    ///
+    /// # Errors
+    /// Writing fails.
+    pub fn write(&self, name: &str, contents: &str) -> io::Result<PathBuf> {
+        let path = self.dir.join(name);
+        fs::write(&path, contents)?;
+        Ok(path)
+    }
+}
+
+/// A log entry as a JSON object: `{"tick":71,"id":3,"event":"Observed","timeline":"RobotBase",
+/// "value":"At(w5-2)"}`, `id` the event's telemetry id ([`Event::id`]).
+pub fn json_line(entry: &Entry, timelines: &[String]) -> Value {
+    let name = |t: gotcha_core::agent::TimelineId| timelines.get(usize::from(t.0)).map_or("?", String::as_str);
+    let debug = format!("{:?}", entry.event);
+    let event: String = debug.chars().take_while(char::is_ascii_alphanumeric).collect();
+    let mut line = Map::new();
+    line.insert("tick".into(), json!(entry.tick));
+    line.insert("id".into(), json!(entry.event.id()));
+    line.insert("event".into(), json!(event));
+    let fields = match entry.event {
+        Event::GoalPosted { goal, timeline, value, from } => json!({
+            "goal": goal.0, "timeline": name(timeline), "value": value.to_string(),
+            "from": from.map_or(json!("ground"), |r| json!(r)),
+        }),
+        Event::GoalFeedback { goal, feedback } => json!({ "goal": goal.0, "feedback": format!("{feedback:?}") }),
+        Event::Observed { timeline, value } => json!({ "timeline": name(timeline), "value": value.to_string() }),
+        Event::Dispatched { step, goal, timeline, value } => {
+            json!({ "step": step, "goal": goal.0, "timeline": name(timeline), "value": value.to_string() })
+        }
+        Event::PlanReady { steps, metric } => {
+            json!({ "steps": steps, "metric": metric.to_string().parse::<f64>().unwrap_or_default() })
+        }
+        Event::Replanning { reason } => json!({ "reason": format!("{reason:?}") }),
+        Event::ReactorFailed { reactor } | Event::LatencyExceeded { reactor } => json!({ "reactor": reactor }),
+        Event::Lost { entries } => json!({ "entries": entries }),
+        Event::TcAccepted { sequence, kind } => json!({ "sequence": sequence, "kind": kind.to_string() }),
+        Event::TcRejected(r) => json!({
+            "line": r.line, "reason": format!("{:?}", r.reason), "code": r.reason.code(), "text": r.to_string(),
+            "sequence": r.sequence,
+        }),
+        Event::AutonomyChanged { from, to, automatic } => {
+            json!({ "from": from.as_str(), "to": to.as_str(), "automatic": automatic })
+        }
+        Event::CommandFailed { goal } => json!({ "goal": goal.0 }),
+        Event::NoPlan | Event::ProblemError | Event::PlanInvalid => json!({}),
+        _ => json!({ "detail": debug }),
+    };
+    if let Value::Object(fields) = fields {
+        line.extend(fields);
+    }
+    Value::Object(line)
+}
+
+/// A run's ground segment on folders: the inbox, if any, and the downlink. The run goes on after an I/O
+/// error; the first one is kept in `error`.
+pub struct Link {
+    pub inbox: Option<Inbox>,
+    pub downlink: Downlink,
+    pub error: Option<String>,
+}
+
+impl Link {
+    /// With `dir`: `dir/inbox/` ... and `dir/downlink/`; without, only the downlink, in `downlink`.
+    ///
+    /// # Errors
+    /// `PATH: error` when a folder cannot be created.
+    pub fn open(dir: Option<&Path>, downlink: &Path) -> Result<Link, String> {
+        let at = |p: &Path, e: io::Error| format!("{}: {e}", p.display());
+        let inbox = dir.map(|d| Inbox::open(d).map_err(|e| at(d, e))).transpose()?;
+        let downlink = dir.map_or(downlink.to_path_buf(), |d| d.join("downlink"));
+        let downlink = Downlink::create(&downlink).map_err(|e| at(&downlink, e))?;
+        Ok(Link { inbox, downlink, error: None })
+    }
+
+    fn keep(&mut self, what: &str, result: io::Result<()>) {
+        if let Err(e) = result
+            && self.error.is_none()
+        {
+            self.error = Some(format!("{what}: {e}"));
+        }
+    }
+}
+
+impl Station for Link {
+    fn uplink(&mut self, _tick: Tick) -> Option<String> {
+        let polled = self.inbox.as_mut()?.poll();
+        match polled {
+            Ok(file) => file,
+            Err(e) => {
+                self.keep("inbox", Err(e));
+                None
+            }
+        }
+    }
+
+    fn downlink(&mut self, _tick: Tick, entries: &[Entry], timelines: &[String]) {
+        let written = self.downlink.entries(entries, timelines);
+        self.keep("telemetry", written);
+        if let Some(inbox) = &mut self.inbox {
+            let settled = inbox.settle(entries);
+            self.keep("inbox", settled);
+        }
+    }
+
+    fn plan(&mut self, number: usize, plan: &PlanRecord) {
+        let written = self.downlink.write(&format!("plan-{number}.txt"), &plan.text).map(|_| ());
+        self.keep("plan", written);
+    }
 }

@@ -1,9 +1,5 @@
-//! `link.ld` (the flight budget) is found by the linker in the package directory. The `measure`
-//! feature defines `_gotcha_measure`, which link.ld reads to enlarge RAM for measuring an overrun.
+//! `link.ld` (the flight budget) is found by the linker in the package directory.
 fn main() {
-    if std::env::var_os("CARGO_FEATURE_MEASURE").is_some() {
-        println!("cargo:rustc-link-arg=--defsym=_gotcha_measure=1");
-    }
     println!("cargo:rerun-if-changed=link.ld");
     println!("cargo:rerun-if-changed=build.rs");
 }

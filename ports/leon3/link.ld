@@ -1,21 +1,19 @@
 /* LEON3 image layout (QEMU leon3_generic: SDRAM at 0x40000000). The flight budget is that of the
    Cortex-M4 image: 512 KiB for code and constants (ROM, which a boot PROM would copy into SDRAM, here
    loaded there by QEMU), 256 KiB of RAM for .data, .bss and the stack, of which STACK_RESERVE stays
-   free; an image that leaves less fails to link.
-   MEASUREMENT ONLY: the `measure` feature defines `_gotcha_measure` (build.rs), which doubles RAM to
-   512 KiB -- NOT the flight budget -- so an image that does not fit still links, runs and is measured. */
+   free; an image that leaves less fails to link. */
 OUTPUT_ARCH(sparc)
 ENTRY(_start)
 
 MEMORY
 {
   ROM : ORIGIN = 0x40000000, LENGTH = 512K
-  RAM : ORIGIN = 0x40080000, LENGTH = DEFINED(_gotcha_measure) ? 512K : 256K
+  RAM : ORIGIN = 0x40080000, LENGTH = 256K
 }
 
-/* The seed mission's measured stack high-water mark is 22 KiB, register-window spills included
-   (ports/run-images checks it stays within). */
-STACK_RESERVE = 24K;
+/* The seed mission's measured stack high-water mark is 24.5 KiB, register-window spills included (the
+   Planning Reactor grounding its problem in tick 0); ports/run-images checks it stays within. */
+STACK_RESERVE = 28K;
 
 SECTIONS
 {

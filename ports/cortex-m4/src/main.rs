@@ -1,6 +1,6 @@
-//! The seed mission on a Cortex-M4F (QEMU `mps2-an386`): parse, ground, plan, flexible plan and STN,
-//! printed over semihosting with the plan's hash, the structure sizes and the stack high-water mark.
-//! Exits (semihosting) 0 only if the plan reaches both goals.
+//! The seed mission on a Cortex-M4F (QEMU `mps2-an386`), through the whole agent (`common/mission.rs`):
+//! the log, each adopted plan with its hash, the structure sizes and the stack high-water mark, printed
+//! over semihosting. Exits (semihosting) 0 only if both goals were achieved.
 #![no_std]
 #![no_main]
 
@@ -18,13 +18,21 @@ unsafe extern "C" {
     static _stack_start: u32;
 }
 
-/// Called at each pipeline boundary; its address is what `ports/insn-count` watches. Never inlined,
+/// Called at each stage mark (`mission::Mark`); its address is what `ports/insn-count` watches. Never inlined,
 /// and the volatile read keeps the call and its argument.
 #[unsafe(no_mangle)]
 #[inline(never)]
 extern "C" fn gotcha_stage(stage: u32) {
     // SAFETY: reading a local through a pointer to it.
     unsafe { core::ptr::read_volatile(&stage) };
+}
+
+/// The stack high-water mark so far, in bytes.
+fn stack() -> usize {
+    let lo = (&raw const __sheap).cast::<u32>();
+    let top = (&raw const _stack_start).cast::<u32>();
+    // SAFETY: `[__sheap, _stack_start)` is the stack region, readable RAM, painted by `main`.
+    unsafe { mission::stack_used(lo, top) }
 }
 
 #[entry]
@@ -38,7 +46,7 @@ fn main() -> ! {
     let Ok(mut out) = hio::hstdout() else { exit(false) };
     let ok = mission::print_sizes(&mut out).is_ok()
         // SAFETY: `run` is called once.
-        && unsafe { mission::run(&mut out, |s| gotcha_stage(s as u32)) } == Ok(true);
+        && unsafe { mission::run::<{ mission::VALIDATE }>(&mut out, |s| gotcha_stage(s), stack) } == Ok(true);
     // SAFETY: `[__sheap, _stack_start)` is the stack region, readable RAM.
     let used = unsafe { mission::stack_used(lo, top) };
     let _ = writeln!(out, "stack {used} of {}", top as usize - lo as usize);

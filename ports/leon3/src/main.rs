@@ -1,6 +1,7 @@
-//! The seed mission on a LEON3 (QEMU `leon3_generic`): parse, ground, plan, flexible plan and STN,
-//! printed on the APBUART with the plan's hash, the structure sizes and the stack high-water mark.
-//! Ends with `ta 0` with traps disabled (QEMU exits 0) only if the plan reaches both goals; otherwise
+//! The seed mission on a LEON3 (QEMU `leon3_generic`), through the whole agent (`common/mission.rs`):
+//! the log, each adopted plan with its hash, the structure sizes and the stack high-water mark, printed
+//! on the APBUART. Ends with `ta 0` with traps disabled (QEMU exits 0) only if both goals were achieved;
+//! otherwise
 //! another trap with traps disabled puts the CPU in error mode, which QEMU reports by aborting (non-zero).
 #![no_std]
 #![no_main]
@@ -163,12 +164,20 @@ unsafe extern "C" {
     static _stack_top: u32;
 }
 
-/// Called at each pipeline boundary; its address is what the instruction counter watches.
+/// Called at each stage mark (`mission::Mark`); its address is what the instruction counter watches.
 #[unsafe(no_mangle)]
 #[inline(never)]
 extern "C" fn gotcha_stage(stage: u32) {
     // SAFETY: reading a local through a pointer to it.
     unsafe { core::ptr::read_volatile(&stage) };
+}
+
+/// The stack high-water mark so far, in bytes.
+fn stack() -> usize {
+    let lo = (&raw const _stack_bottom).cast::<u32>();
+    let top = (&raw const _stack_top).cast::<u32>();
+    // SAFETY: `[_stack_bottom, _stack_top)` is the stack region, readable RAM, painted by `gotcha_main`.
+    unsafe { mission::stack_used(lo, top) }
 }
 
 #[unsafe(no_mangle)]
@@ -184,7 +193,7 @@ extern "C" fn gotcha_main() -> ! {
     let mut out = Uart;
     let ok = mission::print_sizes(&mut out).is_ok()
         // SAFETY: `run` is called once.
-        && unsafe { mission::run(&mut out, |s| gotcha_stage(s as u32)) } == Ok(true);
+        && unsafe { mission::run::<{ mission::VALIDATE }>(&mut out, |s| gotcha_stage(s), stack) } == Ok(true);
     // SAFETY: `[_stack_bottom, _stack_top)` is the stack region, readable RAM.
     let used = unsafe { mission::stack_used(lo, top) };
     let _ = writeln!(out, "stack {used} of {}", top as usize - lo as usize);

@@ -1,0 +1,340 @@
+//! The controller in the caller's memory, and the one place where its self-references are built.
+//!
+//! [`Controller`] holds everything the agent needs: the parsed domain, mapping and model (which borrow
+//! the caller's texts), the Planning Reactor's memory and validator, the executives and their devices,
+//! the Commanding reactor and its mailbox, and the agent, whose reactors borrow the rest. It never
+//! moves: the caller promises (`gotcha.h`) that the buffer stays where it is, unfreed, and that the
+//! texts outlive it, which is what makes the `'static` borrows below sound.
+//!
+//! Aliasing discipline. Once loaded, the agent holds the only `&mut` to the reactors, the reactors the
+//! only `&mut` to what they own; nothing else ever makes a reference to those fields (nor to the
+//! whole controller). The fields the C calls reach from outside (`board`, `mailbox`) are `RefCell`s
+//! shared by reference with the devices and the Commanding reactor; the header words (`magic`, `state`,
+//! `busy`) are read and written through the raw pointer only.
+
+use crate::platform::{Board, CDevice, CFunctions, MAX_EXECUTIVES};
+use core::cell::RefCell;
+use core::ffi::c_void;
+use core::mem::{MaybeUninit, align_of, size_of};
+use core::ptr::{addr_of, addr_of_mut};
+use gotcha_core::agent::commanding::{Commanding, Mailbox};
+use gotcha_core::agent::executive::Executive;
+use gotcha_core::agent::model::{Model, ModelError};
+use gotcha_core::agent::planning::{Config, PlanningMemory, PlanningReactor};
+use gotcha_core::agent::{Agent, AgentError};
+use gotcha_core::limits::Limit;
+use gotcha_core::pddl::{Domain, PddlError, Problem};
+use gotcha_core::plan::validate::Validator;
+use gotcha_core::tc::Level;
+use gotcha_core::time::Duration;
+use gotcha_core::timeline::{Mapping, TimelineError};
+use heapless::Vec;
+
+/// "gotcha", then the layout version: a buffer that was never given to `gotcha_init` (or was
+/// overwritten) is refused rather than used.
+const MAGIC: u64 = u64::from_be_bytes(*b"gotcha\x00\x01");
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[repr(u32)]
+pub enum State {
+    /// Zeroed, mailbox and board ready; the domain is not loaded yet (a failed load leaves it here).
+    Initialised = 1,
+    /// The agent runs.
+    Loaded = 2,
+}
+
+/// Everything of one controller. Its size and alignment are `GOTCHA_MEM_SIZE` and `GOTCHA_MEM_ALIGN`.
+pub struct Controller {
+    magic: u64,
+    state: State,
+    /// Set while a provided function runs: a required function calling back in is refused.
+    busy: bool,
+    board: RefCell<Board>,
+    mailbox: RefCell<Mailbox>,
+    functions: CFunctions,
+    /// Zeroable: valid from `gotcha_init`'s zeroing on.
+    mem: PlanningMemory,
+    validator: Validator,
+    // Written by `load`, in this order; each borrows the ones before it.
+    domain: MaybeUninit<Domain<'static>>,
+    mapping: MaybeUninit<Mapping<'static>>,
+    model: MaybeUninit<Model<'static>>,
+    /// The executive timelines, in mapping order, read by `gotcha_observe`.
+    timelines: MaybeUninit<Vec<&'static str, MAX_EXECUTIVES>>,
+    devices: MaybeUninit<Vec<CDevice, MAX_EXECUTIVES>>,
+    executives: MaybeUninit<Vec<Executive<'static>, MAX_EXECUTIVES>>,
+    planning: MaybeUninit<PlanningReactor<'static>>,
+    commanding: MaybeUninit<Commanding<'static>>,
+    agent: MaybeUninit<Agent<'static>>,
+}
+
+/// Alignment of the buffer `gotcha_init` takes: 16 on every target (the controller's own, 16 where
+/// `i128` is 16-aligned as on x86_64, 8 on 32-bit targets, divides it).
+pub const GOTCHA_MEM_ALIGN: usize = 16;
+/// Bytes of the buffer `gotcha_init` takes: the controller's size, rounded up to the alignment.
+pub const GOTCHA_MEM_SIZE: usize = size_of::<Controller>().next_multiple_of(GOTCHA_MEM_ALIGN);
+/// `u64` words of [`gotcha_mem`].
+pub const GOTCHA_MEM_WORDS: usize = GOTCHA_MEM_SIZE / 8;
+
+/// Storage for one controller, for C to allocate (`static struct gotcha_mem mem;`): opaque, of
+/// `GOTCHA_MEM_SIZE` bytes, aligned to `GOTCHA_MEM_ALIGN`.
+#[repr(C, align(16))]
+#[allow(non_camel_case_types)]
+pub struct gotcha_mem {
+    pub opaque: [u64; GOTCHA_MEM_WORDS],
+}
+
+// The exported storage is exactly the controller's, rounded up, whatever the capacity profile and target.
+const _: () = assert!(size_of::<gotcha_mem>() == GOTCHA_MEM_SIZE && size_of::<gotcha_mem>() >= size_of::<Controller>());
+const _: () = assert!(align_of::<gotcha_mem>() == GOTCHA_MEM_ALIGN);
+const _: () = assert!(GOTCHA_MEM_ALIGN.is_multiple_of(align_of::<Controller>()));
+
+/// `GOTCHA_MEM_SIZE` and `GOTCHA_MEM_ALIGN` as data in the library, from which `check-header` writes
+/// `gotcha_layout.h` for each target without running code there.
+/// cbindgen:ignore
+#[unsafe(no_mangle)]
+#[used]
+pub static gotcha_layout: [u32; 2] = [GOTCHA_MEM_SIZE as u32, GOTCHA_MEM_ALIGN as u32];
+
+/// Why a call could not get at the controller.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Access {
+    Null,
+    Misaligned,
+    TooSmall,
+    NotInitialised,
+    NotLoaded,
+    AlreadyLoaded,
+    Reentered,
+}
+
+/// The texts of a domain, borrowed for as long as the controller lives.
+pub struct Texts {
+    pub domain: &'static str,
+    pub timelines: &'static str,
+    pub model: &'static str,
+    pub initial: &'static str,
+}
+
+/// How the controller runs.
+pub struct Setup {
+    pub tick: Duration,
+    pub level: Level,
+    pub validate: bool,
+}
+
+/// Why a domain could not be loaded.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum LoadError {
+    Domain(PddlError),
+    Initial(PddlError),
+    Timelines(TimelineError),
+    Model(ModelError),
+    /// The initial world does not fit the Planning Reactor.
+    World(Limit),
+    /// The mapping names more executive timelines than [`MAX_EXECUTIVES`].
+    TooManyTimelines,
+    Agent(AgentError),
+}
+
+/// Zeroes `len` bytes at `mem` and makes them an initialised, not yet loaded controller.
+///
+/// # Errors
+/// [`Access::Null`], [`Access::Misaligned`], [`Access::TooSmall`].
+///
+/// # Safety
+/// `mem` is null or points to `len` writable bytes that no other code uses while the controller lives.
+pub unsafe fn init(mem: *mut c_void, len: usize) -> Result<(), Access> {
+    if mem.is_null() {
+        return Err(Access::Null);
+    }
+    if !(mem as usize).is_multiple_of(GOTCHA_MEM_ALIGN) {
+        return Err(Access::Misaligned);
+    }
+    if len < size_of::<Controller>() {
+        return Err(Access::TooSmall);
+    }
+    let p = mem.cast::<Controller>();
+    // SAFETY: `p` is non-null, aligned and has room for a `Controller` (checked above), writable and
+    // ours by the caller's promise. After zeroing, the `Zeroable` fields (`mem`, `validator`) and the
+    // plain ones are valid; the `RefCell`s are written next, the `MaybeUninit`s wait for `load`. Only
+    // raw field pointers are used: no reference to the whole controller is made.
+    unsafe {
+        core::ptr::write_bytes(p, 0, 1);
+        addr_of_mut!((*p).board).write(RefCell::new(Board::new()));
+        addr_of_mut!((*p).mailbox).write(RefCell::new(Mailbox::new()));
+        addr_of_mut!((*p).state).write(State::Initialised);
+        addr_of_mut!((*p).busy).write(false);
+        addr_of_mut!((*p).magic).write(MAGIC);
+    }
+    Ok(())
+}
+
+/// One call's access to an initialised controller; it marks the controller busy until dropped.
+pub struct Handle {
+    p: *mut Controller,
+}
+
+impl Handle {
+    /// The controller at `ctl`, in `want` state or any when `None`.
+    ///
+    /// # Errors
+    /// [`Access`]: null, misaligned, never initialised, in the wrong state, or called back from a
+    /// required function.
+    ///
+    /// # Safety
+    /// `ctl` is null or a buffer given to `gotcha_init` (or at least `GOTCHA_MEM_SIZE` readable bytes),
+    /// not moved or freed since, and the controller's texts are still alive.
+    pub unsafe fn enter(ctl: *mut c_void, want: Option<State>) -> Result<Handle, Access> {
+        if ctl.is_null() {
+            return Err(Access::Null);
+        }
+        if !(ctl as usize).is_multiple_of(GOTCHA_MEM_ALIGN) {
+            return Err(Access::Misaligned);
+        }
+        let p = ctl.cast::<Controller>();
+        // SAFETY: `p` is aligned and readable for a `Controller` by the caller's promise; the header
+        // words are plain integers (a buffer never initialised fails the magic check).
+        let (magic, state, busy) = unsafe {
+            let magic = addr_of!((*p).magic).read();
+            if magic != MAGIC {
+                return Err(Access::NotInitialised);
+            }
+            (magic, addr_of!((*p).state).read(), addr_of!((*p).busy).read())
+        };
+        debug_assert_eq!(magic, MAGIC);
+        if busy {
+            return Err(Access::Reentered);
+        }
+        match (want, state) {
+            (Some(State::Loaded), State::Initialised) => return Err(Access::NotLoaded),
+            (Some(State::Initialised), State::Loaded) => return Err(Access::AlreadyLoaded),
+            _ => {}
+        }
+        // SAFETY: as above; the flag is cleared by `drop`.
+        unsafe { addr_of_mut!((*p).busy).write(true) };
+        Ok(Handle { p })
+    }
+
+    fn state(&self) -> State {
+        // SAFETY: `p` is an initialised controller (checked by `enter`); a plain read of a header word.
+        unsafe { addr_of!((*self.p).state).read() }
+    }
+
+    /// The mailbox the Commanding reactor reads.
+    pub fn mailbox(&self) -> &RefCell<Mailbox> {
+        // SAFETY: written by `init`; only ever shared (the Commanding reactor holds `&` too).
+        unsafe { &*addr_of!((*self.p).mailbox) }
+    }
+
+    /// What the functional layer reported, per executive timeline.
+    pub fn board(&self) -> &RefCell<Board> {
+        // SAFETY: written by `init`; only ever shared (the devices hold `&` too).
+        unsafe { &*addr_of!((*self.p).board) }
+    }
+
+    /// The executive timelines, once loaded.
+    pub fn timelines(&self) -> Option<&[&'static str]> {
+        // SAFETY: written by `load` before the state becomes `Loaded`, never written again; only
+        // ever shared.
+        (self.state() == State::Loaded)
+            .then(|| unsafe { (*addr_of!((*self.p).timelines)).assume_init_ref() }.as_slice())
+    }
+
+    /// The agent, once loaded.
+    pub fn agent(&mut self) -> Option<&mut Agent<'static>> {
+        // SAFETY: written by `load` before the state becomes `Loaded`. Nothing else makes a reference
+        // to the agent's field, and `&mut self` makes this one unique within the call.
+        (self.state() == State::Loaded).then(|| unsafe { (*addr_of_mut!((*self.p).agent)).assume_init_mut() })
+    }
+
+    /// Parses the texts and builds the agent in place: the Planning Reactor, one executive per
+    /// timeline of the mapping (over [`CDevice`]s), the Commanding reactor, as `hosted::mission::run`
+    /// assembles them.
+    ///
+    /// # Errors
+    /// [`LoadError`]; the controller stays initialised and another load may be tried.
+    pub fn load(&mut self, texts: &Texts, setup: &Setup) -> Result<(), LoadError> {
+        if self.state() != State::Initialised {
+            return Err(LoadError::Agent(AgentError::InitFailed { reactor: 0 }));
+        }
+        let p = self.p;
+        // SAFETY: the one place where the controller's self-references are made. `p` is an initialised
+        // controller in memory that, by the caller's promise (gotcha.h), never moves and is not freed
+        // while in use, holding texts that outlive it: so its fields may be borrowed for `'static`.
+        // Each field below is borrowed once here, mutably only by the one that owns it from then on
+        // (the agent its reactors, a reactor its parts), and nothing else makes a reference to it
+        // (see the module's aliasing discipline). A field is written before it is borrowed; a failed
+        // load returns with the state still `Initialised`, so no borrow made here outlives it: the
+        // next load writes every field again (none needs dropping: no heap, no resources).
+        unsafe {
+            let domain = (*addr_of_mut!((*p).domain)).write(Domain::new());
+            domain.parse(texts.domain).map_err(LoadError::Domain)?;
+            let domain: &'static Domain<'static> = domain;
+            let mapping = Mapping::parse(texts.timelines).map_err(LoadError::Timelines)?;
+            let mapping: &'static Mapping<'static> = (*addr_of_mut!((*p).mapping)).write(mapping);
+            let model = Model::parse(texts.model, domain).map_err(LoadError::Model)?;
+            let model: &'static Model<'static> = (*addr_of_mut!((*p).model)).write(model);
+            let functions: &'static mut CFunctions = &mut *addr_of_mut!((*p).functions);
+            let mem: &'static mut PlanningMemory = &mut *addr_of_mut!((*p).mem);
+            let planning = planning(domain, mapping, model, functions, mem, texts.initial)?;
+            let planning = match setup.validate {
+                true => planning.with_validator(&mut *addr_of_mut!((*p).validator)),
+                false => planning,
+            };
+            let planning = (*addr_of_mut!((*p).planning)).write(planning);
+
+            let timelines = (*addr_of_mut!((*p).timelines)).write(Vec::new());
+            for e in &mapping.entries {
+                if !timelines.iter().any(|t| t.eq_ignore_ascii_case(e.timeline)) {
+                    timelines.push(e.timeline).map_err(|_| LoadError::TooManyTimelines)?;
+                }
+            }
+            let board: &'static RefCell<Board> = &*addr_of!((*p).board);
+            let devices = (*addr_of_mut!((*p).devices)).write(Vec::new());
+            for (index, &timeline) in timelines.iter().enumerate() {
+                let _ = devices.push(CDevice { index, timeline, board });
+            }
+            let executives = (*addr_of_mut!((*p).executives)).write(Vec::new());
+            for d in devices.iter_mut() {
+                let name = d.timeline;
+                let _ = executives.push(Executive::new(name, d));
+            }
+            let mailbox: &'static RefCell<Mailbox> = &*addr_of!((*p).mailbox);
+            let commanding = (*addr_of_mut!((*p).commanding)).write(Commanding::new(mailbox, setup.level));
+
+            let agent = (*addr_of_mut!((*p).agent)).write(Agent::new(setup.tick));
+            agent.add(planning).map_err(LoadError::Agent)?;
+            for e in executives.iter_mut() {
+                agent.add(e).map_err(LoadError::Agent)?;
+            }
+            agent.add(commanding).map_err(LoadError::Agent)?;
+            agent.init().map_err(LoadError::Agent)?;
+            addr_of_mut!((*p).state).write(State::Loaded);
+        }
+        Ok(())
+    }
+}
+
+/// The Planning Reactor with its world loaded from `initial`. Not inlined: the initial `Problem` is a
+/// stack temporary of this call only.
+#[inline(never)]
+fn planning(
+    domain: &'static Domain<'static>,
+    mapping: &'static Mapping<'static>,
+    model: &'static Model<'static>,
+    functions: &'static mut CFunctions,
+    mem: &'static mut PlanningMemory,
+    initial: &'static str,
+) -> Result<PlanningReactor<'static>, LoadError> {
+    let mut problem = Problem::new();
+    problem.parse(initial, domain).map_err(LoadError::Initial)?;
+    PlanningReactor::new(domain, mapping, model, functions, mem, &problem, Config::default()).map_err(LoadError::World)
+}
+
+impl Drop for Handle {
+    fn drop(&mut self) {
+        // SAFETY: `p` is the initialised controller `enter` checked; a plain write of a header word.
+        unsafe { addr_of_mut!((*self.p).busy).write(false) };
+    }
+}

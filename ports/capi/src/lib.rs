@@ -1,0 +1,677 @@
+//! The C ABI of the gotcha controller, for flight software (TASTE-wrappable): the `extern "C"`
+//! functions of `include/gotcha.h`, in this rlib so that they are unit-tested; `staticlib/` wraps them
+//! into `libgotcha.a` with the panic handler.
+//!
+//! # Design
+//! - **Caller-owned memory.** `gotcha_init(mem, len)` takes a buffer of at least [`GOTCHA_MEM_SIZE`]
+//!   bytes aligned to [`GOTCHA_MEM_ALIGN`] (`struct gotcha_mem` is such a buffer, for a `static`):
+//!   the whole controller lives there, no allocator, no globals, several controllers possible. The
+//!   sizes are `size_of`/`align_of` of the Rust controller, checked at compile time against
+//!   [`gotcha_mem`]; `gotcha_layout.h` gives their values per data model. The buffer MUST NOT be
+//!   moved, copied or freed while the controller is in use: the agent borrows its own parts there.
+//! - **The domain texts are the caller's.** `gotcha_load` parses the PDDL domain, the timeline mapping,
+//!   the Planning Reactor's model and the initial state in place, without copying: the texts MUST
+//!   stay alive and unchanged as long as the controller is used (for flight software, `const` data).
+//! - **Provided functions** (`gotcha_init`, `gotcha_load`, `gotcha_uplink`, `gotcha_observe`,
+//!   `gotcha_post_goal`, `gotcha_tick`) each null-check, convert, call the core and map the result to a
+//!   [`gotcha_result`]. They are not thread-safe: one controller, one thread (a TASTE function).
+//! - **Required functions** (`gotcha_platform_*`, declared here, defined by the integrator): send a
+//!   command to the functional layer, emit one telemetry line, evaluate an external function, and the
+//!   panic/FDIR hook. They MUST NOT call a provided function: such a call returns
+//!   `GOTCHA_RESULT_REENTERED`.
+//! - **No clock function.** The agent's time is its tick counter times the tick length given to
+//!   `gotcha_load` (T-REX: the tick is the unit of time): the integrator calls `gotcha_tick` once per
+//!   period, and the time of a command is passed to `gotcha_platform_command`. Reading a clock inside
+//!   would make the controller's time differ from the one its plans and their STN are built on, and a
+//!   run could not be replayed from its telemetry.
+//! - **Observations.** Each executive timeline (one per timeline of the mapping: `RobotBase`, `PTU`,
+//!   `Camera`, `Communication` for the rover) holds what the functional layer last delivered with
+//!   `gotcha_observe` (`At(w4-5)`, `Idle`, `Failed`): report a change when it happens, an activity's end
+//!   at least. After an accepted command the timeline holds the activity until the next report, and
+//!   the activity is always shown to the executive once, even if its end is reported before the next
+//!   tick (the port contract of `gotcha_core::port::Device::state`).
+//! - **Telemetry.** After each tick every transaction-log entry of the tick goes to
+//!   `gotcha_platform_telemetry` as one JSON line with its event id; a telecommand file's verdict
+//!   (`TcAccepted`, `TcRejected`) and a goal's fate (`GoalFeedback`) come that way.
+//!
+//! # Result codes
+//! In bands: `0` ok; `1xx` what planning and execution came to during a tick (not a failure of the
+//! call); `2xx` a fixed capacity ran out; `3xx` the caller's error (nothing was changed); `4xx` an
+//! internal error (a bug: please report).
+#![no_std]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
+
+pub mod controller;
+pub mod platform;
+pub mod telemetry;
+pub mod text;
+
+use controller::{Access, Handle, LoadError, Setup, State, Texts};
+use core::ffi::{c_char, c_void};
+use gotcha_core::agent::value::ValueError;
+use gotcha_core::agent::{AgentError, Event, Goal, Value};
+use gotcha_core::limits::{Limit, MAX_TC_FILE};
+use gotcha_core::pddl::ErrorKind;
+use gotcha_core::tc::Level;
+use gotcha_core::time::{Duration, Time};
+use text::{BadText, JsonLine};
+
+pub use controller::{GOTCHA_MEM_ALIGN, GOTCHA_MEM_SIZE, GOTCHA_MEM_WORDS, gotcha_mem};
+pub use platform::{
+    GOTCHA_COMMAND_ACCEPTED, GOTCHA_COMMAND_BUSY, GOTCHA_COMMAND_FAULT, GOTCHA_COMMAND_UNKNOWN, MAX_EXECUTIVES,
+    gotcha_platform_command, gotcha_platform_evaluate, gotcha_platform_panic, gotcha_platform_telemetry,
+};
+pub use telemetry::{GOTCHA_EVENT_LOAD_ERROR, GOTCHA_TELEMETRY_LINE};
+
+/// What a provided function did. Numbered in bands, never reused: 0 ok, 1xx planning and execution
+/// outcome of a tick, 2xx resource limit, 3xx caller error, 4xx internal error.
+#[repr(u32)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[allow(non_camel_case_types)]
+pub enum gotcha_result {
+    /// Done.
+    Ok = 0,
+    /// 1xx. No plan reaches the hard goals: nothing is dispatched, the Commanding reactor lowers the
+    /// autonomy to E3 and stops the rover (telemetry `NoPlan`, `AutonomyChanged`).
+    NoPlan = 100,
+    /// 1xx. A reactor failed to synchronise and was isolated; its timelines hold `Failed`.
+    ReactorFailed = 101,
+    /// 1xx. The independent validator refused a plan, which was not run.
+    PlanInvalid = 102,
+    /// 1xx. A telecommand file was rejected whole (telemetry `TcRejected` says why).
+    TcRejected = 103,
+    /// 1xx. A telecommand could not be run (its device refused it).
+    CommandFailed = 104,
+    /// 1xx. The Planning Reactor deliberated past its latency without a plan yet (a larger budget helps).
+    LatencyExceeded = 105,
+    /// 2xx. A capacity of the core ran out (`gotcha_core::limits`); telemetry may say which.
+    Limit = 200,
+    /// 2xx. A telecommand file is already waiting for the next tick: uplink again after it.
+    MailboxFull = 201,
+    /// 2xx. A telecommand file longer than `MAX_TC_FILE` bytes.
+    TcFileTooLong = 202,
+    /// 2xx. A name (state, object, timeline) longer than `MAX_NAME` bytes.
+    NameTooLong = 203,
+    /// 2xx. A value with more than `MAX_VALUE_ARGS` arguments.
+    TooManyArguments = 204,
+    /// 2xx. A text of `gotcha_load` does not fit a capacity of the parser or the initial world
+    /// (telemetry `LoadError` names it).
+    DomainTooLarge = 205,
+    /// 2xx. The mapping names more executive timelines than the controller has reactors for.
+    TooManyTimelines = 206,
+    /// 2xx. The agent's goal queue is full.
+    GoalQueueFull = 207,
+    /// 2xx. The Planning Reactor could not write or ground a problem (a capacity ran out): no plan.
+    ProblemTooLarge = 208,
+    /// 2xx. Telemetry entries were lost: the log ring filled within one tick.
+    TelemetryLost = 209,
+    /// 3xx. A required pointer is null.
+    NullPointer = 300,
+    /// 3xx. The buffer is smaller than `GOTCHA_MEM_SIZE`.
+    BufferTooSmall = 301,
+    /// 3xx. The buffer is not aligned to `GOTCHA_MEM_ALIGN`.
+    Misaligned = 302,
+    /// 3xx. The buffer was never given to `gotcha_init` (or was overwritten).
+    NotInitialised = 303,
+    /// 3xx. `gotcha_load` has not succeeded yet.
+    NotLoaded = 304,
+    /// 3xx. A domain is already loaded: `gotcha_init` again to start over.
+    AlreadyLoaded = 305,
+    /// 3xx. A text is not UTF-8, or a string has no NUL within its bound.
+    BadText = 306,
+    /// 3xx. The PDDL domain does not parse (telemetry `LoadError`: line, column, why).
+    BadDomain = 307,
+    /// 3xx. The initial-state problem does not parse against the domain.
+    BadInitialState = 308,
+    /// 3xx. The timeline mapping does not parse.
+    BadTimelines = 309,
+    /// 3xx. The Planning Reactor's model does not parse against the domain.
+    BadModel = 310,
+    /// 3xx. A value is not `State` or `State(arg, ...)`.
+    BadValue = 311,
+    /// 3xx. No such timeline (for `gotcha_observe`: no executive timeline of that name).
+    UnknownTimeline = 312,
+    /// 3xx. A configuration field out of range (tick length <= 0, level not 1..4).
+    BadConfig = 313,
+    /// 3xx. A provided function was called from a required one (or from another thread).
+    Reentered = 314,
+    /// 4xx. The controller is inconsistent: a bug.
+    Internal = 400,
+    /// 4xx. The reactors could not be assembled (a timeline owned twice, a dependency cycle, a reactor
+    /// that failed to initialise): the mapping and model contradict each other or the controller is
+    /// wrong.
+    AgentInit = 401,
+}
+
+impl gotcha_result {
+    /// Every code, in order.
+    pub const ALL: [gotcha_result; 34] = {
+        use gotcha_result::*;
+        [
+            Ok,
+            NoPlan,
+            ReactorFailed,
+            PlanInvalid,
+            TcRejected,
+            CommandFailed,
+            LatencyExceeded,
+            Limit,
+            MailboxFull,
+            TcFileTooLong,
+            NameTooLong,
+            TooManyArguments,
+            DomainTooLarge,
+            TooManyTimelines,
+            GoalQueueFull,
+            ProblemTooLarge,
+            TelemetryLost,
+            NullPointer,
+            BufferTooSmall,
+            Misaligned,
+            NotInitialised,
+            NotLoaded,
+            AlreadyLoaded,
+            BadText,
+            BadDomain,
+            BadInitialState,
+            BadTimelines,
+            BadModel,
+            BadValue,
+            UnknownTimeline,
+            BadConfig,
+            Reentered,
+            Internal,
+            AgentInit,
+        ]
+    };
+
+    /// The code's name as in the header, NUL-terminated.
+    pub const fn name(self) -> &'static core::ffi::CStr {
+        use gotcha_result::*;
+        match self {
+            Ok => c"GOTCHA_RESULT_OK",
+            NoPlan => c"GOTCHA_RESULT_NO_PLAN",
+            ReactorFailed => c"GOTCHA_RESULT_REACTOR_FAILED",
+            PlanInvalid => c"GOTCHA_RESULT_PLAN_INVALID",
+            TcRejected => c"GOTCHA_RESULT_TC_REJECTED",
+            CommandFailed => c"GOTCHA_RESULT_COMMAND_FAILED",
+            LatencyExceeded => c"GOTCHA_RESULT_LATENCY_EXCEEDED",
+            Limit => c"GOTCHA_RESULT_LIMIT",
+            MailboxFull => c"GOTCHA_RESULT_MAILBOX_FULL",
+            TcFileTooLong => c"GOTCHA_RESULT_TC_FILE_TOO_LONG",
+            NameTooLong => c"GOTCHA_RESULT_NAME_TOO_LONG",
+            TooManyArguments => c"GOTCHA_RESULT_TOO_MANY_ARGUMENTS",
+            DomainTooLarge => c"GOTCHA_RESULT_DOMAIN_TOO_LARGE",
+            TooManyTimelines => c"GOTCHA_RESULT_TOO_MANY_TIMELINES",
+            GoalQueueFull => c"GOTCHA_RESULT_GOAL_QUEUE_FULL",
+            ProblemTooLarge => c"GOTCHA_RESULT_PROBLEM_TOO_LARGE",
+            TelemetryLost => c"GOTCHA_RESULT_TELEMETRY_LOST",
+            NullPointer => c"GOTCHA_RESULT_NULL_POINTER",
+            BufferTooSmall => c"GOTCHA_RESULT_BUFFER_TOO_SMALL",
+            Misaligned => c"GOTCHA_RESULT_MISALIGNED",
+            NotInitialised => c"GOTCHA_RESULT_NOT_INITIALISED",
+            NotLoaded => c"GOTCHA_RESULT_NOT_LOADED",
+            AlreadyLoaded => c"GOTCHA_RESULT_ALREADY_LOADED",
+            BadText => c"GOTCHA_RESULT_BAD_TEXT",
+            BadDomain => c"GOTCHA_RESULT_BAD_DOMAIN",
+            BadInitialState => c"GOTCHA_RESULT_BAD_INITIAL_STATE",
+            BadTimelines => c"GOTCHA_RESULT_BAD_TIMELINES",
+            BadModel => c"GOTCHA_RESULT_BAD_MODEL",
+            BadValue => c"GOTCHA_RESULT_BAD_VALUE",
+            UnknownTimeline => c"GOTCHA_RESULT_UNKNOWN_TIMELINE",
+            BadConfig => c"GOTCHA_RESULT_BAD_CONFIG",
+            Reentered => c"GOTCHA_RESULT_REENTERED",
+            Internal => c"GOTCHA_RESULT_INTERNAL",
+            AgentInit => c"GOTCHA_RESULT_AGENT_INIT",
+        }
+    }
+
+    /// The band: 0 ok, 1 outcome, 2 limit, 3 caller error, 4 internal.
+    pub const fn band(self) -> u32 {
+        self as u32 / 100
+    }
+}
+
+impl From<Access> for gotcha_result {
+    fn from(a: Access) -> Self {
+        match a {
+            Access::Null => gotcha_result::NullPointer,
+            Access::Misaligned => gotcha_result::Misaligned,
+            Access::TooSmall => gotcha_result::BufferTooSmall,
+            Access::NotInitialised => gotcha_result::NotInitialised,
+            Access::NotLoaded => gotcha_result::NotLoaded,
+            Access::AlreadyLoaded => gotcha_result::AlreadyLoaded,
+            Access::Reentered => gotcha_result::Reentered,
+        }
+    }
+}
+
+impl From<BadText> for gotcha_result {
+    fn from(b: BadText) -> Self {
+        match b {
+            BadText::Null => gotcha_result::NullPointer,
+            BadText::Invalid => gotcha_result::BadText,
+        }
+    }
+}
+
+impl From<Limit> for gotcha_result {
+    fn from(l: Limit) -> Self {
+        match l {
+            Limit::Name => gotcha_result::NameTooLong,
+            Limit::ValueArgs => gotcha_result::TooManyArguments,
+            Limit::Messages => gotcha_result::GoalQueueFull,
+            Limit::TcFile => gotcha_result::TcFileTooLong,
+            _ => gotcha_result::Limit,
+        }
+    }
+}
+
+impl From<ValueError> for gotcha_result {
+    fn from(e: ValueError) -> Self {
+        match e {
+            ValueError::Syntax => gotcha_result::BadValue,
+            ValueError::LimitReached(l) => l.into(),
+        }
+    }
+}
+
+/// A text and its length in bytes (not NUL-terminated).
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct gotcha_text {
+    pub ptr: *const u8,
+    pub len: usize,
+}
+
+/// The texts of a domain (for the rover, `domains/rover/{domain.pddl,timelines.txt,reactor.txt,
+/// initial.pddl}`). The controller borrows them: they MUST outlive it, unchanged.
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct gotcha_domain {
+    /// The PDDL domain.
+    pub pddl: gotcha_text,
+    /// Which action runs on which timeline (`gotcha_core::timeline`).
+    pub timelines: gotcha_text,
+    /// The Planning Reactor's model (`gotcha_core::agent::model`).
+    pub reactor: gotcha_text,
+    /// The initial state, as a PDDL problem whose goal is ignored.
+    pub initial: gotcha_text,
+}
+
+/// How the controller runs.
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct gotcha_config {
+    /// The length of a tick, microseconds (> 0): the period at which the integrator calls `gotcha_tick`.
+    pub tick_us: i64,
+    /// The ECSS-E-70-11 autonomy level at start, 1 to 4 (E1 .. E4).
+    pub level: u32,
+    /// Whether every plan is checked by the independent validator before it runs (recommended).
+    pub validate: bool,
+}
+
+fn result(r: Result<(), gotcha_result>) -> gotcha_result {
+    r.err().unwrap_or(gotcha_result::Ok)
+}
+
+/// Bytes of the controller this library was built with: `GOTCHA_MEM_SIZE` of the matching header
+/// (check it at start-up to catch a header and a library that do not match).
+#[unsafe(no_mangle)]
+pub extern "C" fn gotcha_mem_size() -> usize {
+    GOTCHA_MEM_SIZE
+}
+
+/// Alignment of the controller this library was built with: `GOTCHA_MEM_ALIGN`.
+#[unsafe(no_mangle)]
+pub extern "C" fn gotcha_mem_align() -> usize {
+    GOTCHA_MEM_ALIGN
+}
+
+/// The name of a result code (`"GOTCHA_RESULT_NO_PLAN"`), or `"GOTCHA_RESULT_UNKNOWN"`; a static
+/// NUL-terminated string.
+#[unsafe(no_mangle)]
+pub extern "C" fn gotcha_result_name(code: u32) -> *const c_char {
+    gotcha_result::ALL.iter().find(|r| **r as u32 == code).map_or(c"GOTCHA_RESULT_UNKNOWN", |r| r.name()).as_ptr()
+}
+
+/// Makes the `len` bytes at `mem` a controller: checks the size and alignment, zeroes them and
+/// prepares the mailbox. Call it once before any other function (again to start over, when no other
+/// call runs). The buffer MUST NOT be moved, copied or freed while the controller is in use.
+///
+/// # Errors
+/// `NULL_POINTER`, `BUFFER_TOO_SMALL` (`len` < `GOTCHA_MEM_SIZE`), `MISALIGNED`.
+///
+/// # Safety
+/// `mem` is null or points to `len` writable bytes used by nothing else while the controller lives.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gotcha_init(mem: *mut c_void, len: usize) -> gotcha_result {
+    // SAFETY: forwarded from the caller's promise.
+    result(unsafe { controller::init(mem, len) }.map_err(gotcha_result::from))
+}
+
+/// Loads a domain and builds the agent: the Planning Reactor (world from the initial state), one
+/// executive reactor per timeline of the mapping, the Commanding reactor at `config->level`. The
+/// texts are borrowed, not copied. A failed load emits a `LoadError` telemetry line and may be tried
+/// again.
+///
+/// # Errors
+/// `NULL_POINTER`, `NOT_INITIALISED`, `ALREADY_LOADED`, `BAD_CONFIG`, `BAD_TEXT` (not UTF-8),
+/// `BAD_DOMAIN`, `BAD_INITIAL_STATE`, `BAD_TIMELINES`, `BAD_MODEL`, `DOMAIN_TOO_LARGE`,
+/// `TOO_MANY_TIMELINES`, `AGENT_INIT`.
+///
+/// # Safety
+/// `ctl` is null or a buffer given to `gotcha_init`; `domain` and `config` are null or valid; each text
+/// is `len` readable bytes that stay alive and unchanged as long as the controller is used.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gotcha_load(
+    ctl: *mut gotcha_mem,
+    domain: *const gotcha_domain,
+    config: *const gotcha_config,
+) -> gotcha_result {
+    // SAFETY: forwarded from the caller's promise.
+    result(unsafe { load(ctl, domain, config) })
+}
+
+unsafe fn load(
+    ctl: *mut gotcha_mem,
+    domain: *const gotcha_domain,
+    config: *const gotcha_config,
+) -> Result<(), gotcha_result> {
+    // SAFETY: `ctl` is null or a controller's buffer, by the caller's promise.
+    let mut h = unsafe { Handle::enter(ctl.cast(), Some(State::Initialised)) }?;
+    // SAFETY: null or valid, by the caller's promise.
+    let (domain, config) = unsafe { (domain.as_ref(), config.as_ref()) };
+    let (Some(d), Some(c)) = (domain, config) else { return Err(gotcha_result::NullPointer) };
+    let level = match c.level {
+        1 => Level::E1,
+        2 => Level::E2,
+        3 => Level::E3,
+        4 => Level::E4,
+        _ => return Err(gotcha_result::BadConfig),
+    };
+    if c.tick_us <= 0 {
+        return Err(gotcha_result::BadConfig);
+    }
+    // SAFETY: each text is `len` readable bytes alive and unchanged while the controller is used
+    // (the caller's promise), hence `'static` for the controller.
+    let texts = unsafe {
+        Texts {
+            domain: text::bytes_str(d.pddl.ptr, d.pddl.len)?,
+            timelines: text::bytes_str(d.timelines.ptr, d.timelines.len)?,
+            model: text::bytes_str(d.reactor.ptr, d.reactor.len)?,
+            initial: text::bytes_str(d.initial.ptr, d.initial.len)?,
+        }
+    };
+    let setup = Setup { tick: Duration(c.tick_us), level, validate: c.validate };
+    h.load(&texts, &setup).map_err(|e| {
+        load_error(&texts, &e);
+        match e {
+            LoadError::Domain(p) | LoadError::Initial(p) if matches!(p.kind, ErrorKind::Capacity(_)) => {
+                gotcha_result::DomainTooLarge
+            }
+            LoadError::Domain(_) => gotcha_result::BadDomain,
+            LoadError::Initial(_) => gotcha_result::BadInitialState,
+            LoadError::Timelines(gotcha_core::timeline::TimelineError::LimitReached(_))
+            | LoadError::Model(gotcha_core::agent::model::ModelError::LimitReached(_))
+            | LoadError::World(_) => gotcha_result::DomainTooLarge,
+            LoadError::Timelines(_) => gotcha_result::BadTimelines,
+            LoadError::Model(_) => gotcha_result::BadModel,
+            LoadError::TooManyTimelines | LoadError::Agent(AgentError::LimitReached(Limit::Reactors)) => {
+                gotcha_result::TooManyTimelines
+            }
+            LoadError::Agent(AgentError::LimitReached(_)) => gotcha_result::DomainTooLarge,
+            LoadError::Agent(_) => gotcha_result::AgentInit,
+        }
+    })
+}
+
+/// Says why a load failed, as a `LoadError` telemetry line.
+fn load_error(texts: &Texts, e: &LoadError) {
+    let mut l: JsonLine<{ telemetry::GOTCHA_TELEMETRY_LINE }> = JsonLine::new();
+    l.raw(format_args!("{{\"tick\":0,\"id\":{GOTCHA_EVENT_LOAD_ERROR}"));
+    l.string("event", &"LoadError");
+    let pddl = |l: &mut JsonLine<{ telemetry::GOTCHA_TELEMETRY_LINE }>,
+                file: &str,
+                src: &str,
+                p: &gotcha_core::pddl::PddlError| {
+        let (line, col) = gotcha_core::pddl::line_col(src, p.span.start);
+        l.string("file", &file);
+        l.field("line", &line);
+        l.field("col", &col);
+        l.string("error", p);
+    };
+    match e {
+        LoadError::Domain(p) => pddl(&mut l, "pddl", texts.domain, p),
+        LoadError::Initial(p) => pddl(&mut l, "initial", texts.initial, p),
+        LoadError::Timelines(t) => {
+            l.string("file", &"timelines");
+            l.string("error", t);
+        }
+        LoadError::Model(m) => {
+            l.string("file", &"reactor");
+            l.string("error", m);
+        }
+        LoadError::World(limit) => {
+            l.string("file", &"initial");
+            l.string("error", &format_args!("capacity exceeded: {limit}"));
+        }
+        LoadError::TooManyTimelines => {
+            l.string("file", &"timelines");
+            l.string("error", &format_args!("more than {MAX_EXECUTIVES} executive timelines"));
+        }
+        LoadError::Agent(a) => {
+            l.string("file", &"agent");
+            l.string("error", a);
+        }
+    }
+    l.raw(format_args!("}}"));
+    // SAFETY: a NUL-terminated buffer of this frame; the integrator's function follows its contract.
+    unsafe { gotcha_platform_telemetry(0, GOTCHA_EVENT_LOAD_ERROR, l.text.as_ptr()) };
+}
+
+/// Uplinks a telecommand file (`domains/rover/tc/*.tc`: header, telecommands, CRC32 trailer): copied
+/// into the mailbox, decoded at the next tick whole or not at all; its verdict is telemetry
+/// (`TcAccepted` or `TcRejected`). One file per tick.
+///
+/// # Errors
+/// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`, `BAD_TEXT`, `MAILBOX_FULL` (a file is waiting),
+/// `TC_FILE_TOO_LONG`.
+///
+/// # Safety
+/// `ctl` is null or a controller's buffer; `file` is null or `len` readable bytes (copied at once).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gotcha_uplink(ctl: *mut gotcha_mem, file: *const u8, len: usize) -> gotcha_result {
+    // SAFETY: `ctl` is null or a controller's buffer, by the caller's promise.
+    let h = match unsafe { Handle::enter(ctl.cast(), Some(State::Loaded)) } {
+        Ok(h) => h,
+        Err(e) => return e.into(),
+    };
+    if len > MAX_TC_FILE {
+        return gotcha_result::TcFileTooLong;
+    }
+    // SAFETY: `len` readable bytes, by the caller's promise; only read during this call.
+    let text = match unsafe { text::bytes_str(file, len) } {
+        Ok(t) => t,
+        Err(e) => return e.into(),
+    };
+    let Ok(mut mailbox) = h.mailbox().try_borrow_mut() else { return gotcha_result::Internal };
+    if mailbox.is_full() {
+        return gotcha_result::MailboxFull;
+    }
+    result(mailbox.submit(text).map_err(gotcha_result::from))
+}
+
+/// Longest timeline or value text read from C, NUL included.
+const MAX_C_TEXT: usize = 256;
+
+/// Delivers what the functional layer reports on an executive timeline: `timeline` (`RobotBase`)
+/// holds `value` (`At(w4-5)`, `Idle`, `Failed`) from now on. Both are NUL-terminated and copied. The
+/// executive reads it at the next tick.
+///
+/// # Errors
+/// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`, `BAD_TEXT`, `BAD_VALUE`, `NAME_TOO_LONG`,
+/// `TOO_MANY_ARGUMENTS`, `UNKNOWN_TIMELINE`.
+///
+/// # Safety
+/// `ctl` is null or a controller's buffer; `timeline` and `value` are null or NUL-terminated strings.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gotcha_observe(
+    ctl: *mut gotcha_mem,
+    timeline: *const c_char,
+    value: *const c_char,
+) -> gotcha_result {
+    // SAFETY: forwarded from the caller's promise.
+    result(unsafe { observe(ctl, timeline, value) })
+}
+
+unsafe fn observe(ctl: *mut gotcha_mem, timeline: *const c_char, value: *const c_char) -> Result<(), gotcha_result> {
+    // SAFETY: forwarded from the caller's promise.
+    let (h, timeline, value) = unsafe {
+        (
+            Handle::enter(ctl.cast(), Some(State::Loaded))?,
+            text::c_str(timeline, MAX_C_TEXT)?,
+            text::c_str(value, MAX_C_TEXT)?,
+        )
+    };
+    let value = Value::parse(value)?;
+    let index = h.timelines().and_then(|ts| ts.iter().position(|t| t.eq_ignore_ascii_case(timeline)));
+    let index = index.ok_or(gotcha_result::UnknownTimeline)?;
+    let mut board = h.board().try_borrow_mut().map_err(|_| gotcha_result::Internal)?;
+    let slot = board.slots.get_mut(index).ok_or(gotcha_result::Internal)?;
+    slot.last = value;
+    Ok(())
+}
+
+/// Posts a goal from ground directly (as an E4 `GOAL` telecommand does): `value` (`Communicating(f1,
+/// w4-5, h35-45)`) wanted on `timeline` (`Mission`) with `priority` (>= 10 hard, <= 9 soft) and an end
+/// by `deadline_us` (agent time, microseconds; negative: none). Its id goes to `*goal` (if not null);
+/// the goal's fate comes as `GoalFeedback` telemetry with that id.
+///
+/// # Errors
+/// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`, `BAD_TEXT`, `BAD_VALUE`, `NAME_TOO_LONG`,
+/// `TOO_MANY_ARGUMENTS`, `UNKNOWN_TIMELINE`, `GOAL_QUEUE_FULL`.
+///
+/// # Safety
+/// `ctl` is null or a controller's buffer; `timeline` and `value` are null or NUL-terminated strings;
+/// `goal` is null or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gotcha_post_goal(
+    ctl: *mut gotcha_mem,
+    timeline: *const c_char,
+    value: *const c_char,
+    priority: u8,
+    deadline_us: i64,
+    goal: *mut u16,
+) -> gotcha_result {
+    // SAFETY: forwarded from the caller's promise.
+    let posted = unsafe { post_goal(ctl, timeline, value, priority, deadline_us) };
+    match posted {
+        Ok(id) => {
+            // SAFETY: null or writable, by the caller's promise.
+            if let Some(out) = unsafe { goal.as_mut() } {
+                *out = id;
+            }
+            gotcha_result::Ok
+        }
+        Err(e) => e,
+    }
+}
+
+unsafe fn post_goal(
+    ctl: *mut gotcha_mem,
+    timeline: *const c_char,
+    value: *const c_char,
+    priority: u8,
+    deadline_us: i64,
+) -> Result<u16, gotcha_result> {
+    // SAFETY: forwarded from the caller's promise.
+    let (mut h, timeline, value) = unsafe {
+        (
+            Handle::enter(ctl.cast(), Some(State::Loaded))?,
+            text::c_str(timeline, MAX_C_TEXT)?,
+            text::c_str(value, MAX_C_TEXT)?,
+        )
+    };
+    let value = Value::parse(value)?;
+    let agent = h.agent().ok_or(gotcha_result::Internal)?;
+    let id = agent.timelines().find(timeline).ok_or(gotcha_result::UnknownTimeline)?;
+    let mut g = Goal::new(id, value, priority);
+    if deadline_us >= 0 {
+        g.end.1 = Time(deadline_us);
+    }
+    let posted = agent.post_goal(g).map_err(|e| match e {
+        AgentError::UnknownTimeline => gotcha_result::UnknownTimeline,
+        AgentError::LimitReached(l) => l.into(),
+        _ => gotcha_result::Internal,
+    })?;
+    Ok(posted.0)
+}
+
+/// Runs one agent tick with at most `budget` deliberation steps (the seed mission uses 16; each is one
+/// bounded slice of the planner), then emits the tick's telemetry. Call it once per tick period.
+///
+/// # Errors
+/// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`. The tick itself always runs: a 1xx or 2xx code
+/// says what it came to (the most severe of `REACTOR_FAILED`, `NO_PLAN`, `PROBLEM_TOO_LARGE`,
+/// `PLAN_INVALID`, `TC_REJECTED`, `COMMAND_FAILED`, `TELEMETRY_LOST`, `LATENCY_EXCEEDED`), each
+/// also in telemetry.
+///
+/// # Safety
+/// `ctl` is null or a controller's buffer.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gotcha_tick(ctl: *mut gotcha_mem, budget: u32) -> gotcha_result {
+    // SAFETY: forwarded from the caller's promise.
+    let mut h = match unsafe { Handle::enter(ctl.cast(), Some(State::Loaded)) } {
+        Ok(h) => h,
+        Err(e) => return e.into(),
+    };
+    let Some(agent) = h.agent() else { return gotcha_result::Internal };
+    let report = agent.tick(budget);
+    let mut worst = gotcha_result::Ok;
+    while let Some(entry) = agent.log.pop() {
+        let code = outcome(&entry.event);
+        if severity(code) > severity(worst) {
+            worst = code;
+        }
+        let (id, line) = telemetry::render(entry.tick, &entry.event, agent.timelines());
+        // SAFETY: a NUL-terminated buffer of this frame; the integrator's function follows its contract.
+        unsafe { gotcha_platform_telemetry(entry.tick, id, line.text.as_ptr()) };
+    }
+    debug_assert!(report.steps <= budget);
+    worst
+}
+
+/// What an event means for `gotcha_tick`'s result.
+fn outcome(e: &Event) -> gotcha_result {
+    match e {
+        Event::ReactorFailed { .. } => gotcha_result::ReactorFailed,
+        Event::NoPlan => gotcha_result::NoPlan,
+        Event::ProblemError => gotcha_result::ProblemTooLarge,
+        Event::PlanInvalid => gotcha_result::PlanInvalid,
+        Event::TcRejected(_) => gotcha_result::TcRejected,
+        Event::CommandFailed { .. } => gotcha_result::CommandFailed,
+        Event::Lost { .. } => gotcha_result::TelemetryLost,
+        Event::LatencyExceeded { .. } => gotcha_result::LatencyExceeded,
+        _ => gotcha_result::Ok,
+    }
+}
+
+/// The order in which `gotcha_tick` reports the outcomes of one tick, the most severe last.
+fn severity(r: gotcha_result) -> usize {
+    const ORDER: [gotcha_result; 9] = [
+        gotcha_result::Ok,
+        gotcha_result::LatencyExceeded,
+        gotcha_result::TelemetryLost,
+        gotcha_result::CommandFailed,
+        gotcha_result::TcRejected,
+        gotcha_result::PlanInvalid,
+        gotcha_result::ProblemTooLarge,
+        gotcha_result::NoPlan,
+        gotcha_result::ReactorFailed,
+    ];
+    ORDER.iter().position(|&o| o == r).unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests;
