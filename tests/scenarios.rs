@@ -200,10 +200,9 @@ fn a_diverted_drive_replans_and_still_achieves_the_goals() {
     assert!(r.find("PlanReady", json!({})).len() >= 2);
 }
 
-// Needs core: a failed step's at-start effects stay in the Planning Reactor's world (`camera_free` and
-// `file_empty` false), so no plan reaches the goals again and the autonomy is lowered instead.
+// The failed step's at-start effects are undone in the Planning Reactor's world (`camera_free` and
+// `file_empty` true again), so the new plan takes the picture again.
 #[test]
-#[ignore = "needs core: the world undoing a failed step's at-start effects"]
 fn a_failed_picture_replans_and_still_achieves_the_goals() {
     let r = run("failed-picture");
     assert_eq!(r.find("Observed", json!({ "timeline": "Camera", "value": "Failed" })).len(), 1);
@@ -211,9 +210,8 @@ fn a_failed_picture_replans_and_still_achieves_the_goals() {
     assert_eq!(r.mission_achieved(), 2);
 }
 
-// Needs core, as the failed picture: `comm_free` stays false after the failed transmission.
+// As the failed picture: `comm_free` is true again after the failed transmission.
 #[test]
-#[ignore = "needs core: the world undoing a failed step's at-start effects"]
 fn a_lost_communication_window_replans_into_the_next_one() {
     let r = run("lost-window");
     // The first plan sends f2 in the first window, [70, 100) s, which the radio loses.

@@ -19,18 +19,25 @@ fn observations_tighten_the_plan_and_late_ones_are_refused() {
     let mut dispatcher = Dispatcher::new(&plan);
     let with = |d: Duration| (0..plan.steps.len()).filter(|&i| solution.steps[i].1.duration == d).collect::<Vec<_>>();
     let drive = with(Duration(70_000_000))[0]; // w0-0 -> w5-2, fixed at 0
-    let first_pointing = with(Duration(4_000_000))[0]; // h0-0 -> h35-45, start in [0, 64.999]
+    // The PTU's first move, at 0 beside the drive (h0-0 -> h55-45 in the plan found today).
+    let first_pointing = (0..plan.steps.len()).find(|&i| i != drive && solution.steps[i].1.start == s(0)).unwrap();
+    let pointing = solution.steps[first_pointing].1.duration;
 
     // At 0 both the drive and the first pointing are due, nothing else.
     let due: Vec<u16> = dispatcher.due(&plan, &stn, s(0)).unwrap().to_vec();
     assert!(due.contains(&(drive as u16)) && due.contains(&(first_pointing as u16)), "{due:?}");
     assert!(due.iter().all(|&i| plan.window(&stn, usize::from(i)).unwrap().start.0 == s(0)));
 
-    // Starting the pointing 10 s late is inside its window and pushes the next pointing later.
-    let moved = dispatcher.observe_start(&plan, &mut stn, first_pointing, s(10)).unwrap();
-    assert!(!moved.is_empty());
-    let next = with(Duration(1_000_000)).into_iter().find(|&i| moved.contains(&(i as u16))).unwrap();
-    assert_eq!(plan.window(&stn, next).unwrap().start.0, Time(s(14).0 + 1_000), "{moved:?}");
+    // The pointing must end before the picture at w5-2 (70 s): starting after its latest start is
+    // refused and changes nothing; starting 10 s late is inside its window and fixes its end.
+    let latest = plan.window(&stn, first_pointing).unwrap().start.1;
+    assert_eq!(latest, Time(s(70).0 - pointing.0));
+    let too_late = dispatcher.observe_start(&plan, &mut stn, first_pointing, Time(latest.0 + 1_000_000));
+    assert!(matches!(too_late, Err(DispatchError::Violated { happening: Happening::Start, .. })), "{too_late:?}");
+    assert_eq!(dispatcher.status(first_pointing), Some(Status::Pending));
+    dispatcher.observe_start(&plan, &mut stn, first_pointing, s(10)).unwrap();
+    let end = Time(s(10).0 + pointing.0);
+    assert_eq!(plan.window(&stn, first_pointing).unwrap().end, (end, end));
     assert_eq!(dispatcher.status(first_pointing), Some(Status::Started(s(10))));
 
     // The drive starts on time; arriving 5 s late is outside its end window: refused, nothing changed.

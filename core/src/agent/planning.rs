@@ -286,6 +286,13 @@ impl<'a> PlanningReactor<'a> {
 
     /// Applies step `i`'s effects at `which` (`AT_START` or `AT_END`) to the world.
     fn apply(&mut self, i: usize, which: usize) -> Result<(), Limit> {
+        self.effects(i, which, false)
+    }
+
+    /// Applies step `i`'s effects at `which`, or (`undo`) reverts its fact effects there: what a step
+    /// that failed is assumed to have left (the resources it spent stay spent; observations then say
+    /// where things really are).
+    fn effects(&mut self, i: usize, which: usize, undo: bool) -> Result<(), Limit> {
         let mem = &*self.mem;
         let Some(&(a, placement)) = mem.solution.steps.get(i) else { return Ok(()) };
         let Some(act) = mem.task.action(a).copied() else { return Ok(()) };
@@ -300,7 +307,7 @@ impl<'a> PlanningReactor<'a> {
         for (span, value) in [(del, false), (add, true)] {
             for lit in span.of(&mem.task.lits) {
                 if let Some(g) = fact(lit.fact()) {
-                    changes.push((g, value)).map_err(|_| Limit::WorldFacts)?;
+                    changes.push((g, value != undo)).map_err(|_| Limit::WorldFacts)?;
                 }
             }
         }
@@ -310,7 +317,7 @@ impl<'a> PlanningReactor<'a> {
         };
         let mut updates: Vec<(Ground, Fixed), 16> = Vec::new();
         let duration = placement.duration.seconds();
-        for e in num.of(&mem.task.effects) {
+        for e in num.of(&mem.task.effects).iter().filter(|_| !undo) {
             let Some(g) = var(e.var) else { continue };
             let value = mem.task.eval_with(e.value, |v| var(v).and_then(|g| mem.world.value(&g)), duration);
             let (Some(value), old) = (value, mem.world.value(&g)) else { continue };
@@ -537,6 +544,7 @@ impl<'a> PlanningReactor<'a> {
                     s.exec = Exec::Done;
                 }
                 if value.is_failed() {
+                    self.effects(i, AT_START, true)?;
                     return Ok(Some(Replan::ActionFailed));
                 }
                 let mem = &mut *self.mem;

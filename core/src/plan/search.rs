@@ -366,15 +366,16 @@ impl Planner {
                 (reordered(best, j, None), Move::Reassign(j + 1))
             }
         };
-        // Ties on the metric: any flow beats `i64::MAX`, none `i64::MIN`.
+        // Ties on the metric: a smaller flow (sum of step ends) wins; any flow beats `i64::MAX`.
+        let tie = flow(best);
         let better = match next {
             // Substitutes are only worth a second replay if a step did not apply.
             Move::Drop(_) => match self.replay(task, &candidate, Replay::Skip, (metric, i64::MAX)) {
-                (None, true) => self.replay(task, &candidate, Replay::Repair, (metric, i64::MIN)).0,
+                (None, true) => self.replay(task, &candidate, Replay::Repair, (metric, tie)).0,
                 (found, _) => found,
             },
-            Move::Shift(..) => self.replay(task, &candidate, Replay::Skip, (metric, flow(best))).0,
-            Move::Reassign(_) => self.replay(task, &candidate, Replay::Reassign, (metric, flow(best))).0,
+            Move::Shift(..) => self.replay(task, &candidate, Replay::Skip, (metric, tie)).0,
+            Move::Reassign(_) => self.replay(task, &candidate, Replay::Reassign, (metric, tie)).0,
         };
         self.sweep = Some(match (better, next) {
             (Some(s), Move::Drop(_)) => {
