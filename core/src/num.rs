@@ -126,6 +126,17 @@ impl Fixed {
     /// # Errors
     /// [`NumError::OutOfRange`] on overflow.
     pub fn checked_mul(self, rhs: Fixed) -> Result<Fixed, NumError> {
+        // Most products in planning are by 1 (`total-time`, unit coefficients) or fit 64 bits: the
+        // 128-bit path is a long software routine on 32-bit flight processors. Same result either way.
+        if rhs == Fixed::ONE {
+            return Ok(self);
+        }
+        if self == Fixed::ONE {
+            return Ok(rhs);
+        }
+        if let Some(product) = self.0.checked_mul(rhs.0) {
+            return Ok(Fixed(round_div64(product, Self::SCALE)));
+        }
         let wide = i128::from(self.0) * i128::from(rhs.0);
         Self::narrow(round_div(wide, i128::from(Self::SCALE)))
     }
@@ -153,6 +164,13 @@ impl Fixed {
     fn narrow(wide: i128) -> Result<Fixed, NumError> {
         i64::try_from(wide).map(Fixed).map_err(|_| NumError::OutOfRange)
     }
+}
+
+/// [`round_div`] in 64 bits; `d > 0`.
+fn round_div64(n: i64, d: i64) -> i64 {
+    let q = n / d;
+    let r = n % d;
+    if r.unsigned_abs() * 2 >= d.unsigned_abs() { if n < 0 { q - 1 } else { q + 1 } } else { q }
 }
 
 /// Integer division rounding half away from zero; `d != 0`.
@@ -215,5 +233,23 @@ mod tests {
         assert_eq!(n("2.727273").checked_mul(n("11")).unwrap(), n("30.000003"));
         assert_eq!(n("1").checked_div(n("0")), Err(NumError::DivisionByZero));
         assert_eq!(Fixed::MAX.checked_add(Fixed::ONE), Err(NumError::OutOfRange));
+    }
+
+    #[test]
+    fn the_64_bit_product_is_the_128_bit_one() {
+        let wide = |a: Fixed, b: Fixed| Fixed::narrow(round_div(i128::from(a.0) * i128::from(b.0), 1_000_000));
+        let mut x: i64 = 0x2545_f491_4f6c_dd1d;
+        for _ in 0..10_000 {
+            // xorshift: operands of every size, both signs, halves on the rounding boundary
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let (a, b) = (Fixed(x >> (x & 31)), Fixed((x >> 32) >> ((x >> 8) & 31)));
+            assert_eq!(a.checked_mul(b), wide(a, b), "{a} * {b}");
+        }
+        let n = |s| Fixed::parse(s).unwrap();
+        assert_eq!(n("0.5").checked_mul(n("0.000001")).unwrap(), n("0.000001"));
+        assert_eq!(n("-0.5").checked_mul(n("0.000001")).unwrap(), n("-0.000001"));
+        assert_eq!(Fixed::MAX.checked_mul(n("2")), Err(NumError::OutOfRange));
     }
 }

@@ -671,10 +671,18 @@ impl Reactor for PlanningReactor<'_> {
 
     fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
         self.mem.world.advance(cx.now)?;
-        let heard = core::mem::take(&mut self.mem.heard);
-        let mut reason = None;
-        for (t, v) in &heard {
-            reason = reason.or(self.observed(cx, *t, v)?);
+        let (mut reason, mut failed) = (None, None);
+        for k in 0..self.mem.heard.len() {
+            let Some((t, v)) = self.mem.heard.get(k).copied() else { break };
+            match self.observed(cx, t, &v) {
+                Ok(r) => reason = reason.or(r),
+                Err(e) => failed = failed.or(Some(e)),
+            }
+        }
+        // Heard once: even when the world could not take it all (a capacity), it is not heard again.
+        self.mem.heard.clear();
+        if let Some(e) = failed {
+            return Err(e.into());
         }
         if matches!(self.phase, Phase::Executing | Phase::Waiting) {
             reason = reason.or(self.check_bounds(cx.now)?);

@@ -246,7 +246,8 @@ impl State {
             return Err(NotApplicable::Condition);
         }
         // Values after the start effects, for over-all and at-end conditions.
-        let start_updates = self.updates(task, effects(0), d)?;
+        let mut start_updates = Updates::new();
+        self.updates(task, effects(0), d, &mut start_updates)?;
         let after = |v: VarId| start_updates.iter().find(|(w, _)| *w == v).map_or(self.value(v), |&(_, x)| Some(x));
         if !Self::numeric_holds(task, nums(OVER_ALL), after, d)? || !Self::numeric_holds(task, nums(AT_END), after, d)?
         {
@@ -378,7 +379,8 @@ impl State {
         for &l in adds(1) {
             self.write_fact(l.fact(), true, e, journal);
         }
-        let end_updates = self.updates(task, effects(1), d)?;
+        let mut end_updates = Updates::new();
+        self.updates(task, effects(1), d, &mut end_updates)?;
         self.write_values(&end_updates, e, journal);
         if e > self.makespan {
             save(journal, Saved::Makespan(self.makespan));
@@ -500,9 +502,15 @@ impl State {
         self.values.get(usize::from(v.0)).copied().flatten()
     }
 
-    /// The new value of each variable `effects` write, all evaluated in the current state.
-    fn updates(&self, task: &Task, effects: &[crate::task::NumEffect], d: Fixed) -> Result<Updates, NotApplicable> {
-        let mut out = Updates::new();
+    /// The new value of each variable `effects` write, all evaluated in the current state, into `out`
+    /// (filled in place: returning it by value is a copy per action placed).
+    fn updates(
+        &self,
+        task: &Task,
+        effects: &[crate::task::NumEffect],
+        d: Fixed,
+        out: &mut Updates,
+    ) -> Result<(), NotApplicable> {
         for e in effects {
             let x = task.eval_with(e.value, |v| self.value(v), d).ok_or(NotApplicable::Arithmetic)?;
             let old = self.value(e.var);
@@ -513,7 +521,7 @@ impl State {
             };
             out.push((e.var, new.ok_or(NotApplicable::Arithmetic)?)).map_err(|_| NotApplicable::Arithmetic)?;
         }
-        Ok(out)
+        Ok(())
     }
 
     fn write_values(&mut self, updates: &Updates, at: Time, journal: &mut Journal) {
