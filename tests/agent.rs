@@ -198,3 +198,30 @@ fn a_replay_of_the_log_gives_the_same_plans_and_dispatches() {
     assert!(original.len() > 10);
     assert_eq!(original, again);
 }
+
+#[test]
+fn deadlines_bound_the_achieving_steps() {
+    // G2 (soft) by 60 s: the rover needs 70 s to reach w5-2 at all, so it is dropped and G1 planned
+    // alone; G1 by 300 s is easy.
+    let mut s = Scenario::seed();
+    s.goals[0].deadline = Some(300);
+    s.goals[1].deadline = Some(60);
+    let out = run(&s);
+    assert_eq!(feedback(&out, out.goals[0]), ACHIEVED);
+    assert_eq!(feedback(&out, out.goals[1]), [Feedback::Accepted, Feedback::Dropped]);
+    assert_eq!(count(&out, |e| *e == Event::DeadlineMissed { goal: out.goals[1] }), 1);
+    assert_eq!(drives(&out), ["GoingTo(w4-5)"]);
+    // Every step ended by the deadline of the goal it achieved (G1's transmission, well before 300 s).
+    let sent = out.commands.iter().find(|(_, v)| v.to_string() == "Communicating(f1)").map(|(t, _)| t.0);
+    assert!(sent.is_some_and(|t| t + 5_000_000 <= 300_000_000));
+
+    // G1 (hard) by 60 s cannot be met: no plan, nothing dispatched, the autonomy goes down.
+    let mut s = Scenario::seed();
+    s.goals[0].deadline = Some(60);
+    s.goals.truncate(1);
+    s.ticks = 30;
+    let out = run(&s);
+    assert_eq!(count(&out, |e| *e == Event::DeadlineMissed { goal: out.goals[0] }), 1);
+    assert_eq!(feedback(&out, out.goals[0]), [Feedback::Accepted, Feedback::Failed]);
+    assert_eq!(count(&out, |e| matches!(e, Event::Dispatched { .. })), 0);
+}

@@ -498,6 +498,7 @@ pub fn describe(entry: &Entry, timelines: &[String]) -> String {
         Event::Lost { entries } => format!("{entries} log entries lost"),
         Event::ProblemError => "the problem could not be written or grounded".to_string(),
         Event::PlanInvalid => "the validator refused the plan".to_string(),
+        Event::DeadlineMissed { goal } => format!("goal {} would be achieved after its deadline", goal.0),
         _ => format!("{:?}", entry.event),
     };
     format!("{:5}  {what}", entry.tick)

@@ -200,7 +200,7 @@ pub fn json_line(entry: &Entry, timelines: &[String]) -> Value {
         Event::AutonomyChanged { from, to, automatic } => {
             json!({ "from": from.as_str(), "to": to.as_str(), "automatic": automatic })
         }
-        Event::CommandFailed { goal } => json!({ "goal": goal.0 }),
+        Event::CommandFailed { goal } | Event::DeadlineMissed { goal } => json!({ "goal": goal.0 }),
         Event::NoPlan | Event::ProblemError | Event::PlanInvalid => json!({}),
         _ => json!({ "detail": debug }),
     };

@@ -108,6 +108,10 @@ pub enum Event {
     CommandFailed {
         goal: GoalId,
     } = 16,
+    /// The plan achieves this goal only after its deadline (the goal is then failed or dropped).
+    DeadlineMissed {
+        goal: GoalId,
+    } = 17,
 }
 
 impl Event {
@@ -192,6 +196,7 @@ mod tests {
             (Event::TcRejected(Rejection { line: 1, reason: Reason::BadCrc, sequence: None }), 14),
             (Event::AutonomyChanged { from: Level::E4, to: Level::E3, automatic: true }, 15),
             (Event::CommandFailed { goal: g }, 16),
+            (Event::DeadlineMissed { goal: g }, 17),
         ];
         for (i, (e, id)) in all.iter().enumerate() {
             assert_eq!(e.id(), *id);

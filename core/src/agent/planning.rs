@@ -24,7 +24,7 @@ use crate::plan::Plan;
 use crate::plan::search::{Planner, Progress, Solution};
 use crate::plan::validate::{Validator, validate};
 use crate::port::ExternalFunctions;
-use crate::stn::Stn;
+use crate::stn::{NEG_INFINITY, Point, Stn};
 use crate::task::{AT_END, AT_START, FactId, NumOp, Task};
 use crate::time::{Duration, Time};
 use crate::timeline::Mapping;
@@ -71,6 +71,15 @@ pub struct BookGoal {
 
 /// The goals the reactor works for, in the order they arrived.
 pub type GoalBook = Vec<BookGoal, MAX_BOOK_GOALS>;
+
+/// How a plan leaves a goal's fact.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Achieved {
+    No,
+    Initially,
+    /// Made true last by this step.
+    By(usize),
+}
 
 /// Where a plan step is in its execution.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
@@ -388,32 +397,73 @@ impl<'a> PlanningReactor<'a> {
         self.phase = Phase::NoPlan;
     }
 
-    /// Whether `fact` holds at the end of the solution: the last step touching it adds it, or none does
-    /// and it holds initially.
-    fn achieves(&self, fact: &Ground) -> bool {
+    /// How the solution leaves `fact`: false, true as it was initially (no step touches it last), or made
+    /// true last by a step.
+    fn achiever(&self, fact: &Ground) -> Achieved {
         let mem = &*self.mem;
         let mut args: Vec<ObjectId, { crate::limits::MAX_ARITY }> = Vec::new();
         for &s in fact.args() {
-            let Some(o) = self.object_of(s) else { return false };
+            let Some(o) = self.object_of(s) else { return Achieved::No };
             let _ = args.push(o);
         }
-        let Some(f) = mem.task.find_fact(PredicateId(fact.head), &args) else { return false };
-        let mut last: Option<(Time, bool)> = mem.task.init.contains(f).then_some((Time(i64::MIN), true));
-        for &(a, p) in &mem.solution.steps {
+        let Some(f) = mem.task.find_fact(PredicateId(fact.head), &args) else { return Achieved::No };
+        // The last happening that touches it (an add wins a tie with a delete).
+        let mut last: Option<(Time, bool, Option<usize>)> =
+            mem.task.init.contains(f).then_some((Time(i64::MIN), true, None));
+        for (i, &(a, p)) in mem.solution.steps.iter().enumerate() {
             let Some(act) = mem.task.action(a) else { continue };
             let ([del_start, del_end], [add_start, add_end]) = (act.del, act.add);
             let end = p.start.plus(p.duration);
             for (at, del, add) in [(p.start, del_start, add_start), (end, del_end, add_end)] {
                 for (span, value) in [(del, false), (add, true)] {
                     if span.of(&mem.task.lits).iter().any(|l| l.fact() == f)
-                        && last.is_none_or(|(t, v)| at > t || (at == t && value && !v))
+                        && last.is_none_or(|(t, v, _)| at > t || (at == t && value && !v))
                     {
-                        last = Some((at, value));
+                        last = Some((at, value, Some(i)));
                     }
                 }
             }
         }
-        last.is_some_and(|(_, v)| v)
+        match last {
+            Some((_, true, Some(i))) => Achieved::By(i),
+            Some((_, true, None)) => Achieved::Initially,
+            _ => Achieved::No,
+        }
+    }
+
+    /// Adds each pending deadline to the network as a bound on the end of the step that achieves its
+    /// goal. A hard goal the plan cannot achieve in time means no plan; a soft one is dropped and the
+    /// reactor plans again without it. Whether the plan stands.
+    fn bound_deadlines(&mut self, cx: &mut Context<'_>) -> bool {
+        let mut dropped = false;
+        let mut k = 0;
+        while let Some(g) = self.mem.book.get(k).copied() {
+            k += 1;
+            let (Some(deadline), false) = (g.deadline, g.failed) else { continue };
+            let Achieved::By(step) = self.achiever(&g.fact) else { continue };
+            let mem = &mut *self.mem;
+            let Ok(points) = mem.flexible.points(step) else { continue };
+            let latest = Duration(deadline.0.saturating_sub(self.origin.0));
+            if mem.stn.tighten(Point::ORIGIN, points.end, NEG_INFINITY, latest).is_ok() {
+                continue;
+            }
+            cx.event(Event::DeadlineMissed { goal: g.id });
+            if g.priority >= 10 {
+                self.no_plan(cx);
+                return false;
+            }
+            cx.feedback(g.id, Feedback::Dropped);
+            k -= 1;
+            self.mem.book.remove(k);
+            dropped = true;
+        }
+        if dropped {
+            cx.event(Event::Replanning { reason: Replan::Goals });
+            self.mem.steps.clear();
+            self.phase = Phase::Waiting;
+            return false;
+        }
+        true
     }
 
     /// Takes the best plan found: drops the soft goals it leaves out, builds its network, prepares its
@@ -439,7 +489,7 @@ impl<'a> PlanningReactor<'a> {
         }
         let mut i = 0;
         while let Some(g) = self.mem.book.get(i).copied() {
-            if !g.failed && g.priority < 10 && !self.achieves(&g.fact) {
+            if !g.failed && g.priority < 10 && self.achiever(&g.fact) == Achieved::No {
                 cx.feedback(g.id, Feedback::Dropped);
                 self.mem.book.remove(i);
             } else {
@@ -459,6 +509,10 @@ impl<'a> PlanningReactor<'a> {
                 return;
             }
         }
+        if !self.bound_deadlines(cx) {
+            return;
+        }
+        let mem = &mut *self.mem;
         mem.dispatcher = Dispatcher::new(&mem.flexible);
         mem.steps.clear();
         for step in &mem.plan.steps {

@@ -95,6 +95,10 @@ pub fn render(tick: u32, event: &Event, timelines: &Timelines) -> (u16, JsonLine
             l.string("event", &"CommandFailed");
             l.field("goal", &goal.0);
         }
+        Event::DeadlineMissed { goal } => {
+            l.string("event", &"DeadlineMissed");
+            l.field("goal", &goal.0);
+        }
         // An event added to the core later: its id, and its debug text.
         other => {
             l.string("event", &"Other");
