@@ -443,6 +443,21 @@ pub fn crc32(bytes: &[u8]) -> u32 {
     !crc
 }
 
+/// The trailer line of `content` (without its line end): `CRC32 XXXXXXXX`.
+pub fn trailer(content: &[u8]) -> Trailer {
+    Trailer(crc32(content))
+}
+
+/// A file's trailer, the CRC it displays as.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct Trailer(pub u32);
+
+impl fmt::Display for Trailer {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "CRC32 {:08X}", self.0)
+    }
+}
+
 /// Appends the trailer to the file content in `out` (and a line end before it if the content lacks
 /// one).
 ///
@@ -452,8 +467,8 @@ pub fn seal<const N: usize>(out: &mut String<N>) -> Result<(), CapacityError> {
     if !out.is_empty() && !out.ends_with('\n') {
         out.push('\n')?;
     }
-    let crc = crc32(out.as_bytes());
-    writeln!(out, "CRC32 {crc:08X}").map_err(|_| CapacityError::default())
+    let trailer = trailer(out.as_bytes());
+    writeln!(out, "{trailer}").map_err(|_| CapacityError::default())
 }
 
 /// Writes a whole sealed file into `out` (cleared first): the header, one line per telecommand (E3

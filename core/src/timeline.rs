@@ -16,7 +16,7 @@ use crate::flex::{FlexError, FlexiblePlan, StepWindow};
 use crate::limits::{Limit, MAX_ARITY, MAX_PLAN_STEPS, MAX_TIMELINE_ENTRIES};
 use crate::pddl::Domain;
 use crate::pddl::ast::ObjectId;
-use crate::plan::Plan;
+use crate::plan::{Plan, Step};
 use crate::stn::Stn;
 use core::fmt;
 use heapless::Vec;
@@ -118,6 +118,30 @@ impl<'s> Mapping<'s> {
         self.entries.iter().find(|e| e.action.eq_ignore_ascii_case(action))
     }
 
+    /// Which line maps a plan step's action (its index in [`Mapping::entries`]) and the arguments the
+    /// step shows; `None` for an action no timeline shows.
+    ///
+    /// # Errors
+    /// [`TimelineError::BadArgument`] when the step has fewer arguments than its mapping shows.
+    pub fn shown(
+        &self,
+        domain: &Domain<'_>,
+        step: &Step,
+    ) -> Result<Option<(u8, Vec<ObjectId, MAX_ARITY>)>, TimelineError> {
+        let Some(name) = domain.actions.name(usize::from(step.action)) else { return Ok(None) };
+        let Some(index) = self.entries.iter().position(|e| e.action.eq_ignore_ascii_case(name)) else {
+            return Ok(None);
+        };
+        let Some(entry) = self.entries.get(index) else { return Ok(None) };
+        let mut args = Vec::new();
+        for &a in &entry.args {
+            let o = step.args.get(usize::from(a)).ok_or(TimelineError::BadArgument { line: entry.line })?;
+            args.push(*o).map_err(|_| TimelineError::LimitReached(Limit::Arity))?;
+        }
+        let index = u8::try_from(index).map_err(|_| TimelineError::LimitReached(Limit::TimelineEntries))?;
+        Ok(Some((index, args)))
+    }
+
     /// Checks every mapped action against `domain`: it exists, and shows only parameters it has.
     ///
     /// # Errors
@@ -166,19 +190,10 @@ pub fn tokens(
 ) -> Result<(), TimelineError> {
     out.clear();
     for (i, step) in plan.steps.iter().enumerate() {
-        let Some(name) = domain.actions.name(usize::from(step.action)) else { continue };
-        let Some(index) = mapping.entries.iter().position(|e| e.action.eq_ignore_ascii_case(name)) else {
-            continue;
-        };
-        let Some(entry) = mapping.entries.get(index) else { continue };
-        let mut args = Vec::new();
-        for &a in &entry.args {
-            let o = step.args.get(usize::from(a)).ok_or(TimelineError::BadArgument { line: entry.line })?;
-            args.push(*o).map_err(|_| TimelineError::LimitReached(Limit::Arity))?;
-        }
+        let Some((entry, args)) = mapping.shown(domain, step)? else { continue };
         let token = Token {
             step: u16::try_from(i).map_err(|_| TimelineError::LimitReached(Limit::PlanSteps))?,
-            entry: u8::try_from(index).map_err(|_| TimelineError::LimitReached(Limit::TimelineEntries))?,
+            entry,
             args,
             window: flexible.window(stn, i)?,
         };

@@ -23,7 +23,7 @@ use crate::mission::{PlanRecord, Station};
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::{Event, Tick};
 use gotcha_core::limits::MAX_TC_FILE;
-use gotcha_core::tc::crc32;
+use gotcha_core::tc::trailer;
 use serde_json::{Map, Value, json};
 use std::collections::BTreeMap;
 use std::fs;
@@ -36,8 +36,8 @@ pub fn sealed(body: &str) -> String {
     if !text.is_empty() && !text.ends_with('\n') {
         text.push('\n');
     }
-    let crc = crc32(text.as_bytes());
-    text.push_str(&format!("CRC32 {crc:08X}\n"));
+    let trailer = trailer(text.as_bytes());
+    text.push_str(&format!("{trailer}\n"));
     text
 }
 

@@ -34,6 +34,10 @@ pub const AUTONOMY: &str = "Autonomy";
 /// The timeline whose `NoPlan` value lowers the autonomy (the Planning Reactor's).
 pub const MISSION: &str = "Mission";
 
+// A whole E4 file's goals are posted in one synchronisation, into the (then empty) outbox: all of them
+// fit, so an accepted file is never half posted.
+const _: () = assert!(crate::limits::MAX_TELECOMMANDS <= crate::limits::MAX_MESSAGES);
+
 /// Where the platform puts an uplinked file for the next tick: one file at a time.
 #[derive(Default)]
 pub struct Mailbox {
@@ -176,7 +180,10 @@ impl<'a> Commanding<'a> {
     fn issue(&mut self, cx: &mut Context<'_>, command: Command) -> Result<GoalId, ReactorError> {
         let mut arg: String<{ crate::limits::MAX_NAME }> = String::new();
         let (timeline, state) = match command {
-            Command::Init => ("PTU", "PointingTo"),
+            Command::Init => {
+                arg.push_str("h0-0").map_err(|_| Limit::Name)?;
+                ("PTU", "PointingTo")
+            }
             Command::Move { x, y } => {
                 write!(arg, "w{x}-{y}").map_err(|_| Limit::Name)?;
                 ("RobotBase", "GoingTo")
@@ -195,9 +202,6 @@ impl<'a> Commanding<'a> {
             }
             Command::Stop => ("RobotBase", "Stop"),
         };
-        if command == Command::Init {
-            arg.push_str("h0-0").map_err(|_| Limit::Name)?;
-        }
         let timeline = cx.timelines().find(timeline).ok_or(ReactorError::BadValue)?;
         let args: &[&str] = if arg.is_empty() { &[] } else { &[arg.as_str()] };
         let goal = Goal::new(timeline, Value::new(state, args)?, 10);

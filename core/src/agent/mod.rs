@@ -419,9 +419,10 @@ impl<'r> Agent<'r> {
     }
 
     fn context(&mut self, reactor: u8) -> (Context<'_>, Option<&mut Slot<'r>>) {
+        let now = self.time_of(self.tick);
         let cx = Context {
             tick: self.tick,
-            now: Time(i64::from(self.tick).saturating_mul(self.tick_length.0)),
+            now,
             tick_length: self.tick_length,
             reactor,
             timelines: &mut self.timelines,

@@ -267,12 +267,16 @@ impl<'a> PlanningReactor<'a> {
             cx.event(Event::Replanning { reason });
         }
         if self.phase == Phase::Executing {
-            for s in self.mem.steps.iter_mut().filter(|s| s.exec == Exec::Dispatched) {
-                // Sent but not started: the new plan decides again.
-                s.exec = Exec::Pending;
-            }
+            self.forget_dispatched();
         }
         self.phase = Phase::Waiting;
+    }
+
+    /// Steps sent but not started are as if never sent: whatever plans next decides again.
+    fn forget_dispatched(&mut self) {
+        for s in self.mem.steps.iter_mut().filter(|s| s.exec == Exec::Dispatched) {
+            s.exec = Exec::Pending;
+        }
     }
 
     fn running(&self) -> bool {
@@ -517,14 +521,13 @@ impl<'a> PlanningReactor<'a> {
         mem.steps.clear();
         for step in &mem.plan.steps {
             let mut exec = StepExec::default();
-            let name = self.domain.actions.name(usize::from(step.action)).unwrap_or_default();
-            if let Some(entry) = self.mapping.find(name) {
+            if let Ok(Some((index, args))) = self.mapping.shown(self.domain, step)
+                && let Some(entry) = self.mapping.entries.get(usize::from(index))
+            {
                 exec.timeline = cx.timelines().find(entry.timeline);
                 exec.value = Value::new(entry.state, &[]).unwrap_or_default();
-                for &a in &entry.args {
-                    let sym = step.args.get(usize::from(a)).and_then(|o| mem.objects.get(usize::from(o.0)));
-                    let name = sym.map_or("?", |&s| mem.world.name(s));
-                    let _ = super::value::Name::new(name).map(|n| exec.value.push(n));
+                for o in args {
+                    let _ = super::value::Name::new(mem.object_name(o)).map(|n| exec.value.push(n));
                 }
             }
             let _ = mem.steps.push(exec);
@@ -564,9 +567,7 @@ impl<'a> PlanningReactor<'a> {
         if timeline == self.autonomy {
             let autonomous = value.state.is("E4") || value.state.is("undefined");
             if !autonomous && self.phase != Phase::Suspended {
-                for s in self.mem.steps.iter_mut().filter(|s| s.exec == Exec::Dispatched) {
-                    s.exec = Exec::Pending;
-                }
+                self.forget_dispatched();
                 self.phase = Phase::Suspended;
             } else if autonomous && self.phase == Phase::Suspended {
                 // Back at E4: every goal is tried again, those no plan reached before included.
