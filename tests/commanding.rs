@@ -169,3 +169,18 @@ fn an_e4_file_hands_the_seed_goals_to_the_planning_reactor() {
     sent.sort();
     assert_eq!(sent, ["f1", "f2"]);
 }
+
+#[test]
+fn a_goal_on_a_timeline_the_rover_lacks_rejects_the_whole_file() {
+    let body = "TCFILE 5 E4\nGOAL Mission Communicating(f1, w4-5, h35-45) PRIORITY 10\nGOAL Drill Drilling(w1-1) PRIORITY 10\n";
+    let mut s = Scenario::seed();
+    s.goals.clear();
+    s.ticks = 20;
+    s.uplinks = vec![(1, sealed(body))];
+    let out = mission::run(&s, |_, _, _| {});
+    assert_eq!(rejections(&out), [(0, Reason::UnknownTimeline)]);
+    assert_eq!(accepted(&out), []);
+    // Not even the good first goal was posted.
+    assert!(!out.log.iter().any(|e| matches!(e.event, Event::GoalPosted { .. })));
+    assert!(out.commands.is_empty());
+}

@@ -266,11 +266,14 @@ pub enum Reason {
     NameTooLong = 13,
     /// A value with more arguments than [`crate::limits::MAX_VALUE_ARGS`].
     TooManyArguments = 14,
+    /// A goal or trigger on a timeline the controller does not have (checked on board once the file is
+    /// decoded, against the agent's timelines; line 0: the file).
+    UnknownTimeline = 15,
 }
 
 impl Reason {
     /// Every reason, in id order.
-    pub const ALL: [Reason; 14] = [
+    pub const ALL: [Reason; 15] = [
         Reason::MissingTrailer,
         Reason::BadCrc,
         Reason::BadHeader,
@@ -285,6 +288,7 @@ impl Reason {
         Reason::TooManyCommands,
         Reason::NameTooLong,
         Reason::TooManyArguments,
+        Reason::UnknownTimeline,
     ];
 
     /// The telemetry id.
@@ -318,6 +322,7 @@ impl Reason {
             Reason::TooManyCommands => "too many telecommands",
             Reason::NameTooLong => "name too long",
             Reason::TooManyArguments => "value with too many arguments",
+            Reason::UnknownTimeline => "goal or trigger on a timeline the controller does not have",
         }
     }
 }

@@ -137,11 +137,21 @@ impl<'a> Commanding<'a> {
         };
         drop(mailbox);
         let (sequence, kind) = accepted;
-        // Room for the whole file first: it runs whole or not at all.
+        // What only the agent can check, before anything runs: the file runs whole or not at all.
         let items =
             self.staging.commands().iter().filter(|t| !matches!(t, Telecommand::Goal(_) | Telecommand::Level(_)));
-        if self.program.len() + items.count() > MAX_PROGRAM {
-            let reason = tc::Reason::TooManyCommands;
+        let unknown = self.staging.commands().iter().any(|t| match t {
+            Telecommand::Goal(g) => cx.timelines().find(g.timeline.as_str()).is_none(),
+            Telecommand::When { timeline, .. } => cx.timelines().find(timeline.as_str()).is_none(),
+            _ => false,
+        });
+        let reason = if unknown {
+            Some(tc::Reason::UnknownTimeline)
+        } else {
+            (self.program.len() + items.count() > MAX_PROGRAM).then_some(tc::Reason::TooManyCommands)
+        };
+        if let Some(reason) = reason {
+            self.staging.clear();
             cx.event(Event::TcRejected(tc::Rejection { line: 0, reason, sequence: Some(sequence) }));
             return Ok(());
         }
@@ -154,10 +164,7 @@ impl<'a> Commanding<'a> {
                 Telecommand::At { time, command } => Item::At(time, command),
                 Telecommand::When { timeline, value, command } => Item::When(timeline, value, command),
                 Telecommand::Goal(g) => {
-                    let Some(timeline) = cx.timelines().find(g.timeline.as_str()) else {
-                        cx.event(Event::CommandFailed { goal: GoalId(0) });
-                        continue;
-                    };
+                    let Some(timeline) = cx.timelines().find(g.timeline.as_str()) else { continue }; // checked above
                     let mut goal = Goal::new(timeline, g.value, g.priority);
                     if let Some(d) = g.deadline {
                         goal.end.1 = d;
