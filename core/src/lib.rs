@@ -2,7 +2,7 @@
 //!
 //! `no_std`, no allocator: every capacity is a constant of [`limits`], every failure a typed error.
 //! Pipeline: [`pddl`] (parse) -> [`ground`] into a [`task::Task`] -> [`plan`] (search, validate) ->
-//! [`flex`] (plan -> [`stn`]) -> [`timeline`] tokens -> the [`agent`]
+//! [`flex`] (plan -> [`stn`]) -> [`timeline`] tokens -> the [`agent`], whose timelines hold [`value`]s
 //! (T-REX tick loop, Planning Reactor, executive reactors over the [`port`] traits).
 #![no_std]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
@@ -22,6 +22,7 @@ pub mod task;
 pub mod tc;
 pub mod time;
 pub mod timeline;
+pub mod value;
 
 /// Types whose all-zero bit pattern is a valid, empty value (what `new()` returns, up to fields that
 /// `clear()` resets anyway). Large structures are then placed in zeroed memory (`.bss`, a buffer the C

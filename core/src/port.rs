@@ -2,9 +2,9 @@
 //! systems the Planning Reactor asks for numbers (external functions, paper section 4.6). The flight
 //! build implements them over its drivers (or the C ABI), the hosted simulation over a simulated rover.
 
-use crate::agent::Value;
 use crate::num::Fixed;
 use crate::time::Time;
+use crate::value::Value;
 
 /// One component of the functional layer behind one timeline (the base, the PTU, the camera, the radio).
 pub trait Device {

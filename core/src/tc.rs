@@ -107,10 +107,10 @@
 //! # Ok::<(), heapless::CapacityError>(())
 //! ```
 
-use crate::agent::value::{Name, Value, ValueError};
 use crate::limits::{Limit, MAX_TELECOMMANDS};
 use crate::num::Fixed;
 use crate::time::Time;
+use crate::value::{Name, Value, ValueError};
 use core::fmt::{self, Write};
 use heapless::{CapacityError, String, Vec};
 

@@ -13,14 +13,13 @@ use gotcha_core::agent::executive::Executive;
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::model::Model;
 use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanningMemory, PlanningReactor};
-use gotcha_core::agent::{
-    Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, Value,
-};
+use gotcha_core::agent::{Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::validate::Validator;
 use gotcha_core::tc::{self, Kind, Level, Staging, Telecommand};
 use gotcha_core::time::{Duration, Time};
 use gotcha_core::timeline::Mapping;
+use gotcha_core::value::Value;
 use std::cell::RefCell;
 use std::collections::VecDeque;
 use std::fmt::Write;

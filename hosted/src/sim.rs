@@ -4,10 +4,10 @@
 //! [`Device`] per timeline and [`ExternalFunctions`] (the path planner: A* on the map). Everything is a
 //! function of simulated time: deterministic.
 
-use gotcha_core::agent::Value;
 use gotcha_core::num::Fixed;
 use gotcha_core::port::{Device, DeviceError, ExternalFunctions};
 use gotcha_core::time::{Duration, Time};
+use gotcha_core::value::Value;
 use std::cell::RefCell;
 use std::collections::{BTreeMap, BTreeSet, BinaryHeap};
 use std::rc::Rc;

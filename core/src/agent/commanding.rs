@@ -20,11 +20,11 @@
 //! Planning Reactor then tries its goals again.
 
 use super::log::{Event, Feedback};
-use super::value::{Name, Value};
 use super::{Context, Goal, GoalId, Reactor, ReactorError, TimelineId};
 use crate::limits::{Limit, MAX_PROGRAM, MAX_TC_FILE};
 use crate::tc::{self, Command, Level, Staging, Telecommand};
 use crate::time::Time;
+use crate::value::{Name, Value};
 use core::cell::RefCell;
 use core::fmt::Write;
 use heapless::{String, Vec};

@@ -2,9 +2,9 @@
 //! receives into functional-layer commands through a [`Device`], and publishes what the device reports.
 
 use super::log::Feedback;
-use super::value::Value;
 use super::{Context, Goal, GoalId, Reactor, ReactorError, TimelineId};
 use crate::port::{Device, DeviceError};
+use crate::value::Value;
 
 /// The executive reactor of one timeline.
 pub struct Executive<'a> {

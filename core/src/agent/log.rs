@@ -1,11 +1,11 @@
 //! The agent's transaction log: every goal, feedback, dispatch, observation and plan change of every
 //! tick, in a fixed ring the host drains each tick (to print it, or to replay a run).
 
-use super::value::Value;
 use super::{GoalId, Tick, TimelineId};
 use crate::limits::MAX_LOG;
 use crate::num::Fixed;
 use crate::tc::{Kind, Level, Rejection};
+use crate::value::Value;
 use heapless::Deque;
 
 /// What happened to a goal. Every goal post gets `Accepted` or `Rejected`, then at most one of the rest.

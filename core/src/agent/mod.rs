@@ -21,15 +21,14 @@ pub mod executive;
 pub mod log;
 pub mod model;
 pub mod planning;
-pub mod value;
 pub mod world;
 
 use crate::limits::{Limit, MAX_MESSAGES, MAX_REACTORS, MAX_SUBSCRIPTIONS, MAX_TIMELINES};
 use crate::time::{Duration, Time};
+use crate::value::{Name, Value};
 use core::fmt;
 use heapless::Vec;
 pub use log::{Event, Feedback, Log, Replan};
-pub use value::{Name, Value};
 
 /// Agent ticks since start (tick 0 is the first).
 pub type Tick = u32;

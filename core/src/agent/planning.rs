@@ -10,7 +10,6 @@
 
 use super::log::{Event, Feedback, Replan};
 use super::model::Model;
-use super::value::Value;
 use super::world::{Ground, ProblemGoal, Sym, World, Written};
 use super::{Context, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
 use crate::dispatch::Dispatcher;
@@ -28,6 +27,7 @@ use crate::stn::{NEG_INFINITY, Point, Stn};
 use crate::task::{AT_END, AT_START, FactId, NumOp, Task};
 use crate::time::{Duration, Time};
 use crate::timeline::Mapping;
+use crate::value::Value;
 use heapless::{String, Vec};
 
 /// How the reactor deliberates and how much slack its plans get.
@@ -527,7 +527,7 @@ impl<'a> PlanningReactor<'a> {
                 exec.timeline = cx.timelines().find(entry.timeline);
                 exec.value = Value::new(entry.state, &[]).unwrap_or_default();
                 for o in args {
-                    let _ = super::value::Name::new(mem.object_name(o)).map(|n| exec.value.push(n));
+                    let _ = crate::value::Name::new(mem.object_name(o)).map(|n| exec.value.push(n));
                 }
             }
             let _ = mem.steps.push(exec);

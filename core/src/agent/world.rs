@@ -4,7 +4,6 @@
 //! preferences with penalty `max_time + 50 * priority`) and the metric.
 
 use super::model::{External, Model, Slot, Template};
-use super::value::Name;
 use crate::limits::{
     Limit, MAX_ARITY, MAX_OBJECTS, MAX_PROBLEM_TEXT, MAX_WORLD_FACTS, MAX_WORLD_OBJECTS, MAX_WORLD_TIMED,
     MAX_WORLD_VALUES,
@@ -14,6 +13,7 @@ use crate::pddl::ast::{FunctionId, ObjectId, PredicateId, TermKind, TypeId};
 use crate::pddl::{Domain, Problem};
 use crate::port::ExternalFunctions;
 use crate::time::Time;
+use crate::value::Name;
 use core::fmt::Write;
 use heapless::{String, Vec};
 

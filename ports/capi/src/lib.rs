@@ -48,12 +48,12 @@ pub mod text;
 
 use controller::{Access, Handle, LoadError, Setup, State, Texts};
 use core::ffi::{c_char, c_void};
-use gotcha_core::agent::value::ValueError;
-use gotcha_core::agent::{AgentError, Event, Goal, Value};
+use gotcha_core::agent::{AgentError, Event, Goal};
 use gotcha_core::limits::{Limit, MAX_TC_FILE};
 use gotcha_core::pddl::ErrorKind;
 use gotcha_core::tc::Level;
 use gotcha_core::time::{Duration, Time};
+use gotcha_core::value::{Value, ValueError};
 use text::{BadText, JsonLine};
 
 pub use controller::{GOTCHA_MEM_ALIGN, GOTCHA_MEM_SIZE, GOTCHA_MEM_WORDS, gotcha_mem};

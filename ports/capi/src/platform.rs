@@ -5,11 +5,11 @@
 use crate::text::CText;
 use core::cell::RefCell;
 use core::ffi::c_char;
-use gotcha_core::agent::Value;
 use gotcha_core::limits::{MAX_ARITY, MAX_REACTORS};
 use gotcha_core::num::Fixed;
 use gotcha_core::port::{Device, DeviceError, ExternalFunctions};
 use gotcha_core::time::Time;
+use gotcha_core::value::Value;
 
 /// `gotcha_platform_command` started the activity.
 pub const GOTCHA_COMMAND_ACCEPTED: u32 = 0;

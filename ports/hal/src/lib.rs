@@ -18,9 +18,9 @@
 use embedded_hal::delay::DelayNs;
 use embedded_hal::digital::OutputPin;
 use embedded_hal::pwm::SetDutyCycle;
-use gotcha_core::agent::Value;
 use gotcha_core::port::{Device, DeviceError};
 use gotcha_core::time::{Duration, Time};
+use gotcha_core::value::Value;
 
 /// `h35-45` -> (35, 45).
 fn heading(name: &str) -> Option<(i32, i32)> {
