@@ -17,9 +17,9 @@
 //!   domain: 128 parameters, conditions, effects and expression nodes, 512 terms (the rover domain uses
 //!   38, 14, 16, 7 and 52);
 //! - search: 256 nodes and 1024 open-list entries. The seed search (53 expanded, 296 generated) is
-//!   exhausted well within them and finds what the large profile finds; for four goals the open list
+//!   exhausted well within them and finds what the ground profile finds; for four goals the open list
 //!   fills after 120 expansions and the best plan so far stands (`Outcome::LimitReached`: the same metric
-//!   the large profile reaches there);
+//!   the ground profile reaches there);
 //! - plan and network: 24 plan steps and 40 time points (19 durative steps; 4 goals: 16 steps, 33
 //!   points), whose 8 N^2 distance matrix is 12.8 KiB; validator: 256 atoms and 128 fluents;
 //! - agent: a 32-entry log (the busiest tick of the seed mission logs 12), models of 16 rules and 32
@@ -27,158 +27,242 @@
 //!
 //! What no longer fits: the GOTCHA missions of five goals at once (`p01-g5`: 381 facts, 420 actions,
 //! `MAX_FACTS`), the IPC-2002 rovers instances 8 to 10 (`MAX_GROUND_ACTIONS`; 1 to 7 fit), the
-//! standalone `p00-seed` grid. The `large` feature is the ground profile: every benchmark file, including
+//! standalone `p00-seed` grid. The ground profile ([`Profile::Ground`], package `gotcha-core-ground`) holds every benchmark file, including
 //! the standalone `p00-seed` files that list a fully connected 49-waypoint grid (7074 initial facts and
 //! values); the hosted tools and the benchmark use it. Running out of any capacity is a [`Limit`] in a
 //! typed error, never a crash.
 
 use core::fmt;
 
-#[cfg(not(feature = "large"))]
-mod profile {
-    pub const TYPES: usize = 32;
-    pub const OBJECTS: usize = 64;
-    pub const PREDICATES: usize = 64;
-    pub const FUNCTIONS: usize = 32;
-    pub const ACTIONS: usize = 32;
-    pub const DOMAIN_PARAMS: usize = 128;
-    pub const DOMAIN_TERMS: usize = 512;
-    pub const CONDITIONS: usize = 128;
-    pub const EFFECTS: usize = 128;
-    pub const DOMAIN_EXPRS: usize = 128;
-    pub const INIT_FACTS: usize = 192;
-    pub const INIT_VALUES: usize = 128;
-    pub const TIMED_LITERALS: usize = 32;
-    pub const GOALS: usize = 32;
-    pub const PREFERENCES: usize = 16;
-    pub const PROBLEM_TERMS: usize = 1024;
-    pub const PROBLEM_EXPRS: usize = 64;
-    pub const FACTS: usize = 256;
-    pub const VARS: usize = 32;
-    pub const GROUND_ARGS: usize = 2048;
-    pub const GROUND_ACTIONS: usize = 256;
-    pub const TASK_LITS: usize = 2048;
-    pub const NUM_CONDITIONS: usize = 256;
-    pub const NUM_EFFECTS: usize = 256;
-    pub const LINEARS: usize = 128;
-    pub const LINEAR_TERMS: usize = 256;
-    pub const PLAN_STEPS: usize = 24;
-    pub const NODES: usize = 256;
-    pub const OPEN: usize = 1024;
-    pub const STATE_ATOMS: usize = 256;
-    pub const STATE_FLUENTS: usize = 128;
-    pub const TIME_POINTS: usize = 40;
-    pub const LOG: usize = 32;
-    pub const MODEL_RULES: usize = 16;
-    pub const MODEL_ATOMS: usize = 32;
-    pub const PROBLEM_TEXT: usize = 6144;
+/// Which capacities a build of the core has: the crate decides, never a feature. `gotcha-core` (this
+/// package, `core/`) is always the flight profile; `gotcha-core-ground` (`core/ground/`) compiles the same
+/// sources with the ground profile, selected by its build script (`cfg(gotcha_profile = "ground")`).
+///
+/// Why two packages rather than a cargo feature: features are unified across everything one cargo
+/// command builds, so a `large` feature asked for by the hosted tools silently gave the flight crates
+/// (`libgotcha.a`, the C ABI's tests) the ground profile in any workspace build. A build script's `cfg`
+/// belongs to its own package and cannot leak; the two profiles are two crates with distinct types, so a
+/// flight structure can never be handed to ground code or the other way round. (A profile type parameter
+/// would need `generic_const_exprs` for the heapless capacities.) The C ABI and the images assert the
+/// flight profile at compile time.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Profile {
+    /// Sized for the Planning Reactor's online problems on board (256 KiB of RAM).
+    Flight,
+    /// Sized for every benchmark file and the hosted tools (megabytes, on the heap).
+    Ground,
 }
 
-#[cfg(feature = "large")]
-mod profile {
-    pub const TYPES: usize = 64;
-    pub const OBJECTS: usize = 1024;
-    pub const PREDICATES: usize = 128;
-    pub const FUNCTIONS: usize = 64;
-    pub const ACTIONS: usize = 64;
-    pub const DOMAIN_PARAMS: usize = 512;
-    pub const DOMAIN_TERMS: usize = 2048;
-    pub const CONDITIONS: usize = 512;
-    pub const EFFECTS: usize = 512;
-    pub const DOMAIN_EXPRS: usize = 512;
-    pub const INIT_FACTS: usize = 8192;
-    pub const INIT_VALUES: usize = 8192;
-    pub const TIMED_LITERALS: usize = 256;
-    pub const GOALS: usize = 512;
-    pub const PREFERENCES: usize = 128;
-    pub const PROBLEM_TERMS: usize = 32768;
-    pub const PROBLEM_EXPRS: usize = 256;
-    pub const FACTS: usize = 16384;
-    pub const VARS: usize = 1024;
-    pub const GROUND_ARGS: usize = 65535;
-    pub const GROUND_ACTIONS: usize = 32768;
-    pub const TASK_LITS: usize = 65535;
-    pub const NUM_CONDITIONS: usize = 32768;
-    pub const NUM_EFFECTS: usize = 32768;
-    pub const LINEARS: usize = 16384;
-    pub const LINEAR_TERMS: usize = 32768;
-    pub const PLAN_STEPS: usize = 1024;
-    pub const NODES: usize = 1 << 20;
-    pub const OPEN: usize = 1 << 23;
-    pub const STATE_ATOMS: usize = 16384;
-    pub const STATE_FLUENTS: usize = 16384;
-    pub const TIME_POINTS: usize = 512;
-    pub const LOG: usize = 64;
-    pub const MODEL_RULES: usize = 32;
-    pub const MODEL_ATOMS: usize = 64;
-    pub const PROBLEM_TEXT: usize = 8192;
+impl Profile {
+    pub const fn name(self) -> &'static str {
+        match self {
+            Profile::Flight => "flight",
+            Profile::Ground => "ground",
+        }
+    }
 }
+
+/// The profile this build was compiled with.
+#[cfg(not(gotcha_profile = "ground"))]
+pub const PROFILE: Profile = Profile::Flight;
+/// The profile this build was compiled with.
+#[cfg(gotcha_profile = "ground")]
+pub const PROFILE: Profile = Profile::Ground;
+
+/// The capacities that differ between the profiles (the `MAX_` constants below document each).
+struct Capacities {
+    types: usize,
+    objects: usize,
+    predicates: usize,
+    functions: usize,
+    actions: usize,
+    domain_params: usize,
+    domain_terms: usize,
+    conditions: usize,
+    effects: usize,
+    domain_exprs: usize,
+    init_facts: usize,
+    init_values: usize,
+    timed_literals: usize,
+    goals: usize,
+    preferences: usize,
+    problem_terms: usize,
+    problem_exprs: usize,
+    facts: usize,
+    vars: usize,
+    ground_args: usize,
+    ground_actions: usize,
+    task_lits: usize,
+    num_conditions: usize,
+    num_effects: usize,
+    linears: usize,
+    linear_terms: usize,
+    plan_steps: usize,
+    nodes: usize,
+    open: usize,
+    state_atoms: usize,
+    state_fluents: usize,
+    time_points: usize,
+    log: usize,
+    model_rules: usize,
+    model_atoms: usize,
+    problem_text: usize,
+}
+
+/// The flight profile.
+const FLIGHT: Capacities = Capacities {
+    types: 32,
+    objects: 64,
+    predicates: 64,
+    functions: 32,
+    actions: 32,
+    domain_params: 128,
+    domain_terms: 512,
+    conditions: 128,
+    effects: 128,
+    domain_exprs: 128,
+    init_facts: 192,
+    init_values: 128,
+    timed_literals: 32,
+    goals: 32,
+    preferences: 16,
+    problem_terms: 1024,
+    problem_exprs: 64,
+    facts: 256,
+    vars: 32,
+    ground_args: 2048,
+    ground_actions: 256,
+    task_lits: 2048,
+    num_conditions: 256,
+    num_effects: 256,
+    linears: 128,
+    linear_terms: 256,
+    plan_steps: 24,
+    nodes: 256,
+    open: 1024,
+    state_atoms: 256,
+    state_fluents: 128,
+    time_points: 40,
+    log: 32,
+    model_rules: 16,
+    model_atoms: 32,
+    problem_text: 6144,
+};
+
+/// The ground profile.
+const GROUND: Capacities = Capacities {
+    types: 64,
+    objects: 1024,
+    predicates: 128,
+    functions: 64,
+    actions: 64,
+    domain_params: 512,
+    domain_terms: 2048,
+    conditions: 512,
+    effects: 512,
+    domain_exprs: 512,
+    init_facts: 8192,
+    init_values: 8192,
+    timed_literals: 256,
+    goals: 512,
+    preferences: 128,
+    problem_terms: 32768,
+    problem_exprs: 256,
+    facts: 16384,
+    vars: 1024,
+    ground_args: 65535,
+    ground_actions: 32768,
+    task_lits: 65535,
+    num_conditions: 32768,
+    num_effects: 32768,
+    linears: 16384,
+    linear_terms: 32768,
+    plan_steps: 1024,
+    nodes: 1 << 20,
+    open: 1 << 23,
+    state_atoms: 16384,
+    state_fluents: 16384,
+    time_points: 512,
+    log: 64,
+    model_rules: 32,
+    model_atoms: 64,
+    problem_text: 8192,
+};
+
+const CAPACITIES: Capacities = match PROFILE {
+    Profile::Flight => FLIGHT,
+    Profile::Ground => GROUND,
+};
 
 /// Declared types, `object` included.
-pub const MAX_TYPES: usize = profile::TYPES;
+pub const MAX_TYPES: usize = CAPACITIES.types;
 /// Domain constants plus problem objects.
-pub const MAX_OBJECTS: usize = profile::OBJECTS;
-pub const MAX_PREDICATES: usize = profile::PREDICATES;
-pub const MAX_FUNCTIONS: usize = profile::FUNCTIONS;
-pub const MAX_ACTIONS: usize = profile::ACTIONS;
+pub const MAX_OBJECTS: usize = CAPACITIES.objects;
+pub const MAX_PREDICATES: usize = CAPACITIES.predicates;
+pub const MAX_FUNCTIONS: usize = CAPACITIES.functions;
+pub const MAX_ACTIONS: usize = CAPACITIES.actions;
 /// Typed parameters of all predicates, functions and actions of a domain together.
-pub const MAX_DOMAIN_PARAMS: usize = profile::DOMAIN_PARAMS;
+pub const MAX_DOMAIN_PARAMS: usize = CAPACITIES.domain_params;
 /// Arguments of all atoms written in a domain.
-pub const MAX_DOMAIN_TERMS: usize = profile::DOMAIN_TERMS;
+pub const MAX_DOMAIN_TERMS: usize = CAPACITIES.domain_terms;
 /// Condition literals of all actions together.
-pub const MAX_CONDITIONS: usize = profile::CONDITIONS;
+pub const MAX_CONDITIONS: usize = CAPACITIES.conditions;
 /// Effects of all actions together.
-pub const MAX_EFFECTS: usize = profile::EFFECTS;
+pub const MAX_EFFECTS: usize = CAPACITIES.effects;
 /// Numeric expression nodes of a domain (durations, comparisons, effect values).
-pub const MAX_DOMAIN_EXPRS: usize = profile::DOMAIN_EXPRS;
+pub const MAX_DOMAIN_EXPRS: usize = CAPACITIES.domain_exprs;
 /// Initial facts of a problem.
-pub const MAX_INIT_FACTS: usize = profile::INIT_FACTS;
+pub const MAX_INIT_FACTS: usize = CAPACITIES.init_facts;
 /// Initial fluent values of a problem.
-pub const MAX_INIT_VALUES: usize = profile::INIT_VALUES;
-pub const MAX_TIMED_LITERALS: usize = profile::TIMED_LITERALS;
+pub const MAX_INIT_VALUES: usize = CAPACITIES.init_values;
+pub const MAX_TIMED_LITERALS: usize = CAPACITIES.timed_literals;
 /// Goal literals, hard and preferred.
-pub const MAX_GOALS: usize = profile::GOALS;
-pub const MAX_PREFERENCES: usize = profile::PREFERENCES;
+pub const MAX_GOALS: usize = CAPACITIES.goals;
+pub const MAX_PREFERENCES: usize = CAPACITIES.preferences;
 /// Arguments of all atoms written in a problem.
-pub const MAX_PROBLEM_TERMS: usize = profile::PROBLEM_TERMS;
+pub const MAX_PROBLEM_TERMS: usize = CAPACITIES.problem_terms;
 /// Numeric expression nodes of a problem (metric, numeric goals).
-pub const MAX_PROBLEM_EXPRS: usize = profile::PROBLEM_EXPRS;
+pub const MAX_PROBLEM_EXPRS: usize = CAPACITIES.problem_exprs;
 
 /// Ground facts (non-static atoms) of a task.
-pub const MAX_FACTS: usize = profile::FACTS;
+pub const MAX_FACTS: usize = CAPACITIES.facts;
 /// Numeric state variables (non-static ground fluents) of a task.
-pub const MAX_VARS: usize = profile::VARS;
+pub const MAX_VARS: usize = CAPACITIES.vars;
 /// Arguments of all ground facts, variables and actions of a task.
-pub const MAX_GROUND_ARGS: usize = profile::GROUND_ARGS;
-pub const MAX_GROUND_ACTIONS: usize = profile::GROUND_ACTIONS;
+pub const MAX_GROUND_ARGS: usize = CAPACITIES.ground_args;
+pub const MAX_GROUND_ACTIONS: usize = CAPACITIES.ground_actions;
 /// Fact literals of all ground actions' conditions and effects, goals and preferences.
-pub const MAX_TASK_LITS: usize = profile::TASK_LITS;
+pub const MAX_TASK_LITS: usize = CAPACITIES.task_lits;
 /// Ground numeric conditions of a task.
-pub const MAX_NUM_CONDITIONS: usize = profile::NUM_CONDITIONS;
+pub const MAX_NUM_CONDITIONS: usize = CAPACITIES.num_conditions;
 /// Ground numeric effects of a task.
-pub const MAX_NUM_EFFECTS: usize = profile::NUM_EFFECTS;
+pub const MAX_NUM_EFFECTS: usize = CAPACITIES.num_effects;
 /// Ground linear expressions (durations, conditions, effect values) of a task.
-pub const MAX_LINEARS: usize = profile::LINEARS;
+pub const MAX_LINEARS: usize = CAPACITIES.linears;
 /// `(variable, coefficient)` terms of all linear expressions of a task.
-pub const MAX_LINEAR_TERMS: usize = profile::LINEAR_TERMS;
+pub const MAX_LINEAR_TERMS: usize = CAPACITIES.linear_terms;
 
 /// Search nodes (each a few dozen bytes: parent, action, placement, hash); also the open list's size.
-pub const MAX_NODES: usize = profile::NODES;
+pub const MAX_NODES: usize = CAPACITIES.nodes;
 /// Open-list entries (a parent node and an action, 16 bytes each).
-pub const MAX_OPEN: usize = profile::OPEN;
+pub const MAX_OPEN: usize = CAPACITIES.open;
 /// Steps of a plan.
-pub const MAX_PLAN_STEPS: usize = profile::PLAN_STEPS;
+pub const MAX_PLAN_STEPS: usize = CAPACITIES.plan_steps;
 /// Ground atoms the plan validator tracks: the initial facts and every atom a happening adds.
-pub const MAX_STATE_ATOMS: usize = profile::STATE_ATOMS;
+pub const MAX_STATE_ATOMS: usize = CAPACITIES.state_atoms;
 /// Ground fluents the plan validator tracks: the initial values and every fluent an effect assigns.
-pub const MAX_STATE_FLUENTS: usize = profile::STATE_FLUENTS;
+pub const MAX_STATE_FLUENTS: usize = CAPACITIES.state_fluents;
 
 /// Time points of a simple temporal network, its origin included. The network stores an N x N distance
 /// matrix of `i64`, so it costs 8 N^2 bytes (32 KiB at 64, 2 MiB at 512) and a closure O(N^3) time.
-pub const MAX_TIME_POINTS: usize = profile::TIME_POINTS;
+pub const MAX_TIME_POINTS: usize = CAPACITIES.time_points;
 /// Accesses to facts and variables a flexible plan is built from (`crate::flex`): 16 per time point on
 /// average (a plan's steps have at most `MAX_TIME_POINTS - 1` points), plus the timed literals.
-pub const MAX_PLAN_ACCESSES: usize = 16 * MAX_TIME_POINTS + MAX_TIMED_LITERALS;
+pub const MAX_PLAN_ACCESSES: usize = plan_accesses(MAX_TIME_POINTS, MAX_TIMED_LITERALS);
+
+const fn plan_accesses(time_points: usize, timed_literals: usize) -> usize {
+    16 * time_points + timed_literals
+}
 /// Lines of a timeline mapping (`crate::timeline`): actions mapped to a timeline and state.
 pub const MAX_TIMELINE_ENTRIES: usize = MAX_ACTIONS;
 
@@ -200,7 +284,7 @@ pub const MAX_NAME: usize = 15;
 /// Arguments of a timeline value: `Communicating(f1, w4-5, h35-45)`.
 pub const MAX_VALUE_ARGS: usize = 4;
 /// Entries of the agent's transaction log, a ring the host drains every tick.
-pub const MAX_LOG: usize = profile::LOG;
+pub const MAX_LOG: usize = CAPACITIES.log;
 /// Goals the Planning Reactor keeps at once, pending and in the plan.
 pub const MAX_BOOK_GOALS: usize = 16;
 /// Objects the Planning Reactor's world knows (every waypoint, heading and file it has seen).
@@ -212,15 +296,15 @@ pub const MAX_WORLD_VALUES: usize = 64;
 /// Timed facts of the world (communication windows), at absolute times.
 pub const MAX_WORLD_TIMED: usize = 16;
 /// Lines of a domain's Planning Reactor model (`crate::agent::model`).
-pub const MAX_MODEL_RULES: usize = profile::MODEL_RULES;
+pub const MAX_MODEL_RULES: usize = CAPACITIES.model_rules;
 /// Atoms of all rules of a model together.
-pub const MAX_MODEL_ATOMS: usize = profile::MODEL_ATOMS;
+pub const MAX_MODEL_ATOMS: usize = CAPACITIES.model_atoms;
 /// Bytes of an uplinked telecommand file waiting for the next tick.
 pub const MAX_TC_FILE: usize = 4096;
 /// Telecommands waiting to run: E1 sequences, the E2 schedule, armed E3 procedures.
 pub const MAX_PROGRAM: usize = 32;
 /// Bytes of a generated PDDL problem (the seed mission's is about 2 KB).
-pub const MAX_PROBLEM_TEXT: usize = profile::PROBLEM_TEXT;
+pub const MAX_PROBLEM_TEXT: usize = CAPACITIES.problem_text;
 /// Telecommands of one telecommand file (`crate::tc`): each command, time-tagged command, command of an
 /// event procedure, goal or level line takes one.
 pub const MAX_TELECOMMANDS: usize = 32;
@@ -346,41 +430,46 @@ impl Limit {
 
     /// The capacity in the profile this build was compiled with.
     pub const fn capacity(self) -> usize {
+        self.capacity_in(&CAPACITIES)
+    }
+
+    /// The capacity in a profile: the profile's own value, or the constant every profile shares.
+    const fn capacity_in(self, c: &Capacities) -> usize {
         match self {
-            Limit::Types => MAX_TYPES,
-            Limit::Objects => MAX_OBJECTS,
-            Limit::Predicates => MAX_PREDICATES,
-            Limit::Functions => MAX_FUNCTIONS,
-            Limit::Actions => MAX_ACTIONS,
-            Limit::DomainParams => MAX_DOMAIN_PARAMS,
-            Limit::DomainTerms => MAX_DOMAIN_TERMS,
-            Limit::Conditions => MAX_CONDITIONS,
-            Limit::Effects => MAX_EFFECTS,
-            Limit::DomainExprs => MAX_DOMAIN_EXPRS,
-            Limit::InitFacts => MAX_INIT_FACTS,
-            Limit::InitValues => MAX_INIT_VALUES,
-            Limit::TimedLiterals => MAX_TIMED_LITERALS,
-            Limit::Goals => MAX_GOALS,
-            Limit::Preferences => MAX_PREFERENCES,
-            Limit::ProblemTerms => MAX_PROBLEM_TERMS,
-            Limit::ProblemExprs => MAX_PROBLEM_EXPRS,
-            Limit::Facts => MAX_FACTS,
-            Limit::Vars => MAX_VARS,
-            Limit::GroundArgs => MAX_GROUND_ARGS,
-            Limit::GroundActions => MAX_GROUND_ACTIONS,
-            Limit::TaskLits => MAX_TASK_LITS,
-            Limit::NumConditions => MAX_NUM_CONDITIONS,
-            Limit::NumEffects => MAX_NUM_EFFECTS,
-            Limit::Linears => MAX_LINEARS,
-            Limit::LinearTerms => MAX_LINEAR_TERMS,
-            Limit::PlanSteps => MAX_PLAN_STEPS,
-            Limit::StateAtoms => MAX_STATE_ATOMS,
-            Limit::StateFluents => MAX_STATE_FLUENTS,
-            Limit::TimePoints => MAX_TIME_POINTS,
-            Limit::PlanAccesses => MAX_PLAN_ACCESSES,
-            Limit::TimelineEntries => MAX_TIMELINE_ENTRIES,
-            Limit::Nodes => MAX_NODES,
-            Limit::Open => MAX_OPEN,
+            Limit::Types => c.types,
+            Limit::Objects => c.objects,
+            Limit::Predicates => c.predicates,
+            Limit::Functions => c.functions,
+            Limit::Actions => c.actions,
+            Limit::DomainParams => c.domain_params,
+            Limit::DomainTerms => c.domain_terms,
+            Limit::Conditions => c.conditions,
+            Limit::Effects => c.effects,
+            Limit::DomainExprs => c.domain_exprs,
+            Limit::InitFacts => c.init_facts,
+            Limit::InitValues => c.init_values,
+            Limit::TimedLiterals => c.timed_literals,
+            Limit::Goals => c.goals,
+            Limit::Preferences => c.preferences,
+            Limit::ProblemTerms => c.problem_terms,
+            Limit::ProblemExprs => c.problem_exprs,
+            Limit::Facts => c.facts,
+            Limit::Vars => c.vars,
+            Limit::GroundArgs => c.ground_args,
+            Limit::GroundActions => c.ground_actions,
+            Limit::TaskLits => c.task_lits,
+            Limit::NumConditions => c.num_conditions,
+            Limit::NumEffects => c.num_effects,
+            Limit::Linears => c.linears,
+            Limit::LinearTerms => c.linear_terms,
+            Limit::PlanSteps => c.plan_steps,
+            Limit::StateAtoms => c.state_atoms,
+            Limit::StateFluents => c.state_fluents,
+            Limit::TimePoints => c.time_points,
+            Limit::PlanAccesses => plan_accesses(c.time_points, c.timed_literals),
+            Limit::TimelineEntries => c.actions,
+            Limit::Nodes => c.nodes,
+            Limit::Open => c.open,
             Limit::Arity => MAX_ARITY,
             Limit::Depth => MAX_DEPTH,
             Limit::Timelines => MAX_TIMELINES,
@@ -394,9 +483,9 @@ impl Limit {
             Limit::WorldFacts => MAX_WORLD_FACTS,
             Limit::WorldValues => MAX_WORLD_VALUES,
             Limit::WorldTimed => MAX_WORLD_TIMED,
-            Limit::ModelRules => MAX_MODEL_RULES,
-            Limit::ModelAtoms => MAX_MODEL_ATOMS,
-            Limit::ProblemText => MAX_PROBLEM_TEXT,
+            Limit::ModelRules => c.model_rules,
+            Limit::ModelAtoms => c.model_atoms,
+            Limit::ProblemText => c.problem_text,
             Limit::TcFile => MAX_TC_FILE,
             Limit::Program => MAX_PROGRAM,
             Limit::Telecommands => MAX_TELECOMMANDS,
@@ -404,9 +493,23 @@ impl Limit {
     }
 }
 
+/// The limit, its value in this build and what lifts it: `MAX_FACTS = 256 (flight profile; the ground
+/// profile of gotcha-core-ground, which the hosted tools use, holds 16384)`, `MAX_ARITY = 8 (every
+/// profile; raise it in core/src/limits.rs)`.
 impl fmt::Display for Limit {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {}", self.name(), self.capacity())
+        let (flight, ground) = (self.capacity_in(&FLIGHT), self.capacity_in(&GROUND));
+        write!(f, "{} = {} (", self.name(), self.capacity())?;
+        match PROFILE {
+            _ if flight == ground => f.write_str("every profile; raise it in core/src/limits.rs)"),
+            Profile::Flight => {
+                write!(
+                    f,
+                    "flight profile; the ground profile of gotcha-core-ground, which the hosted tools use, holds {ground})"
+                )
+            }
+            Profile::Ground => f.write_str("ground profile; raise it in core/src/limits.rs)"),
+        }
     }
 }
 

@@ -25,7 +25,7 @@
 //! | profile | N | matrix | `size_of::<Stn>()` (x86_64) | closure, chain / dense | `tighten` |
 //! |---|---:|---:|---:|---:|---:|
 //! | default (flight) | 64 | 32 KiB | 33 936 | 0.03 ms / 0.26 ms | 6 us |
-//! | `large` (ground) | 512 | 2 MiB | 2 106 384 | 1.6 ms / 55-70 ms | 0.25 ms |
+//! | ground | 512 | 2 MiB | 2 106 384 | 1.6 ms / 55-70 ms | 0.25 ms |
 //!
 //! Times are an x86_64 host in release mode, from `closure_cost_at_capacity` in `core/tests/stn_props.rs`
 //! (`cargo test -p gotcha-core --release --test stn_props -- --nocapture closure_cost`): "chain" is a
@@ -692,9 +692,10 @@ mod tests {
             assert_eq!(stn.add_point().unwrap(), Point(i as u16));
         }
         assert_eq!(stn.add_point(), Err(StnError::LimitReached(Limit::TimePoints)));
+        let profile = crate::limits::PROFILE.name();
         assert_eq!(
-            StnError::LimitReached(Limit::TimePoints).to_string(),
-            std::format!("capacity exceeded: MAX_TIME_POINTS = {MAX_TIME_POINTS}")
+            StnError::LimitReached(Limit::TimePoints).to_string().split(';').next(),
+            Some(std::format!("capacity exceeded: MAX_TIME_POINTS = {MAX_TIME_POINTS} ({profile} profile").as_str())
         );
         stn.add_constraint(Point(1), Point(2), s(3), s(3)).unwrap();
         stn.clear();

@@ -1194,7 +1194,12 @@ CRC32 351000F9
         rejected(&content, Level::E1, line, Reason::TooManyCommands);
         assert_eq!(Reason::TooManyCommands.limit(), Some(Limit::Telecommands));
         let shown = format!("{}", Rejection { line, reason: Reason::TooManyCommands, sequence: Some(11) });
-        assert_eq!(shown, format!("line {line}: too many telecommands (capacity exceeded: MAX_TELECOMMANDS = 32)"));
+        assert_eq!(
+            shown,
+            format!(
+                "line {line}: too many telecommands (capacity exceeded: MAX_TELECOMMANDS = 32 (every profile; raise it in core/src/limits.rs))"
+            )
+        );
     }
 
     #[test]

@@ -1,6 +1,5 @@
 //! Dispatching the seed mission's flexible plan: what is due, what an observation moves, and what a
 //! violated or missed bound looks like (the Planning Reactor's cues to re-plan).
-#![cfg(not(feature = "large"))]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 mod common;

@@ -1,6 +1,5 @@
 //! The flexible plan in the default (flight) profile: the seed mission's windows, and a plan too big for
 //! the network named by its limit.
-#![cfg(not(feature = "large"))]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 mod common;
@@ -38,5 +37,8 @@ fn the_seed_plan_has_a_movable_pointing_and_too_many_steps_name_the_limit() {
     }
     let err = flex::build(&task, &big, s(10_000), &mut stn, &mut scratch).unwrap_err();
     assert_eq!(err, FlexError::LimitReached(Limit::TimePoints));
-    assert_eq!(err.to_string(), format!("capacity exceeded: MAX_TIME_POINTS = {MAX_TIME_POINTS}"));
+    assert_eq!(
+        err.to_string(),
+        "capacity exceeded: MAX_TIME_POINTS = 40 (flight profile; the ground profile of gotcha-core-ground, which the hosted tools use, holds 512)"
+    );
 }

@@ -1,6 +1,5 @@
 //! memory-budget.md is the single source of truth for the size of every static structure.
-//! It is the default (flight) profile's budget: with `--features large` the test is compiled out.
-#![cfg(not(feature = "large"))]
+//! It is the flight profile's budget: this package (`gotcha-core`) is always built with it.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 use core::mem::size_of;

@@ -1,6 +1,5 @@
 //! The default (flight) profile holds what limits.rs promises (the on-board problems up to four goals at
 //! once, IPC-2002 rovers 1 to 7), and says which limit a bigger file hits.
-#![cfg(not(feature = "large"))]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 use gotcha_core::ground::{GroundError, Grounder};
@@ -71,7 +70,10 @@ fn the_full_seed_grid_needs_the_large_profile_and_says_which_limit() {
         panic!("expected a parse error")
     };
     assert_eq!(err.kind, ErrorKind::Capacity(Limit::InitValues));
-    assert_eq!(err.to_string(), "capacity exceeded: MAX_INIT_VALUES = 128");
+    assert_eq!(
+        err.to_string(),
+        "capacity exceeded: MAX_INIT_VALUES = 128 (flight profile; the ground profile of gotcha-core-ground, which the hosted tools use, holds 8192)"
+    );
 }
 
 /// The largest on-board problem the profile is sized for, four goals at once, plans within its search
@@ -90,7 +92,7 @@ fn four_goals_at_once_plan_in_the_default_profile() {
     let mut p = Box::new(Problem::new());
     p.parse(&psrc, &d).unwrap();
     let mut task = Box::new(Task::new());
-    Box::new(Grounder::new()).ground(&d, &p, &mut task).unwrap();
+    Grounder::new().ground(&d, &p, &mut task).unwrap();
     assert_eq!((task.facts.len(), task.actions.len()), (218, 240));
     let mut planner = Box::new(Planner::new());
     planner.start(&task).unwrap();

@@ -745,7 +745,7 @@ pub fn summary(rows: &[Row], time_limit: Duration, peers: bool) -> String {
     let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
     let _ = writeln!(
         s,
-        "  planner working memory, large profile (this build, Run::memory): {memory} bytes ({:.1} MiB)",
+        "  planner working memory, ground profile (this build, Run::memory): {memory} bytes ({:.1} MiB)",
         mib(memory as u64)
     );
     let _ = writeln!(

@@ -12,7 +12,7 @@ pub mod uplink;
 
 use gotcha_core::Zeroable;
 
-/// A core structure on the heap, empty, without building it on the stack first: the large profile's
+/// A core structure on the heap, empty, without building it on the stack first: the ground profile's
 /// pools are megabytes, more than a test thread's stack.
 pub fn boxed<T: Zeroable>() -> Box<T> {
     // SAFETY: `Zeroable` guarantees that all-zero memory is a valid, empty `T`.

@@ -1,5 +1,5 @@
 ; capacity: an n-ary + with 9 operands, more than MAX_ARITY (8)
-; expect: 12:8: error: capacity exceeded: MAX_ARITY = 8, found '+'
+; expect: 12:8: error: capacity exceeded: MAX_ARITY = 8 (every profile; raise it in core/src/limits.rs), found '+'
 (define (domain rover)
   (:requirements :strips :typing :fluents)
   (:types rover waypoint)

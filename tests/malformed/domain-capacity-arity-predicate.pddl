@@ -1,5 +1,5 @@
 ; capacity: a predicate with 9 parameters, more than MAX_ARITY (8)
-; expect: 8:58: error: capacity exceeded: MAX_ARITY = 8, found '?w8'
+; expect: 8:58: error: capacity exceeded: MAX_ARITY = 8 (every profile; raise it in core/src/limits.rs), found '?w8'
 (define (domain rover)
   (:requirements :strips :typing)
   (:types rover waypoint)

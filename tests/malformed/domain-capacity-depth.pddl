@@ -1,5 +1,5 @@
 ; capacity: a precondition nested deeper than MAX_DEPTH (24) levels of (and (and ...
-; expect: 12:127: error: capacity exceeded: MAX_DEPTH = 24, found '('
+; expect: 12:127: error: capacity exceeded: MAX_DEPTH = 24 (every profile; raise it in core/src/limits.rs), found '('
 (define (domain rover)
   (:requirements :strips :typing)
   (:types rover waypoint)

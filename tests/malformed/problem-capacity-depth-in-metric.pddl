@@ -1,6 +1,6 @@
 ; capacity: a metric expression nested deeper than MAX_DEPTH (24)
 ; domain: ok-domain.pddl
-; expect: 10:125: error: capacity exceeded: MAX_DEPTH = 24, found '('
+; expect: 10:125: error: capacity exceeded: MAX_DEPTH = 24 (every profile; raise it in core/src/limits.rs), found '('
 (define (problem rover-p01)
   (:domain rover)
   (:objects rover1 - rover wp1 - waypoint rock1 - objective)

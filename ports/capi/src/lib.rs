@@ -63,6 +63,9 @@ pub use platform::{
 };
 pub use telemetry::{GOTCHA_EVENT_LOAD_ERROR, GOTCHA_TELEMETRY_LINE};
 
+// libgotcha.a is flight software: it never links the ground capacities, whatever else is built with it.
+const _: () = assert!(matches!(gotcha_core::limits::PROFILE, gotcha_core::limits::Profile::Flight));
+
 /// What a provided function did. Numbered in bands, never reused: 0 ok, 1xx planning and execution
 /// outcome of a tick, 2xx resource limit, 3xx caller error, 4xx internal error.
 #[repr(u32)]

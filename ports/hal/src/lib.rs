@@ -22,6 +22,9 @@ use gotcha_core::port::{Device, DeviceError};
 use gotcha_core::time::{Duration, Time};
 use gotcha_core::value::Value;
 
+// Flight adapters over the flight core: never the ground capacities, whatever else the build holds.
+const _: () = assert!(matches!(gotcha_core::limits::PROFILE, gotcha_core::limits::Profile::Flight));
+
 /// `h35-45` -> (35, 45).
 fn heading(name: &str) -> Option<(i32, i32)> {
     let (a, b) = name.strip_prefix('h')?.split_once('-')?;
