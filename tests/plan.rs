@@ -25,19 +25,32 @@ struct Planned {
 
 /// Plans until the search ends (`first`: until the first plan), then validates.
 fn plan(domain: &str, problem: &str, first: bool) -> Option<Planned> {
+    search(domain, problem, first).ok()
+}
+
+/// How a search that found no plan ended (`None`: it ran out of time).
+fn no_plan(domain: &str, problem: &str) -> Option<Outcome> {
+    match search(domain, problem, false) {
+        Ok(r) => panic!("a plan where none was expected:\n{}", r.text),
+        Err(outcome) => outcome,
+    }
+}
+
+/// Plans as [`plan`] does; without a plan, how the search ended.
+fn search(domain: &str, problem: &str, first: bool) -> Result<Planned, Option<Outcome>> {
     let mut d = Box::new(Domain::new());
     d.parse(domain).unwrap();
     let mut p = Box::new(Problem::new());
     p.parse(problem, &d).unwrap();
     let options = Options { time_limit: Duration::from_secs(120), first, ..Options::default() };
     let run = planning::run(&d, &p, options).unwrap();
-    let (plan, metric) = run.best?;
+    let Some((plan, metric)) = run.best else { return Err(run.outcome) };
     let report = validate(&d, &p, &plan, &mut gotcha_hosted::boxed::<Validator>())
         .unwrap_or_else(|e| panic!("invalid plan: {}\n{}", e.display(&d, &p, &plan), plan.display(&d, &p)));
     // Without a :metric the planner minimises the makespan.
     assert_eq!(report.metric.unwrap_or(report.makespan.seconds()), metric, "the planner's metric is the validator's");
     let text = plan.display(&d, &p).to_string();
-    Some(Planned { text, plan, metric, outcome: run.outcome, violated: report.violated.len() })
+    Ok(Planned { text, plan, metric, outcome: run.outcome, violated: report.violated.len() })
 }
 
 /// Whether a validation result is a failure or a metric worse than `metric`.
@@ -135,7 +148,8 @@ fn a_window_too_short_makes_the_goal_unreachable() {
     let problem = "(define (problem p) (:domain window) (:objects f1 - file)
       (:init (at 150 (visible)) (at 160 (not (visible))))
       (:goal (sent f1)))";
-    assert!(plan(WINDOW_DOMAIN, problem, false).is_none());
+    // Proven: the search space is exhausted without a plan, not a timeout.
+    assert_eq!(no_plan(WINDOW_DOMAIN, problem), Some(Outcome::Unsolvable));
 }
 
 #[test]
@@ -153,7 +167,7 @@ fn a_soft_goal_the_battery_cannot_afford_is_dropped_and_the_hard_goal_kept() {
 #[test]
 fn a_hard_goal_the_battery_cannot_afford_has_no_plan() {
     let problem = read("domains/rover/seed.pddl").replace("(= (battery r1) 100)", "(= (battery r1) 8)");
-    assert!(plan(&read("domains/rover/domain.pddl"), &problem, false).is_none());
+    assert_eq!(no_plan(&read("domains/rover/domain.pddl"), &problem), Some(Outcome::Unsolvable));
 }
 
 /// Required concurrency: the fuse can only be mended by the light of a match, which burns 8 s.
