@@ -196,31 +196,35 @@ fn telemetry_with(s: &str) -> Vec<String> {
     LAYER.with(|l| l.borrow().telemetry.iter().filter(|t| t.2.contains(s)).map(|t| t.2.clone()).collect())
 }
 
-#[test]
-fn result_codes_are_unique_named_and_in_their_bands() {
-    for (i, r) in gotcha_result::ALL.iter().enumerate() {
-        assert!(gotcha_result::ALL.iter().skip(i + 1).all(|o| *o as u32 != *r as u32), "{r:?} reused");
-        // SAFETY: a static NUL-terminated string.
-        let name = unsafe { CStr::from_ptr(gotcha_result_name(*r as u32)) }.to_str().unwrap();
-        assert_eq!(name, r.name().to_str().unwrap());
-        let band = match r.band() {
-            0 => *r == gotcha_result::Ok,
-            1 => {
-                matches!(r, gotcha_result::NoPlan | gotcha_result::ReactorFailed | gotcha_result::PlanInvalid)
-                    || matches!(
-                        r,
-                        gotcha_result::TcRejected | gotcha_result::CommandFailed | gotcha_result::LatencyExceeded
-                    )
-            }
-            2 => name.contains("LIMIT") || name.contains("TOO_") || name.contains("FULL") || name.contains("LOST"),
-            3 | 4 => true,
-            _ => false,
-        };
-        assert!(band, "{name} is outside its band");
+/// The band each code belongs in, decided code by code: a new code does not compile until it is placed.
+fn band_of(r: gotcha_result) -> u32 {
+    use gotcha_result::*;
+    match r {
+        Ok => 0,
+        NoPlan | ReactorFailed | PlanInvalid | TcRejected | CommandFailed | LatencyExceeded => 1,
+        Limit | MailboxFull | TcFileTooLong | NameTooLong | TooManyArguments | DomainTooLarge | TooManyTimelines
+        | GoalQueueFull | ProblemTooLarge | TelemetryLost => 2,
+        NullPointer | BufferTooSmall | Misaligned | NotInitialised | NotLoaded | AlreadyLoaded | BadText
+        | BadDomain | BadInitialState | BadTimelines | BadModel | BadValue | UnknownTimeline | BadConfig
+        | Reentered => 3,
+        Internal | AgentInit => 4,
     }
+}
+
+#[test]
+fn result_codes_are_named_and_in_their_bands() {
+    for r in gotcha_result::ALL {
+        // SAFETY: a static NUL-terminated string.
+        let name = unsafe { CStr::from_ptr(gotcha_result_name(r as u32)) }.to_str().unwrap();
+        assert_eq!(name, r.name().to_str().unwrap());
+        assert_eq!(r.band(), band_of(r), "{name} is outside its band");
+        assert!(name.starts_with("GOTCHA_RESULT_"), "{name}");
+    }
+    // Every code is listed in ALL once (ALL is what gotcha_result_name and the header's table walk).
+    let codes: Vec<u32> = gotcha_result::ALL.iter().map(|r| *r as u32).collect();
+    assert!(codes.windows(2).all(|w| w[0] < w[1]), "ALL lists the codes in order, each once: {codes:?}");
     // SAFETY: a static NUL-terminated string.
     assert_eq!(unsafe { CStr::from_ptr(gotcha_result_name(999)) }, c"GOTCHA_RESULT_UNKNOWN");
-    assert_eq!(gotcha_result::ALL.iter().filter(|r| r.band() == 3).count(), 15);
 }
 
 #[test]
