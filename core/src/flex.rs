@@ -100,6 +100,7 @@ struct Access {
 
 /// The build's working memory, caller-owned: [`MAX_PLAN_ACCESSES`] accesses of 24 bytes (see
 /// `memory-budget.md`).
+#[derive(Debug)]
 pub struct FlexScratch {
     accesses: Vec<Access, MAX_PLAN_ACCESSES>,
 }

@@ -28,8 +28,11 @@ pub mod value;
 /// `clear()` resets anyway). Large structures are then placed in zeroed memory (`.bss`, a buffer the C
 /// caller provides, a zeroed heap block) instead of being built on a small stack and moved.
 ///
+/// `core/tests/zeroed.rs` checks, for every implementor and under Miri in CI, that the zeroed bytes are a
+/// valid value equal to the type's `Default` (which `heapless` does not promise for its containers).
+///
 /// # Safety
-/// Implementors guarantee that every field is an integer, a bool, an array of those, an enum for which
-/// discriminant 0 exists (so zero is *a* valid value, not necessarily `None`), or a heapless container
-/// (empty at length 0), recursively; no references.
+/// Implementors guarantee that every field is an integer, a bool, an array of those, a `repr(u8)` enum
+/// whose first variant is the empty state (an `Option`'s `None` may be any byte pattern), or a heapless
+/// container (empty at length 0), recursively; no references; and that `Default` is all zero bytes.
 pub unsafe trait Zeroable {}

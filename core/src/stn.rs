@@ -191,6 +191,7 @@ pub struct Tightened {
 }
 
 /// A simple temporal network of at most [`MAX_TIME_POINTS`] points. See the module documentation.
+#[derive(Debug)]
 pub struct Stn {
     /// `d[i][j]`: the tightest known upper bound on `t(j) - t(i)`, [`INF`] for none. Only the top-left
     /// `n x n` block is meaningful; [`Stn::add_point`] initialises a point's row and column.

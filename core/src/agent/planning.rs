@@ -133,6 +133,7 @@ impl Phase {
 }
 
 /// The reactor's large working memory, caller-owned (a `static`, a buffer, a zeroed heap block).
+#[derive(Debug, Default)]
 pub struct PlanningMemory {
     pub world: World,
     pub book: GoalBook,

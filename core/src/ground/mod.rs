@@ -43,6 +43,7 @@ const INIT_SLOTS: usize = (2 * MAX_INIT_FACTS).next_power_of_two();
 const VALUE_SLOTS: usize = (2 * MAX_INIT_VALUES).next_power_of_two();
 
 /// Grounding's working memory, reusable from one task to the next.
+#[derive(Debug)]
 pub struct Grounder {
     init_index: HashIndex<INIT_SLOTS>,
     value_index: HashIndex<VALUE_SLOTS>,

@@ -45,6 +45,7 @@ pub struct Estimate {
 }
 
 /// The heuristic's precomputed index and working memory.
+#[derive(Debug)]
 pub struct Heuristic {
     /// Actions having each fact as a relaxed precondition: `pre_actions[pre_start[f]..pre_start[f + 1]]`.
     pre_start: [u32; MAX_FACTS + 1],
@@ -91,6 +92,8 @@ fn relaxed_pre(task: &Task, a: ActionId) -> impl Iterator<Item = FactId> + '_ {
 }
 
 impl Heuristic {
+    /// No task's heuristic yet, all zero bytes (it lives in zeroed memory): `prepare` and `evaluate` set
+    /// what they read.
     pub const fn new() -> Self {
         Heuristic {
             pre_start: [0; MAX_FACTS + 1],
@@ -98,11 +101,11 @@ impl Heuristic {
             need: [0; MAX_GROUND_ACTIONS],
             numeric: Vec::new(),
             fixed_duration: [0; MAX_GROUND_ACTIONS],
-            time: [Time::MAX; NODES],
-            supporter: [NONE; NODES],
+            time: [Time::ZERO; NODES],
+            supporter: [0; NODES],
             waiters: Vec::new(),
             waiting: [0; MAX_GROUND_ACTIONS],
-            start: [Time::MAX; MAX_GROUND_ACTIONS],
+            start: [Time::ZERO; MAX_GROUND_ACTIONS],
             in_plan: [false; MAX_GROUND_ACTIONS],
             queue: BinaryHeap::new(),
             stack: Vec::new(),

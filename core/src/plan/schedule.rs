@@ -90,16 +90,18 @@ pub struct Placement {
 }
 
 impl State {
+    /// The state of no task, all zero bytes (the planner lives in zeroed memory); [`State::reset`] makes it
+    /// a task's initial state.
     pub const fn new() -> Self {
         State {
             on: [false; MAX_FACTS],
             timed: [false; MAX_FACTS],
-            changed: [INITIAL; MAX_FACTS],
-            window: [(INITIAL, INITIAL); MAX_FACTS],
-            read: [INITIAL; MAX_FACTS],
+            changed: [Time::ZERO; MAX_FACTS],
+            window: [(Time::ZERO, Time::ZERO); MAX_FACTS],
+            read: [Time::ZERO; MAX_FACTS],
             values: [None; MAX_VARS],
-            var_changed: [INITIAL; MAX_VARS],
-            var_read: [INITIAL; MAX_VARS],
+            var_changed: [Time::ZERO; MAX_VARS],
+            var_read: [Time::ZERO; MAX_VARS],
             makespan: Time::ZERO,
         }
     }

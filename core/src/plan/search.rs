@@ -72,7 +72,8 @@ pub enum Outcome {
     LimitReached(Limit),
 }
 
-/// The result of one [`Planner::step`].
+/// The result of one [`Planner::step`]. `repr(u8)`: a zeroed planner's record of it is `Searching`.
+#[repr(u8)]
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub enum Progress {
     /// More work remains; `step` again.
@@ -169,6 +170,16 @@ fn reordered(plan: &Solution, j: usize, to: Option<usize>) -> Vec<ActionId, MAX_
     out
 }
 
+/// Whether the local search on the best plan runs, and where. Not an `Option<Sweep>`: a zeroed planner
+/// (`Zeroable`) must be idle, and the all-zero bytes of a `repr(u8)` enum are its first variant, where
+/// an `Option`'s `None` may be any pattern the compiler picks (here a zeroed `Option<Sweep>` is `Some`).
+#[repr(u8)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Local {
+    Idle,
+    Sweeping(Sweep),
+}
+
 /// Where the local search on the best plan is.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 struct Sweep {
@@ -178,6 +189,7 @@ struct Sweep {
 }
 
 /// The planner's working memory: node pool, open list, duplicate table, state and heuristic.
+#[derive(Debug)]
 pub struct Planner {
     mode: Mode,
     nodes: Vec<Node, MAX_NODES>,
@@ -205,12 +217,12 @@ pub struct Planner {
     undo_to: u32,
     best: Option<Solution>,
     /// The local search on the best plan; `None` when the best plan is a local optimum.
-    sweep: Option<Sweep>,
+    sweep: Local,
     /// Work the local search may still do before the search's next expansion (negative: owed).
     local_credit: i64,
     /// Replays and heuristic evaluations the local search has made.
     local_work: u32,
-    finished: Option<Outcome>,
+    finished: Progress,
     pub expanded: u32,
     pub generated: u32,
 }
@@ -227,10 +239,11 @@ impl Default for Planner {
 }
 
 impl Planner {
-    /// An idle planner; `const` so that flight builds can place it in a `static`.
+    /// An idle planner, all zero bytes (so that it can be placed in zeroed memory: `Zeroable`); `start`
+    /// sets what a search begins with.
     pub const fn new() -> Self {
         Planner {
-            mode: Mode::HillClimbing(u32::MAX, 0),
+            mode: Mode::HillClimbing(0, 0),
             nodes: Vec::new(),
             open: BinaryHeap::new(),
             preferred: BinaryHeap::new(),
@@ -238,20 +251,20 @@ impl Planner {
             boost: 0,
             turn: false,
             restarted_at: 0,
-            best_estimate: u32::MAX,
+            best_estimate: 0,
             table: [0; TABLE],
             state: State::new(),
             journal: Journal::new(),
             heuristic: Heuristic::new(),
             successors: Successors::new(),
             path: Vec::new(),
-            loaded: NO_PARENT,
-            undo_to: NO_PARENT,
+            loaded: 0,
+            undo_to: 0,
             best: None,
-            sweep: None,
+            sweep: Local::Idle,
             local_credit: 0,
             local_work: 0,
-            finished: None,
+            finished: Progress::Searching,
             expanded: 0,
             generated: 0,
         }
@@ -263,9 +276,9 @@ impl Planner {
     /// The [`Limit`] a preparation step ran out of.
     pub fn start(&mut self, task: &Task) -> Result<(), Limit> {
         self.best = None;
-        self.sweep = None;
+        self.sweep = Local::Idle;
         self.local_credit = 0;
-        self.finished = None;
+        self.finished = Progress::Searching;
         self.expanded = 0;
         self.generated = 0;
         self.heuristic.prepare(task)?;
@@ -298,12 +311,12 @@ impl Planner {
     pub fn polish(&mut self, task: &Task) {
         // Each dropped step shortens the plan, so a plan of n steps takes at most n + 1 sweeps.
         for _ in 0..(MAX_PLAN_STEPS + 1) * (MAX_PLAN_STEPS + 1) {
-            if !matches!(self.sweep, Some(Sweep { next: Move::Drop(_), .. })) {
+            if !matches!(self.sweep, Local::Sweeping(Sweep { next: Move::Drop(_), .. })) {
                 break;
             }
             self.improve_once(task);
         }
-        self.sweep = None;
+        self.sweep = Local::Idle;
     }
 
     /// One move of the local search on the best plan, each a candidate replayed from the initial state
@@ -322,9 +335,9 @@ impl Planner {
     /// start again from the drops. Every accepted move makes the plan shorter or better, so the local
     /// search ends.
     fn improve_once(&mut self, task: &Task) {
-        let Some(Sweep { next, changed }) = self.sweep else { return };
+        let Local::Sweeping(Sweep { next, changed }) = self.sweep else { return };
         let Some(best) = &self.best else {
-            self.sweep = None;
+            self.sweep = Local::Idle;
             return;
         };
         let (n, metric) = (best.steps.len(), best.metric);
@@ -332,7 +345,7 @@ impl Planner {
             Move::Drop(at) if at < n => (reordered(best, at, None), Move::Drop(at + 1)),
             Move::Drop(_) => {
                 let next = if changed { Move::Drop(0) } else { Move::Reassign(0) };
-                self.sweep = Some(Sweep { next, changed: false });
+                self.sweep = Local::Sweeping(Sweep { next, changed: false });
                 return;
             }
             Move::Shift(j, k) => {
@@ -352,7 +365,7 @@ impl Planner {
                     (j, k) = if k < 2 * REORDER { (j, k + 1) } else { (j + 1, 1) };
                 }
                 let Some(to) = found else {
-                    self.sweep = None; // a local optimum
+                    self.sweep = Local::Idle; // a local optimum
                     return;
                 };
                 (reordered(best, j, Some(to)), Move::Shift(j, k + 1))
@@ -360,7 +373,7 @@ impl Planner {
             Move::Reassign(j) => {
                 // Only the steps that achieve a goal: what is left of their work the completion redoes.
                 let Some(j) = (j..n).find(|&j| best.steps.get(j).is_some_and(|&(a, _)| achieves_goal(task, a))) else {
-                    self.sweep = Some(Sweep { next: Move::Shift(0, 1), changed: false });
+                    self.sweep = Local::Sweeping(Sweep { next: Move::Shift(0, 1), changed: false });
                     return;
                 };
                 (reordered(best, j, None), Move::Reassign(j + 1))
@@ -377,7 +390,7 @@ impl Planner {
             Move::Shift(..) => self.replay(task, &candidate, Replay::Skip, (metric, tie)).0,
             Move::Reassign(_) => self.replay(task, &candidate, Replay::Reassign, (metric, tie)).0,
         };
-        self.sweep = Some(match (better, next) {
+        self.sweep = Local::Sweeping(match (better, next) {
             (Some(s), Move::Drop(_)) => {
                 self.best = Some(s);
                 Sweep { next, changed: true } // the same place again: it holds the next step now
@@ -521,14 +534,14 @@ impl Planner {
     /// Spends up to `budget` units of work: node expansions, and the local search's replays and
     /// heuristic evaluations (its last move may go over by the rest of its own cost).
     pub fn step(&mut self, task: &Task, budget: u32) -> Progress {
-        if let Some(outcome) = self.finished {
+        if let Progress::Done(outcome) = self.finished {
             return Progress::Done(outcome);
         }
         // Every iteration spends at least one unit: an expansion, or a replay or heuristic evaluation
         // of the local search.
         let mut left = budget;
         while left > 0 {
-            if self.sweep.is_some() && self.local_credit >= 0 {
+            if (self.sweep != Local::Idle) && self.local_credit >= 0 {
                 // The local search on the best plan gets as much work as the search: neither starves
                 // the other.
                 let before = self.local_work;
@@ -539,7 +552,7 @@ impl Planner {
                 continue;
             }
             left -= 1;
-            self.local_credit = if self.sweep.is_some() { self.local_credit + 1 } else { 0 };
+            self.local_credit = if (self.sweep != Local::Idle) { self.local_credit + 1 } else { 0 };
             let from_preferred = !self.preferred.is_empty() && (self.boost > 0 || self.turn);
             self.turn = !self.turn;
             let entry = if from_preferred {
@@ -606,7 +619,7 @@ impl Planner {
     }
 
     fn finish(&mut self, outcome: Outcome) -> Progress {
-        self.finished = Some(outcome);
+        self.finished = Progress::Done(outcome);
         Progress::Done(outcome)
     }
 
@@ -812,7 +825,7 @@ impl Planner {
         }
         sol.steps.reverse();
         self.best = Some(sol);
-        self.sweep = Some(Sweep { next: Move::Drop(0), changed: false });
+        self.sweep = Local::Sweeping(Sweep { next: Move::Drop(0), changed: false });
     }
 
     fn lookup(&self, hash: u64) -> Option<u32> {
@@ -851,6 +864,7 @@ impl Planner {
 
 /// Finds the actions worth testing in a state: those whose indexing condition is available (indexed
 /// once per task, see `first_condition`), and those without one.
+#[derive(Debug)]
 struct Successors {
     /// Actions by their first positive at-start fact: `by_fact[start[f]..start[f + 1]]`.
     start: [u32; crate::limits::MAX_FACTS + 1],

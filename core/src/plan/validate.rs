@@ -153,6 +153,7 @@ impl Key {
 
 /// Distinct keys, numbered in the order they were first seen. Keys are never removed: a deleted atom
 /// keeps its number and is marked false, so the index needs no tombstones.
+#[derive(Debug)]
 struct Interner<const N: usize, const SLOTS: usize> {
     keys: Vec<Key, N>,
     index: HashIndex<SLOTS>,
@@ -188,6 +189,7 @@ impl<const N: usize, const SLOTS: usize> Interner<N, SLOTS> {
 }
 
 /// The current state: which atoms are true and what each fluent is worth.
+#[derive(Debug)]
 struct State {
     atoms: Interner<MAX_STATE_ATOMS, ATOM_SLOTS>,
     truth: [bool; MAX_STATE_ATOMS],
@@ -266,6 +268,7 @@ struct Pending {
 }
 
 /// The validator's working memory, reusable from one plan to the next.
+#[derive(Debug)]
 pub struct Validator {
     state: State,
     happenings: Vec<Entry, MAX_HAPPENINGS>,
