@@ -541,7 +541,7 @@ impl Planner {
         // of the local search.
         let mut left = budget;
         while left > 0 {
-            if (self.sweep != Local::Idle) && self.local_credit >= 0 {
+            if self.sweep != Local::Idle && self.local_credit >= 0 {
                 // The local search on the best plan gets as much work as the search: neither starves
                 // the other.
                 let before = self.local_work;
@@ -552,7 +552,7 @@ impl Planner {
                 continue;
             }
             left -= 1;
-            self.local_credit = if (self.sweep != Local::Idle) { self.local_credit + 1 } else { 0 };
+            self.local_credit = if self.sweep != Local::Idle { self.local_credit + 1 } else { 0 };
             let from_preferred = !self.preferred.is_empty() && (self.boost > 0 || self.turn);
             self.turn = !self.turn;
             let entry = if from_preferred {
