@@ -1,62 +1,29 @@
 //! `gotcha`: the controller's ground and lab tool.
 
+use clap::{CommandFactory, Parser};
 use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, PddlError, Problem};
 use gotcha_core::task::Task;
+use gotcha_hosted::cli::{self, Cli, Command};
 use gotcha_hosted::{check, diagnostic, planning};
 use std::process::ExitCode;
 use std::time::Instant;
 
-const USAGE: &str = "usage:
-  gotcha check DOMAIN [PROBLEM]   parse PDDL and print a summary, or the error with its file:line:col
-  gotcha plan DOMAIN PROBLEM [--time-limit S] [--first] [--trace] [--timelines MAPFILE]
-                                  plan (improving the metric until S seconds, default 10, or stop at the
-                                  first plan) and print it in IPC format with its metric; with a mapping
-                                  (e.g. domains/rover/timelines.txt), also the flexible timeline plan
-  gotcha validate DOMAIN PROBLEM PLAN
-                                  check a plan in IPC format as VAL does (-t 0.001) and print its
-                                  makespan, metric and violated preferences, or why it is invalid
-  gotcha run [SCENARIO] [--uplink DIR] [--speed X] [--quiet]
-                                  run a scenario file (domains/rover/scenarios/*.toml; default the seed
-                                  mission: the paper's 7x7 grid, G1 hard, G2 soft) on the simulated rover,
-                                  printing its progress and each adopted plan; with DIR, take telecommand
-                                  files from DIR/inbox/ and downlink to DIR/downlink/, else write the
-                                  telemetry, plans and Gantt chart to target/gotcha-run/; X simulated
-                                  seconds per wall second (default: as fast as it goes, 10 with DIR)
-  gotcha bench [--time-limit S] [--bench DIR] [--only SUBSTRING] [--no-peers]
-                                  plan and validate every problem under DIR (default tests/bench) with S
-                                  seconds each (default 1), run Kairos too if installed, and print the
-                                  table and summary against PEERS.md";
-
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    match args.as_slice() {
-        ["check", domain] => run_check(domain, None),
-        ["check", domain, problem] => run_check(domain, Some(problem)),
-        ["plan", domain, problem, rest @ ..] => match plan_options(rest) {
-            Some((options, timelines)) => run_plan(domain, problem, options, timelines),
-            None => {
-                eprintln!("{USAGE}");
-                ExitCode::from(2)
+    match Cli::parse().command {
+        Command::Check { domain, problem } => run_check(&domain, problem.as_deref()),
+        Command::Plan(args) => run_plan(&args),
+        Command::Validate { domain, problem, plan } => run_validate(&domain, &problem, &plan),
+        Command::Run(args) => run_mission(&args),
+        Command::Bench(args) => gotcha_hosted::bench::run(&args),
+        Command::Completions { shell } => {
+            // Into a buffer first: clap_complete panics when its writer fails (`| head` closes the pipe).
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "gotcha", &mut script);
+            match std::io::Write::write_all(&mut std::io::stdout(), &script) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(_) => ExitCode::FAILURE,
             }
-        },
-        ["validate", domain, problem, plan] => run_validate(domain, problem, plan),
-        ["bench", rest @ ..] => gotcha_hosted::bench::main(rest),
-        ["run", rest @ ..] => match run_options(rest) {
-            Some(options) => run_mission(&options),
-            None => {
-                eprintln!("{USAGE}");
-                ExitCode::from(2)
-            }
-        },
-        ["help" | "--help" | "-h"] => {
-            println!("{USAGE}");
-            ExitCode::SUCCESS
-        }
-        _ => {
-            eprintln!("{USAGE}");
-            ExitCode::from(2)
         }
     }
 }
@@ -96,11 +63,11 @@ fn run_check(domain_path: &str, problem_path: Option<&str>) -> ExitCode {
     let elapsed = started.elapsed();
     print!("{}", check::summary(&domain, problem_path.map(|_| &*problem)));
     println!("parsed in {:.3} ms", elapsed.as_secs_f64() * 1e3);
-    if problem_path.is_some() {
+    if let Some(problem_path) = problem_path {
         let mut task: Box<Task> = gotcha_hosted::boxed();
         let started = Instant::now();
         if let Err(e) = gotcha_hosted::boxed::<Grounder>().ground(&domain, &problem, &mut task) {
-            eprintln!("grounding failed: {e:?}");
+            eprintln!("{problem_path}: {e}");
             return ExitCode::FAILURE;
         }
         let elapsed = started.elapsed();
@@ -108,25 +75,6 @@ fn run_check(domain_path: &str, problem_path: Option<&str>) -> ExitCode {
         println!("grounded in {:.3} ms", elapsed.as_secs_f64() * 1e3);
     }
     ExitCode::SUCCESS
-}
-
-fn plan_options<'a>(args: &[&'a str]) -> Option<(planning::Options, Option<&'a str>)> {
-    let mut options = planning::Options::default();
-    let mut timelines = None;
-    let mut rest = args.iter();
-    while let Some(&arg) = rest.next() {
-        match arg {
-            "--first" => options.first = true,
-            "--trace" => options.trace = true,
-            "--timelines" => timelines = Some(*rest.next()?),
-            "--time-limit" => {
-                let secs: f64 = rest.next()?.parse().ok().filter(|s: &f64| *s > 0.0)?;
-                options.time_limit = std::time::Duration::from_secs_f64(secs);
-            }
-            _ => return None,
-        }
-    }
-    Some((options, timelines))
 }
 
 /// Parses a domain and a problem, or renders the first error.
@@ -143,12 +91,14 @@ fn parse_pair<'s>(
     Ok((domain, problem))
 }
 
-fn run_plan(domain_path: &str, problem_path: &str, options: planning::Options, timelines: Option<&str>) -> ExitCode {
+fn run_plan(args: &cli::Plan) -> ExitCode {
+    use gotcha_core::plan::validate::Validator;
+    let (domain_path, problem_path) = (args.domain.as_str(), args.problem.as_str());
     let (domain_src, problem_src) = match (read(domain_path), read(problem_path)) {
         (Ok(d), Ok(p)) => (d, p),
         (Err(code), _) | (_, Err(code)) => return code,
     };
-    let mapping = match timelines.map(read).transpose() {
+    let mapping = match args.timelines.as_deref().map(read).transpose() {
         Ok(m) => m,
         Err(code) => return code,
     };
@@ -156,15 +106,21 @@ fn run_plan(domain_path: &str, problem_path: &str, options: planning::Options, t
         Ok(pair) => pair,
         Err(code) => return code,
     };
+    let options = planning::Options {
+        time_limit: args.time_limit,
+        first: args.first,
+        trace: args.trace,
+        ..planning::Options::default()
+    };
     let run = match planning::run(&domain, &problem, options) {
         Ok(run) => run,
         Err(e) => {
-            eprintln!("grounding failed: {e:?}");
+            eprintln!("{problem_path}: {e}");
             return ExitCode::FAILURE;
         }
     };
     let secs = |d: Option<std::time::Duration>| d.map_or("-".to_string(), |d| format!("{:.3}", d.as_secs_f64()));
-    let outcome = run.outcome.map_or("time limit".to_string(), |o| format!("{o:?}"));
+    let outcome = run.outcome.map_or("time limit".to_string(), |o| o.to_string());
     eprintln!(
         "; search: {outcome}, {} expanded, {} generated, first plan at {} s, best at {} s",
         run.expanded,
@@ -172,26 +128,29 @@ fn run_plan(domain_path: &str, problem_path: &str, options: planning::Options, t
         secs(run.first_at),
         secs(run.best_at)
     );
-    match &run.best {
-        Some((plan, metric)) => {
-            print!("{}", plan.display(&domain, &problem));
-            println!("; metric {metric}");
-            if let (Some(path), Some(text)) = (timelines, &mapping) {
-                match planning::timelines(&domain, &problem, &run, text) {
-                    Ok(tokens) => print!("{tokens}"),
-                    Err(e) => {
-                        eprintln!("{path}: {e}");
-                        return ExitCode::FAILURE;
-                    }
-                }
+    let Some((plan, metric)) = &run.best else {
+        println!("; no plan ({outcome})");
+        return ExitCode::FAILURE;
+    };
+    if let Err(why) = planning::validated(&domain, &problem, plan, &mut gotcha_hosted::boxed::<Validator>()) {
+        eprintln!(
+            "{problem_path}: the plan found fails validation, so it is not printed as a plan: {why}\nthe plan:\n{}",
+            plan.display(&domain, &problem)
+        );
+        return ExitCode::FAILURE;
+    }
+    print!("{}", plan.display(&domain, &problem));
+    println!("; metric {metric}");
+    if let (Some(path), Some(text)) = (&args.timelines, &mapping) {
+        match planning::timelines(&domain, &problem, &run, text) {
+            Ok(tokens) => print!("{tokens}"),
+            Err(e) => {
+                eprintln!("{path}: {e}");
+                return ExitCode::FAILURE;
             }
-            ExitCode::SUCCESS
-        }
-        None => {
-            println!("; no plan ({outcome})");
-            ExitCode::FAILURE
         }
     }
+    ExitCode::SUCCESS
 }
 
 fn run_validate(domain_path: &str, problem_path: &str, plan_path: &str) -> ExitCode {
@@ -229,30 +188,6 @@ fn run_validate(domain_path: &str, problem_path: &str, plan_path: &str) -> ExitC
             ExitCode::FAILURE
         }
     }
-}
-
-/// `gotcha run`'s arguments.
-#[derive(Default)]
-struct RunOptions<'a> {
-    scenario: Option<&'a str>,
-    uplink: Option<&'a str>,
-    speed: Option<f64>,
-    quiet: bool,
-}
-
-fn run_options<'a>(args: &[&'a str]) -> Option<RunOptions<'a>> {
-    let mut options = RunOptions::default();
-    let mut rest = args.iter();
-    while let Some(&arg) = rest.next() {
-        match arg {
-            "--quiet" => options.quiet = true,
-            "--uplink" => options.uplink = Some(*rest.next()?),
-            "--speed" => options.speed = Some(rest.next()?.parse().ok().filter(|s: &f64| *s > 0.0)?),
-            _ if arg.starts_with('-') || options.scenario.is_some() => return None,
-            _ => options.scenario = Some(arg),
-        }
-    }
-    Some(options)
 }
 
 /// The ground segment of `gotcha run`: the folders, the progress lines, the pace.
@@ -340,19 +275,19 @@ impl gotcha_hosted::mission::Station for Ground {
 
 /// `gotcha run`: a scenario on the simulated rover, its progress as it happens, then the goals' fate,
 /// what the ticks cost and where the outputs went. Exit status 0 iff the scenario's expectation is met.
-fn run_mission(options: &RunOptions<'_>) -> ExitCode {
+fn run_mission(options: &cli::Run) -> ExitCode {
     use gotcha_hosted::scenario::{self, Expect, Loaded};
     use gotcha_hosted::uplink::Link;
     use gotcha_hosted::{gantt, mission};
     use std::path::{Path, PathBuf};
-    let loaded = match options.scenario.map(|p| scenario::load(Path::new(p))).transpose() {
+    let loaded = match options.scenario.as_deref().map(|p| scenario::load(Path::new(p))).transpose() {
         Ok(loaded) => loaded.unwrap_or_else(Loaded::seed),
         Err(e) => {
             eprintln!("{e}");
             return ExitCode::from(2);
         }
     };
-    let dir = options.uplink.map(PathBuf::from).or_else(|| loaded.uplink.clone());
+    let dir = options.uplink.as_deref().map(PathBuf::from).or_else(|| loaded.uplink.clone());
     let link = match Link::open(dir.as_deref(), Path::new("target/gotcha-run")) {
         Ok(link) => link,
         Err(e) => {

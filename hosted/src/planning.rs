@@ -6,6 +6,7 @@ use gotcha_core::num::Fixed;
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::Plan;
 use gotcha_core::plan::search::{Outcome, Planner, Progress, Solution};
+use gotcha_core::plan::validate::{Validator, validate};
 use gotcha_core::task::Task;
 use std::time::{Duration, Instant};
 
@@ -106,6 +107,23 @@ pub fn run(domain: &Domain<'_>, problem: &Problem<'_>, options: Options) -> Resu
     Ok(run)
 }
 
+/// The independent validator's verdict on `plan` (`gotcha plan` and `gotcha bench` check every plan with it):
+/// its metric, the makespan when the problem has no `:metric`, or why the plan is invalid.
+///
+/// # Errors
+/// The validator's reason, naming the step and the condition.
+pub fn validated(
+    domain: &Domain<'_>,
+    problem: &Problem<'_>,
+    plan: &Plan,
+    scratch: &mut Validator,
+) -> Result<Fixed, String> {
+    match validate(domain, problem, plan, scratch) {
+        Ok(report) => Ok(report.metric.unwrap_or(report.makespan.seconds())),
+        Err(e) => Err(e.display(domain, problem, plan).to_string()),
+    }
+}
+
 /// The flexible timeline plan of a run's best solution, one line per token, sorted by timeline then
 /// earliest start: `Camera.TakingPicture(f2) start [70.000, 70.000] end [72.000, 72.000] duration [2.000, 2.000]`.
 /// The network's horizon is the plan's makespan; durations are the planned ones.
@@ -146,4 +164,38 @@ pub fn timelines(domain: &Domain<'_>, problem: &Problem<'_>, run: &Run, mapping:
         );
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    const DOMAIN: &str = "(define (domain lamp) (:requirements :durative-actions)
+  (:predicates (plugged) (lit))
+  (:durative-action switch-on :parameters () :duration (= ?duration 2)
+    :condition (at start (plugged)) :effect (at end (lit))))";
+    const PROBLEM: &str = "(define (problem p) (:domain lamp) (:init (plugged)) (:goal (lit)))";
+
+    #[test]
+    fn the_validator_accepts_the_plan_found_and_refuses_a_broken_one() {
+        let (mut domain, mut problem) = (Box::new(Domain::new()), Box::new(Problem::new()));
+        domain.parse(DOMAIN).unwrap();
+        problem.parse(PROBLEM, &domain).unwrap();
+        let mut scratch: Box<Validator> = boxed();
+        let run = run(&domain, &problem, Options { first: true, ..Options::default() }).unwrap();
+        let (plan, _) = run.best.as_ref().unwrap();
+        assert_eq!(plan.display(&domain, &problem).to_string(), "0.000: (switch-on) [2.000]\n");
+        assert_eq!(validated(&domain, &problem, plan, &mut scratch), Ok(Fixed::parse("2").unwrap()));
+        // Too short: the goal is not reached when the plan ends.
+        let empty = Plan::parse("", &domain, &problem).unwrap();
+        let why = validated(&domain, &problem, &empty, &mut scratch).unwrap_err();
+        assert!(why.contains("lit"), "{why}");
+        // Without (plugged) at the start of the step, its condition fails.
+        let text = PROBLEM.replace("(:init (plugged))", "(:init)");
+        let mut unplugged = Box::new(Problem::new());
+        unplugged.parse(&text, &domain).unwrap();
+        let why = validated(&domain, &unplugged, plan, &mut scratch).unwrap_err();
+        assert!(why.contains("plugged"), "{why}");
+    }
 }

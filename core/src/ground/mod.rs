@@ -39,6 +39,59 @@ impl From<Limit> for GroundError {
     }
 }
 
+impl core::fmt::Display for GroundError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            GroundError::LimitReached(limit) => match capacity_of(*limit) {
+                Some(what) => write!(f, "grounding stopped: the task has more {what} than the profile holds ({limit})"),
+                None => write!(f, "grounding stopped: the task does not fit the profile ({limit})"),
+            },
+            GroundError::NonLinear { schema } => write!(
+                f,
+                "grounding stopped: an expression of the domain's action number {} (in declaration order) \
+                 multiplies or divides by a numeric fluent that actions change; only linear expressions are supported",
+                u16::from(*schema) + 1
+            ),
+            GroundError::UnsupportedMetric => f.write_str(
+                "grounding stopped: the metric or a numeric goal uses something other than total-time, \
+                 is-violated and numbers, which the planner does not support",
+            ),
+            GroundError::Invalid(invalid) => {
+                let what = match invalid {
+                    task::Invalid::SpanOutOfRange => "a span reaches past the end of its pool",
+                    task::Invalid::IdOutOfRange => "an id refers past the end of its table",
+                    task::Invalid::NegativeEffect => "an add or delete list holds a negative literal",
+                    task::Invalid::UnsortedTimedLiterals => "the timed literals are not sorted by time",
+                    task::Invalid::DuplicateKey => "a fact or variable is listed twice",
+                };
+                write!(f, "grounding built an invalid task ({what}): a bug in the grounder")
+            }
+        }
+    }
+}
+
+/// What a capacity that grounding fills counts, for its error sentence.
+const fn capacity_of(limit: Limit) -> Option<&'static str> {
+    Some(match limit {
+        Limit::Facts => "ground facts",
+        Limit::Vars => "numeric state variables",
+        Limit::GroundActions => "ground actions",
+        Limit::GroundArgs => "arguments of ground actions",
+        Limit::TaskLits => "literals in ground conditions and effects",
+        Limit::NumConditions => "numeric conditions",
+        Limit::NumEffects => "numeric effects",
+        Limit::Linears => "linear expressions",
+        Limit::LinearTerms => "terms in linear expressions",
+        Limit::InitFacts => "initial facts",
+        Limit::InitValues => "initial values",
+        Limit::TimedLiterals => "timed literals",
+        Limit::Preferences => "preferences",
+        Limit::Conditions => "conditions in one action",
+        Limit::Arity => "arguments in one fluent",
+        _ => return None,
+    })
+}
+
 const INIT_SLOTS: usize = (2 * MAX_INIT_FACTS).next_power_of_two();
 const VALUE_SLOTS: usize = (2 * MAX_INIT_VALUES).next_power_of_two();
 

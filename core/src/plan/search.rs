@@ -72,6 +72,21 @@ pub enum Outcome {
     LimitReached(Limit),
 }
 
+impl core::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Outcome::Exhausted => f.write_str("search space exhausted"),
+            Outcome::Unsolvable => f.write_str("no plan exists: the hard goals are unreachable"),
+            Outcome::LimitReached(limit) => match limit {
+                Limit::Nodes => write!(f, "search stopped: more search nodes than the profile holds ({limit})"),
+                Limit::Open => write!(f, "search stopped: a longer open list than the profile holds ({limit})"),
+                Limit::PlanSteps => write!(f, "search stopped: a longer plan than the profile holds ({limit})"),
+                _ => write!(f, "search stopped: the search does not fit the profile ({limit})"),
+            },
+        }
+    }
+}
+
 /// The result of one [`Planner::step`].
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub enum Progress {
