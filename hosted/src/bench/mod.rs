@@ -2,13 +2,16 @@
 //!
 //! For each problem under the bench directory (`ipc2002/<suite>/domain.pddl` with
 //! `instances/instance-N.pddl`, and `gotcha/domain.pddl` with the problem files beside it) it parses, runs
-//! [`planning::run`] improving the metric until the time limit, and checks the best plan with the
-//! independent validator ([`validate`]): a plan the validator rejects counts as not solved and is reported
-//! on stderr with the reason and the plan. The metric shown is the validator's. Times include parsing
-//! (microseconds), so that they compare with a peer's process wall time.
+//! [`crate::planning::run`] improving the metric until the time limit, and checks the best plan with the
+//! independent validator ([`crate::planning::validated`]): a plan the validator rejects counts as not
+//! solved and is reported on stderr with the reason and the plan. The metric shown is the validator's. Times
+//! include parsing (microseconds), so that they compare with a peer's process wall time.
 //!
 //! With Kairos installed (`kairos` on `PATH`, or `.venv/bin/kairos`) each problem is then given to it as
 //! `PEERS.md` does (first plan, 60 s, one thread) and its plan goes through the same reader and validator.
+//!
+//! Its parts: [`problems`] finds and reads them, [`ours`] and [`kairos`] run the two planners, [`peers`]
+//! reads `PEERS.md`, [`report`] prints the table and the summary.
 
 mod kairos;
 mod ours;
