@@ -17,6 +17,7 @@ pub mod num;
 pub mod pddl;
 pub mod plan;
 pub mod port;
+pub mod sim;
 pub mod stn;
 pub mod task;
 pub mod tc;

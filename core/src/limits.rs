@@ -224,6 +224,15 @@ pub const MAX_PROBLEM_TEXT: usize = profile::PROBLEM_TEXT;
 /// Telecommands of one telecommand file (`crate::tc`): each command, time-tagged command, command of an
 /// event procedure, goal or level line takes one.
 pub const MAX_TELECOMMANDS: usize = 32;
+/// Cells along each side of the simulated rover's grid map (`crate::sim`): one row is a `u32` bitset.
+pub const MAX_MAP_SIDE: usize = 32;
+/// Communication visibility windows of the simulated rover (two timed facts each in the world).
+pub const MAX_SIM_WINDOWS: usize = 8;
+/// Faults injected into the simulated rover at once.
+pub const MAX_SIM_FAULTS: usize = 8;
+/// What the simulated rover did (commands, pictures, files sent) kept until the host drains it: a
+/// tick records at most a command and a stop per device, a picture and a file sent.
+pub const MAX_SIM_RECORDS: usize = 16;
 
 /// A capacity that can run out, named in errors.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -282,6 +291,9 @@ pub enum Limit {
     TcFile,
     Program,
     Telecommands,
+    MapSide,
+    SimWindows,
+    SimFaults,
 }
 
 impl Limit {
@@ -341,6 +353,9 @@ impl Limit {
             Limit::TcFile => "MAX_TC_FILE",
             Limit::Program => "MAX_PROGRAM",
             Limit::Telecommands => "MAX_TELECOMMANDS",
+            Limit::MapSide => "MAX_MAP_SIDE",
+            Limit::SimWindows => "MAX_SIM_WINDOWS",
+            Limit::SimFaults => "MAX_SIM_FAULTS",
         }
     }
 
@@ -400,6 +415,9 @@ impl Limit {
             Limit::TcFile => MAX_TC_FILE,
             Limit::Program => MAX_PROGRAM,
             Limit::Telecommands => MAX_TELECOMMANDS,
+            Limit::MapSide => MAX_MAP_SIDE,
+            Limit::SimWindows => MAX_SIM_WINDOWS,
+            Limit::SimFaults => MAX_SIM_FAULTS,
         }
     }
 }
@@ -437,3 +455,4 @@ const _: () = assert!(MAX_PLAN_STEPS <= u16::MAX as usize);
 const _: () = assert!(MAX_STATE_ATOMS < u16::MAX as usize);
 const _: () = assert!(MAX_STATE_FLUENTS < u16::MAX as usize);
 const _: () = assert!(MAX_TIME_POINTS < u16::MAX as usize);
+const _: () = assert!(MAX_MAP_SIDE <= u32::BITS as usize);

@@ -17,6 +17,7 @@
 //! [`AgentError`].
 
 pub mod commanding;
+pub mod controller;
 pub mod executive;
 pub mod log;
 pub mod model;
