@@ -8,7 +8,7 @@ use gotcha_core::agent::planning::Phase;
 use gotcha_core::agent::{Event, Feedback, GoalId, Replan};
 use gotcha_core::num::Fixed;
 use gotcha_hosted::mission::{self, Outcome, Scenario};
-use gotcha_hosted::sim::Fault;
+use gotcha_core::sim::Fault;
 
 fn run(scenario: &Scenario) -> Outcome {
     let out = mission::run(scenario, |_, _, _| {});
@@ -168,7 +168,9 @@ fn an_infeasible_hard_goal_is_reported_and_nothing_is_dispatched() {
 fn obstacles_lengthen_the_drives_the_path_planner_reports() {
     // A wall along x = 3 for y = 0..5 leaves one way east, through (3, 6).
     let mut s = Scenario::seed();
-    s.map.obstacles.extend((0..6).map(|y| (3, y)));
+    for y in 0..6 {
+        s.map.block((3, y));
+    }
     let out = run(&s);
     both_achieved(&out);
     let metric =

@@ -7,7 +7,6 @@ pub mod gantt;
 pub mod mission;
 pub mod planning;
 pub mod scenario;
-pub mod sim;
 pub mod uplink;
 
 use gotcha_core::Zeroable;

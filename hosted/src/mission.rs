@@ -1,5 +1,6 @@
 //! A mission on the simulated rover: the agent with the Planning Reactor, the five executive reactors
-//! over [`crate::sim`] (RobotBase, PTU, Camera, Communication, Power) and the Commanding reactor, ticked
+//! over [`gotcha_core::sim`] (RobotBase, PTU, Camera, Communication, Power) and the Commanding reactor,
+//! assembled by [`gotcha_core::agent::controller`] as on board, ticked
 //! once per simulated second, with goals posted and telecommand files uplinked at given ticks. A
 //! [`Station`] (the ground segment: [`crate::uplink`]'s folders, the `gotcha run` progress) can uplink
 //! more files and is told each tick's log entries and each adopted plan. Returns the whole transaction
@@ -7,18 +8,17 @@
 //! log's observations (T-REX's log player).
 
 use crate::boxed;
-use crate::sim::{Cell, DEVICES, Fault, Map, PathPlanner, Picture, Sim, SimDevice, waypoint};
-use gotcha_core::agent::commanding::{Commanding, Mailbox};
-use gotcha_core::agent::executive::Executive;
+use gotcha_core::agent::commanding::Mailbox;
+use gotcha_core::agent::controller::{self, Parsed, Reactors, Texts};
 use gotcha_core::agent::log::Entry;
-use gotcha_core::agent::model::Model;
-use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanningMemory, PlanningReactor};
+use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanningMemory};
 use gotcha_core::agent::{Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
-use gotcha_core::pddl::{Domain, Problem};
+use gotcha_core::limits::Limit;
+use gotcha_core::pddl::Domain;
 use gotcha_core::plan::validate::Validator;
+use gotcha_core::sim::{Cell, CellName, DEVICES, Fault, Map, PathPlanner, Record, Sim, SimDevice};
 use gotcha_core::tc::{self, Kind, Level, Staging, Telecommand};
 use gotcha_core::time::{Duration, Time};
-use gotcha_core::timeline::Mapping;
 use gotcha_core::value::Value;
 use std::cell::RefCell;
 use std::collections::VecDeque;
@@ -29,6 +29,14 @@ pub const DOMAIN: &str = include_str!("../../domains/rover/domain.pddl");
 pub const INITIAL: &str = include_str!("../../domains/rover/initial.pddl");
 pub const MAPPING: &str = include_str!("../../domains/rover/timelines.txt");
 pub const MODEL: &str = include_str!("../../domains/rover/reactor.txt");
+
+/// The rover's texts, with `initial` as the initial state.
+pub fn texts(initial: &str) -> Texts<'_> {
+    Texts { domain: DOMAIN, timelines: MAPPING, model: MODEL, initial }
+}
+
+/// A picture taken: its file, where the rover was, where the PTU pointed.
+pub type Picture = (String, Cell, Cell);
 
 /// One simulated second per tick.
 pub const TICK: Duration = Duration(1_000_000);
@@ -81,7 +89,7 @@ impl Scenario {
             deadline: None,
         };
         Scenario {
-            map: Map::open(7, 7),
+            map: Map::open(7, 7).expect("a 7x7 grid fits MAX_MAP_SIDE"),
             start: (0, 0),
             battery: 100,
             windows: Vec::new(),
@@ -104,7 +112,7 @@ impl Scenario {
             return text.clone();
         }
         let battery = format!("(= (battery r1) {})", self.battery);
-        let mut text = INITIAL.replace("w0-0", &waypoint(self.start)).replace("(= (battery r1) 100)", &battery);
+        let mut text = INITIAL.replace("w0-0", &CellName('w', self.start).to_string()).replace("(= (battery r1) 100)", &battery);
         if !self.windows.is_empty() {
             let mut comm = String::new();
             for &(start, end) in &self.windows {
@@ -118,6 +126,22 @@ impl Scenario {
             text = text.replace(" (comm_visible)\n", &format!("{comm}\n"));
         }
         text
+    }
+
+    /// The simulated rover of the scenario: its map, start, battery, windows and faults.
+    ///
+    /// # Errors
+    /// A capacity of the simulated rover ([`Limit::SimWindows`], [`Limit::SimFaults`]).
+    pub fn rover(&self) -> Result<Sim, Limit> {
+        let mut sim = Sim::new(self.map.clone(), self.battery);
+        sim.at = self.start;
+        for &(start, end) in &self.windows {
+            sim.add_window(start, end)?;
+        }
+        for &fault in &self.faults {
+            sim.add_fault(fault)?;
+        }
+        Ok(sim)
     }
 }
 
@@ -238,42 +262,6 @@ impl Outcome {
     }
 }
 
-/// The rover domain, its mapping and model, parsed (they borrow the texts above).
-pub struct Rover {
-    pub domain: Box<Domain<'static>>,
-    pub mapping: Mapping<'static>,
-    pub model: Model<'static>,
-}
-
-impl Rover {
-    /// # Panics
-    /// Never with the checked-in files (the tests parse them).
-    pub fn load() -> Rover {
-        let mut domain: Box<Domain<'static>> = Box::default();
-        domain.parse(DOMAIN).expect("domains/rover/domain.pddl parses");
-        let mapping = Mapping::parse(MAPPING).expect("domains/rover/timelines.txt parses");
-        let model = Model::parse(MODEL, &domain).expect("domains/rover/reactor.txt parses");
-        Rover { domain, mapping, model }
-    }
-
-    /// A Planning Reactor for the rover whose world starts as `initial`.
-    ///
-    /// # Panics
-    /// If the initial problem does not parse or its world does not fit.
-    pub fn reactor<'a>(
-        &'a self,
-        initial: &str,
-        paths: &'a mut dyn gotcha_core::port::ExternalFunctions,
-        mem: &'a mut PlanningMemory,
-        config: Config,
-    ) -> PlanningReactor<'a> {
-        let mut problem: Box<Problem> = Box::default();
-        problem.parse(initial, &self.domain).expect("the initial problem parses");
-        let (domain, mapping, model) = (&*self.domain, &self.mapping, &self.model);
-        PlanningReactor::new(domain, mapping, model, paths, mem, &problem, config).expect("the initial world fits")
-    }
-}
-
 fn goal_of(mission: TimelineId, g: &GoalAt) -> Goal {
     let value = Value::new("Communicating", &[&g.file, &g.waypoint, &g.heading]).unwrap_or_default();
     let mut goal = Goal::new(mission, value, g.priority);
@@ -297,36 +285,26 @@ pub fn run(scenario: &Scenario, each_tick: impl FnMut(Tick, &[Entry], &[String])
 /// # Panics
 /// As [`run`].
 pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
-    let rover = Rover::load();
-    let mut sim = Sim::new(scenario.map.clone(), scenario.battery);
-    sim.at = scenario.start;
-    sim.windows.clone_from(&scenario.windows);
-    sim.faults = scenario.faults.clone();
-    let sim = sim.shared();
-    let mut paths = PathPlanner { sim: sim.clone() };
-    let (mut mem, mut validator) = (boxed::<PlanningMemory>(), boxed::<Validator>());
+    let sim = RefCell::new(scenario.rover().expect("the scenario fits the simulated rover"));
+    let mut paths = PathPlanner { sim: &sim };
+    let (mut parsed, mut mem, mut validator) = (boxed::<Parsed>(), boxed::<PlanningMemory>(), boxed::<Validator>());
     let adopted = RefCell::new(Vec::new());
     let mut recorder = Recorder(&adopted);
     let initial = scenario.initial_problem();
-    let mut planning = rover
-        .reactor(&initial, &mut paths, &mut mem, scenario.config)
-        .with_validator(&mut validator)
-        .with_observer(&mut recorder);
-    let mut devices: Vec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim: sim.clone(), device }).collect();
-    let mut executives: Vec<Executive> =
-        devices.iter_mut().zip(DEVICES).map(|(d, name)| Executive::new(name, d)).collect();
+    let planning = controller::planning(&texts(&initial), &mut parsed, &mut paths, &mut mem, scenario.config)
+        .expect("the rover's texts load");
+    let mut planning = planning.reactor.with_validator(&mut validator).with_observer(&mut recorder);
+    let mut devices: Vec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim: &sim, device }).collect();
     let mailbox = RefCell::new(Mailbox::new());
-    let mut commanding = Commanding::new(&mailbox, scenario.level);
-    let mut agent = Agent::new(TICK);
-    agent.add(&mut planning).expect("room for the Planning Reactor");
-    for e in &mut executives {
-        agent.add(e).expect("room for the executives");
+    let mut reactors = Reactors::new(&mailbox, scenario.level);
+    for (d, name) in devices.iter_mut().zip(DEVICES) {
+        reactors.executive(name, d).expect("room for the executives");
     }
-    agent.add(&mut commanding).expect("room for the Commanding reactor");
-    agent.init().expect("the rover's reactors initialise");
+    let mut agent = Agent::new(TICK);
+    let mission = reactors.attach(&mut planning, &mut agent).expect("the rover's reactors initialise");
+    let mission = mission.expect("the model declares the Mission timeline");
     let timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
     let mut out = Outcome { timelines, ..Outcome::default() };
-    let mission = agent.timelines().find("Mission").expect("the model declares the Mission timeline");
     let mut waiting: VecDeque<&str> = VecDeque::new();
     for t in 0..scenario.ticks {
         for g in scenario.goals.iter().filter(|g| g.tick == t) {
@@ -350,6 +328,7 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
         while let Some(e) = agent.log.pop() {
             out.log.push(e);
         }
+        collect(&mut sim.borrow_mut(), &mut out);
         let entries = &out.log[first..];
         out.mission.extend(uplinked_goals(uplinked.as_deref(), mission, entries));
         station.downlink(t, entries, &out.timelines);
@@ -359,17 +338,29 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
         }
     }
     drop(agent);
-    drop(executives);
     out.phase = Some(planning.phase());
-    out.level = Some(commanding.level());
+    out.level = Some(reactors.commanding.level());
     out.problem = planning.mem.text.to_string();
     let s = sim.borrow();
-    out.commands.clone_from(&s.commands);
-    out.pictures.clone_from(&s.pictures);
-    out.sent.clone_from(&s.sent);
     out.at = s.at;
     out.battery = s.battery;
     out
+}
+
+/// Moves what the rover did during a tick into `out`.
+///
+/// # Panics
+/// If the rover's record ring overflowed within the tick (it holds more than a tick records).
+fn collect(sim: &mut Sim, out: &mut Outcome) {
+    while let Some(r) = sim.pop_record() {
+        match r {
+            Record::Command(at, value) => out.commands.push((at, value)),
+            Record::Picture(file, at, ptu) => out.pictures.push((file.to_string(), at, ptu)),
+            Record::Sent(file) => out.sent.push(file.to_string()),
+        }
+    }
+    let lost = sim.lost_records();
+    assert_eq!(lost, 0, "the simulated rover lost {lost} records in one tick (MAX_SIM_RECORDS)");
 }
 
 /// The mission goals an accepted E4 file posted in a tick, with the priorities the file gave them.
@@ -441,12 +432,13 @@ impl Reactor for Player {
 /// # Panics
 /// As [`run`].
 pub fn replay(scenario: &Scenario, outcome: &Outcome) -> Vec<Entry> {
-    let rover = Rover::load();
-    let sim = Sim::new(scenario.map.clone(), scenario.battery).shared();
-    let mut paths = PathPlanner { sim };
-    let mut mem = boxed::<PlanningMemory>();
+    let sim = RefCell::new(Sim::new(scenario.map.clone(), scenario.battery));
+    let mut paths = PathPlanner { sim: &sim };
+    let (mut parsed, mut mem) = (boxed::<Parsed>(), boxed::<PlanningMemory>());
     let initial = scenario.initial_problem();
-    let mut planning = rover.reactor(&initial, &mut paths, &mut mem, scenario.config);
+    let planning = controller::planning(&texts(&initial), &mut parsed, &mut paths, &mut mem, scenario.config)
+        .expect("the rover's texts load");
+    let mut planning = planning.reactor;
     let script = outcome
         .log
         .iter()

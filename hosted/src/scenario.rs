@@ -61,10 +61,12 @@
 //! `"autonomy-lowered"` when the autonomy level was lowered on board (no plan reaches a hard goal).
 
 use crate::mission::{GoalAt, Outcome, Scenario};
-use crate::sim::{Fault, Map, cell, device};
 use crate::uplink::sealed;
+use gotcha_core::limits::Limit;
+use gotcha_core::sim::{Cell, Fault, Map, cell, device};
 use gotcha_core::tc::Level;
 use serde::Deserialize;
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 #[derive(Deserialize)]
@@ -233,8 +235,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Loaded, String> {
         Some("autonomy-lowered") => Expect::AutonomyLowered,
         Some(other) => return Err(format!("expect: '{other}' is not \"goals\" or \"autonomy-lowered\"")),
     };
-    s.map = Map::open(file.map.width, file.map.height);
-    s.map.obstacles.extend(file.map.obstacles.iter().map(|&[x, y]| (x, y)));
+    let (width, height) = (file.map.width, file.map.height);
+    s.map = Map::open(width, height).map_err(|l| format!("map: {width} x {height} cells, a side longer than {l}"))?;
+    let mut obstacles: BTreeSet<Cell> = file.map.obstacles.iter().map(|&[x, y]| (x, y)).collect();
     if let Some(at) = &file.rover.at {
         s.start = waypoint("rover.at", at)?;
     }
@@ -242,7 +245,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Loaded, String> {
         s.battery = battery;
     }
     let start = s.start;
-    random_obstacles(&mut s.map, file.map.random_obstacles, file.seed, start);
+    random_obstacles(&mut obstacles, (width, height), file.map.random_obstacles, file.seed, start);
+    for &c in &obstacles {
+        s.map.block(c);
+    }
     if let Some(initial) = &file.rover.initial {
         s.initial = Some(read("rover.initial", initial)?);
     }
@@ -285,13 +291,19 @@ pub fn parse(text: &str, path: &Path) -> Result<Loaded, String> {
         };
         s.faults.push(fault);
     }
+    s.rover().map_err(|l| match l {
+        Limit::SimWindows => format!("comm.windows: {} windows, more than {l}", s.windows.len()),
+        Limit::SimFaults => format!("[[fault]]: {} faults, more than {l}", s.faults.len()),
+        _ => format!("the simulated rover: {l}"),
+    })?;
     let uplink = file.uplink.map(|u| relative(&u.dir));
     Ok(Loaded { path: path.to_path_buf(), description: file.description, scenario: s, expect, uplink })
 }
 
-/// Blocks `count` more free cells of `map`, drawn from `seed` (splitmix64), never `keep`.
-fn random_obstacles(map: &mut Map, count: usize, seed: u64, keep: (i64, i64)) {
-    let cells = map.width * map.height;
+/// Adds `count` more cells of the `(width, height)` grid to `obstacles`, drawn from `seed`
+/// (splitmix64), never `keep`.
+fn random_obstacles(obstacles: &mut BTreeSet<Cell>, (width, height): (i64, i64), count: usize, seed: u64, keep: Cell) {
+    let cells = width * height;
     let mut state = seed;
     let mut next = || {
         state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
@@ -301,12 +313,12 @@ fn random_obstacles(map: &mut Map, count: usize, seed: u64, keep: (i64, i64)) {
         z ^ (z >> 31)
     };
     // Room for them all: every cell but `keep` and those already blocked.
-    let target = (map.obstacles.len() + count).min((cells - 1).max(0) as usize);
-    while map.obstacles.len() < target {
+    let target = (obstacles.len() + count).min((cells - 1).max(0) as usize);
+    while obstacles.len() < target {
         let i = (next() % cells as u64) as i64;
-        let c = (i % map.width, i / map.width);
+        let c = (i % width, i / width);
         if c != keep {
-            map.obstacles.insert(c);
+            obstacles.insert(c);
         }
     }
 }
