@@ -1,10 +1,12 @@
-//! The seed mission both bare-metal images run, end to end through the agent, as `gotcha run` does on
-//! the host (`hosted/src/mission.rs`): the T-REX agent with the Planning Reactor (the rover domain,
-//! initial state, timeline mapping and reactor model embedded from `domains/rover/`) and the four
-//! executive reactors over a minimal simulated functional layer (an open 7x7 grid, the numbers of
-//! `hosted/src/sim.rs`), one-second ticks, G1 `Communicating(f1, w4-5, h35-45)` priority 10 and G2
-//! `Communicating(f2, w5-2, h55-45)` priority 8 posted on the Mission timeline at tick 0, until both are
-//! `Achieved` or [`MAX_TICKS`]. Every plan the reactor adopts is printed in IPC format with its FNV-1a
+//! The seed mission both bare-metal images run, end to end through the whole agent, as `gotcha run` does
+//! on the host (`hosted/src/mission.rs`), assembled by the same builder
+//! (`gotcha_core::agent::controller`): the Planning Reactor (the rover domain, initial state, timeline
+//! mapping and reactor model embedded from `domains/rover/`), the five executive reactors over the core's
+//! simulated rover (`gotcha_core::sim`, an open 7x7 grid) and the Commanding reactor, one-second ticks.
+//! Ground's E4 file `domains/rover/tc/e4-goals.tc` is uplinked through the mailbox before tick 0 (as the
+//! C ABI's `tests/c/seed_mission.c` and the host's `e4-goals` scenario do); the Commanding reactor posts
+//! its goals G1 `Communicating(f1, w4-5, h35-45)` priority 10 and G2 `Communicating(f2, w5-2, h55-45)`
+//! priority 8 on the Mission timeline, and the mission runs until both are `Achieved` or [`MAX_TICKS`]. Every plan the reactor adopts is printed in IPC format with its FNV-1a
 //! 64 hash, which `ports/run-images` compares with the host's. Included by each port with `#[path]`
 //! (no crate of its own, so the ports stay out of the main workspace and share no build state).
 //!
@@ -17,6 +19,8 @@ use core::cell::{RefCell, UnsafeCell};
 use core::fmt::{self, Write};
 use core::mem::{MaybeUninit, size_of};
 use gotcha_core::Zeroable;
+use gotcha_core::agent::commanding::{Commanding, Mailbox};
+use gotcha_core::agent::controller::{self, Parsed, Reactors, Texts};
 use gotcha_core::agent::executive::Executive;
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::model::Model;
@@ -26,27 +30,33 @@ use gotcha_core::agent::Timelines;
 use gotcha_core::value::Value;
 use gotcha_core::flex::FlexScratch;
 use gotcha_core::ground::Grounder;
-use gotcha_core::num::Fixed;
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::search::{Planner, Solution};
 use gotcha_core::plan::validate::Validator;
 use gotcha_core::plan::{Plan, Seconds};
-use gotcha_core::port::{Device, DeviceError, ExternalFunctions};
+use gotcha_core::sim::{DEVICES, Map, PathPlanner, Record, Sim, SimDevice};
 use gotcha_core::stn::Stn;
 use gotcha_core::task::Task;
-use gotcha_core::time::{Duration, Time};
+use gotcha_core::tc::Level;
+use gotcha_core::time::Duration;
 use gotcha_core::timeline::Mapping;
 
 const DOMAIN_SRC: &str = include_str!("../../domains/rover/domain.pddl");
 const INITIAL_SRC: &str = include_str!("../../domains/rover/initial.pddl");
 const MAPPING_SRC: &str = include_str!("../../domains/rover/timelines.txt");
 const MODEL_SRC: &str = include_str!("../../domains/rover/reactor.txt");
+/// Ground's E4 file with the seed mission's two goals.
+const E4_GOALS: &str = include_str!("../../domains/rover/tc/e4-goals.tc");
+/// The simulated grid: 7 x 7 cells, no obstacles (the host's seed scenario), and the battery at start.
+const GRID: i64 = 7;
+const BATTERY: i64 = 100;
 
 /// One simulated second per tick.
 const TICK: Duration = Duration(1_000_000);
 /// Deliberation steps per tick, as the host's seed scenario gives (`Scenario::seed`).
 const BUDGET: u32 = 16;
-/// The host's seed scenario runs 300 ticks; both goals are achieved at tick 124.
+/// The host's seed scenario runs 300 ticks; with the goals uplinked as an E4 file both are achieved at
+/// tick 125 (the host's `e4-goals` scenario; posted directly, at 124).
 pub const MAX_TICKS: Tick = 300;
 /// Whether the images check every plan with the independent validator before running it (the
 /// `Validator` then takes its place in `.bss`).
@@ -70,18 +80,16 @@ impl<T> Slot<T> {
     }
 }
 
-static DOMAIN: Slot<Domain<'static>> = Slot::zeroed();
-static MAPPING_PARSED: Slot<Result<Mapping<'static>, gotcha_core::timeline::TimelineError>> = Slot::zeroed();
-/// The parsed model, or why it does not parse (the `Result` `Model::parse` returns, kept where it was
-/// built rather than moved out of a stack temporary).
-static MODEL_PARSED: Slot<Result<Model<'static>, gotcha_core::agent::model::ModelError>> = Slot::zeroed();
+/// The parsed domain, mapping and model (zeroed: unwritten slots the builder fills).
+static PARSED: Slot<Parsed<'static>> = Slot::zeroed();
 static MEMORY: Slot<PlanningMemory> = Slot::zeroed();
 static VALIDATOR: Slot<Validator> = Slot::zeroed();
-static PATHS: Slot<Paths> = Slot::zeroed();
+static SIM: Slot<RefCell<Sim>> = Slot::zeroed();
+static PATHS: Slot<PathPlanner<'static>> = Slot::zeroed();
 static WATCHED: Slot<Watched<'static>> = Slot::zeroed();
-static ROVER: Slot<RefCell<Rover>> = Slot::zeroed();
-static PARTS: Slot<[Part; 4]> = Slot::zeroed();
-static EXECUTIVES: Slot<[Executive<'static>; 4]> = Slot::zeroed();
+static SIM_DEVICES: Slot<[SimDevice<'static>; DEVICES.len()]> = Slot::zeroed();
+static MAILBOX: Slot<RefCell<Mailbox>> = Slot::zeroed();
+static REACTORS: Slot<Reactors<'static>> = Slot::zeroed();
 static AGENT: Slot<Agent<'static>> = Slot::zeroed();
 static PLAN_OUT: Slot<RefCell<PlanOut>> = Slot::zeroed();
 
@@ -175,7 +183,7 @@ impl<const N: usize> Write for Buf<N> {
 
 /// The structure sizes on this target, printed so the budget can be checked against the real image.
 pub fn print_sizes(out: &mut impl Write) -> fmt::Result {
-    let rows: [(&str, usize); 16] = [
+    let rows: [(&str, usize); 20] = [
         ("pddl::Domain", size_of::<Domain<'static>>()),
         ("pddl::Problem", size_of::<Problem<'static>>()),
         ("ground::Grounder", size_of::<Grounder>()),
@@ -192,6 +200,10 @@ pub fn print_sizes(out: &mut impl Write) -> fmt::Result {
         ("agent::planning::PlanningReactor", size_of::<PlanningReactor<'static>>()),
         ("agent::executive::Executive", size_of::<Executive<'static>>()),
         ("agent::Agent", size_of::<Agent<'static>>()),
+        ("agent::commanding::Commanding", size_of::<Commanding<'static>>()),
+        ("agent::commanding::Mailbox", size_of::<RefCell<Mailbox>>()),
+        ("agent::controller::Reactors", size_of::<Reactors<'static>>()),
+        ("sim::Sim", size_of::<Sim>()),
     ];
     for (name, bytes) in rows {
         writeln!(out, "size {name} {bytes}")?;
@@ -230,144 +242,6 @@ static MARKS: Slot<RefCell<Buf<64>>> = Slot::zeroed();
 pub struct PlanOut {
     text: Buf<PLAN_TEXT>,
     plans: u32,
-}
-
-/// The grid's cell of a waypoint or a PTU position: `w4-5` -> (4, 5), `h35-45` -> (35, 45).
-fn cell(name: &str) -> Option<(i64, i64)> {
-    let (a, b) = name.get(1..)?.split_once('-')?;
-    Some((a.parse().ok()?, b.parse().ok()?))
-}
-
-/// The simulated grid: 7 x 7 cells, no obstacles (the host's `Map::open(7, 7)`).
-const GRID: i64 = 7;
-const STEP_SECONDS: i64 = 10;
-const STEP_ENERGY: i64 = 1;
-const PTU_DEGREES_PER_SECOND: i64 = 20;
-const PICTURE_SECONDS: i64 = 2;
-const COMM_SECONDS: i64 = 5;
-
-/// Grid steps between two cells: on an open grid, the Manhattan distance; `None` off the grid.
-fn steps(a: (i64, i64), b: (i64, i64)) -> Option<i64> {
-    let on = |c: (i64, i64)| (0..GRID).contains(&c.0) && (0..GRID).contains(&c.1);
-    (on(a) && on(b)).then(|| (a.0 - b.0).abs() + (a.1 - b.1).abs())
-}
-
-fn ptu_seconds(a: (i64, i64), b: (i64, i64)) -> i64 {
-    ((a.0 - b.0).abs() + (a.1 - b.1).abs()) / PTU_DEGREES_PER_SECOND
-}
-
-/// A running activity: its value, its end, and where it leaves the base or the PTU.
-#[derive(Clone, Copy)]
-struct Activity {
-    value: Value,
-    end: Time,
-    target: (i64, i64),
-}
-
-/// The simulated rover (`hosted/src/sim.rs` without faults): base, PTU, camera, radio, battery.
-pub struct Rover {
-    at: (i64, i64),
-    ptu: (i64, i64),
-    battery: i64,
-    running: [Option<Activity>; 4],
-}
-
-impl Rover {
-    fn command(&mut self, device: usize, value: &Value, now: Time) -> Result<(), DeviceError> {
-        let slot = self.running.get_mut(device).ok_or(DeviceError::Unknown)?;
-        if slot.is_some() {
-            return Err(DeviceError::Busy);
-        }
-        let arg = value.args().first().map(|a| a.as_str()).unwrap_or_default();
-        let (seconds, target) = match (device, value.state.as_str()) {
-            (0, "GoingTo") => {
-                let to = cell(arg).ok_or(DeviceError::Unknown)?;
-                let n = steps(self.at, to).ok_or(DeviceError::Fault)?;
-                self.battery -= n * STEP_ENERGY;
-                (n * STEP_SECONDS, to)
-            }
-            (1, "PointingTo") => {
-                let to = cell(arg).ok_or(DeviceError::Unknown)?;
-                (ptu_seconds(self.ptu, to), to)
-            }
-            (2, "TakingPicture") => (PICTURE_SECONDS, (0, 0)),
-            (3, "Communicating") => (COMM_SECONDS, (0, 0)),
-            _ => return Err(DeviceError::Unknown),
-        };
-        let end = now.plus(Duration(seconds * 1_000_000));
-        if let Some(slot) = self.running.get_mut(device) {
-            *slot = Some(Activity { value: *value, end, target });
-        }
-        Ok(())
-    }
-
-    fn state(&mut self, device: usize, now: Time) -> Value {
-        if let Some(slot) = self.running.get_mut(device)
-            && let Some(a) = *slot
-        {
-            if now < a.end {
-                return a.value;
-            }
-            *slot = None;
-            match device {
-                0 => self.at = a.target,
-                1 => self.ptu = a.target,
-                _ => {}
-            }
-        }
-        let mut name: Buf<16> = Buf::new();
-        let value = match device {
-            0 => write!(name, "w{}-{}", self.at.0, self.at.1).map(|()| Value::new("At", &[name.as_str()])),
-            1 => write!(name, "h{}-{}", self.ptu.0, self.ptu.1).map(|()| Value::new("At", &[name.as_str()])),
-            _ => Ok(Value::new("Idle", &[])),
-        };
-        value.ok().and_then(Result::ok).unwrap_or_default()
-    }
-}
-
-/// One device of the shared simulated rover: the functional layer under one executive reactor.
-pub struct Part {
-    rover: Option<&'static RefCell<Rover>>,
-    index: usize,
-}
-
-impl Device for Part {
-    fn command(&mut self, value: &Value, now: Time) -> Result<(), DeviceError> {
-        let rover = self.rover.ok_or(DeviceError::Fault)?;
-        rover.borrow_mut().command(self.index, value, now)
-    }
-
-    fn stop(&mut self, _now: Time) {
-        if let Some(rover) = self.rover
-            && let Some(slot) = rover.borrow_mut().running.get_mut(self.index)
-        {
-            *slot = None;
-        }
-    }
-
-    fn state(&mut self, now: Time) -> Value {
-        self.rover.map(|r| r.borrow_mut().state(self.index, now)).unwrap_or_default()
-    }
-}
-
-/// The path planner and PTU model of the open grid: the rover domain's external functions.
-pub struct Paths;
-
-impl ExternalFunctions for Paths {
-    fn evaluate(&mut self, name: &str, args: &[&str]) -> Option<Fixed> {
-        let (a, b) = (cell(args.first()?)?, cell(args.get(1)?)?);
-        if a == b {
-            return None;
-        }
-        let value = match name {
-            "connected" => steps(a, b).map(|_| 1),
-            "pathplanner_time" => steps(a, b).map(|s| s * STEP_SECONDS),
-            "pathplanner_battery" => steps(a, b).map(|s| s * STEP_ENERGY),
-            "ptu_time" => Some(ptu_seconds(a, b)),
-            _ => None,
-        };
-        value.map(Fixed::from_int)
-    }
 }
 
 /// The Planning Reactor, with the stage marks around its synchronisation and deliberation steps, and
@@ -467,22 +341,6 @@ impl Reactor for Watched<'_> {
     }
 }
 
-/// The Planning Reactor over the static memory, its world loaded from the embedded initial state. Not
-/// inlined: the initial `Problem` is a stack temporary that must not stay in `run`'s frame.
-#[inline(never)]
-fn planning_reactor(
-    domain: &'static Domain<'static>,
-    mapping: &'static Mapping<'static>,
-    model: &'static Model<'static>,
-    paths: &'static mut Paths,
-    mem: &'static mut PlanningMemory,
-) -> Result<PlanningReactor<'static>, &'static str> {
-    let mut initial = Problem::new();
-    initial.parse(INITIAL_SRC, domain).map_err(|_| "domains/rover/initial.pddl does not parse")?;
-    PlanningReactor::new(domain, mapping, model, paths, mem, &initial, Config::default())
-        .map_err(|_| "the initial world does not fit")
-}
-
 /// One log entry as a line, as the host prints it: `   71  RobotBase      At(w5-2)`.
 fn describe(out: &mut impl Write, e: &Entry, timelines: &Timelines) -> fmt::Result {
     let name = |t: TimelineId| timelines.name(t).unwrap_or("?");
@@ -508,90 +366,72 @@ struct Setup {
     agent: &'static mut Agent<'static>,
     mission: TimelineId,
     plans: &'static RefCell<PlanOut>,
-    rover: &'static RefCell<Rover>,
+    sim: &'static RefCell<Sim>,
+    mailbox: &'static RefCell<Mailbox>,
 }
 
-/// Parses the embedded domain, mapping, model and initial state into their statics and builds the agent
-/// with its five reactors; `Ok(None)` (after saying why) when something does not fit. Not inlined: the
-/// values built here before they are moved into their statics are stack temporaries (an `Agent`, a
-/// `Domain`), which must not stay in the mission loop's frame under every tick.
+/// Builds the simulated rover and the whole agent in their statics (`gotcha_core::agent::controller`:
+/// the embedded texts parsed in place, the Planning Reactor in its stage-mark wrapper, an executive per
+/// device, the Commanding reactor); `Ok(None)` (after saying why) when something does not fit. Not
+/// inlined: the values built here before they are moved into their statics are stack temporaries (an
+/// `Agent`, the `Reactors`), which must not stay in the mission loop's frame under every tick.
 ///
 /// # Safety
 /// Call once: it takes the unique references to the static structures.
 #[inline(never)]
 unsafe fn setup<const VALIDATE: bool>(out: &mut impl Write) -> Result<Option<Setup>, fmt::Error> {
-    // SAFETY: `setup` is called once, so each slot is taken once; the types are `Zeroable` or written.
-    let domain = unsafe { put(&DOMAIN, Domain::new) };
-    if let Err(e) = domain.parse(DOMAIN_SRC) {
-        writeln!(out, "domain error {e}")?;
+    let texts = Texts { domain: DOMAIN_SRC, timelines: MAPPING_SRC, model: MODEL_SRC, initial: INITIAL_SRC };
+    let Ok(map) = Map::open(GRID, GRID) else {
+        writeln!(out, "a {GRID}x{GRID} grid does not fit")?;
         return Ok(None);
-    }
-    let domain: &'static Domain<'static> = domain;
+    };
+    // SAFETY: `setup` is called once, so each slot is taken once; the types are `Zeroable` or written.
+    let sim: &'static RefCell<Sim> = unsafe { put(&SIM, || RefCell::new(Sim::new(map, BATTERY))) };
     // SAFETY: as above.
-    let mapping = unsafe { put(&MAPPING_PARSED, || Mapping::parse(MAPPING_SRC)) };
-    let mapping = match mapping {
-        Ok(m) => &*m,
+    let (parsed, mem, paths) = unsafe { (zeroed_mut(&PARSED), zeroed_mut(&MEMORY), init_mut(&PATHS, PathPlanner { sim })) };
+    let planning = match controller::planning(&texts, parsed, paths, mem, Config::default()) {
+        Ok(p) => p,
         Err(e) => {
-            writeln!(out, "mapping error {e:?}")?;
+            writeln!(out, "load error: {e}")?;
             return Ok(None);
         }
     };
-    // SAFETY: as above.
-    let model = unsafe { put(&MODEL_PARSED, || Model::parse(MODEL_SRC, domain)) };
-    let model = match model {
-        Ok(m) => &*m,
-        Err(e) => {
-            writeln!(out, "model error {e:?}")?;
-            return Ok(None);
-        }
-    };
-    // SAFETY: as above.
-    let (mem, paths) = unsafe { (zeroed_mut(&MEMORY), init_mut(&PATHS, Paths)) };
-    let reactor = match planning_reactor(domain, mapping, model, paths, mem) {
-        Ok(r) if VALIDATE => {
-            // SAFETY: as above.
-            r.with_validator(unsafe { zeroed_mut(&VALIDATOR) })
-        }
-        Ok(r) => r,
-        Err(e) => {
-            writeln!(out, "{e}")?;
-            return Ok(None);
-        }
+    let reactor = match VALIDATE {
+        // SAFETY: as above.
+        true => planning.reactor.with_validator(unsafe { zeroed_mut(&VALIDATOR) }),
+        false => planning.reactor,
     };
     // SAFETY: as above.
     let plans = unsafe { init_mut(&PLAN_OUT, RefCell::new(PlanOut { text: Buf::new(), plans: 0 })) };
     let plans: &'static RefCell<PlanOut> = plans;
     // SAFETY: as above.
-    let watched = unsafe { init_mut(&WATCHED, Watched { inner: reactor, domain, out: plans }) };
-    let rover = Rover { at: (0, 0), ptu: (0, 0), battery: 100, running: [None; 4] };
+    let watched = unsafe { init_mut(&WATCHED, Watched { inner: reactor, domain: planning.domain, out: plans }) };
     // SAFETY: as above.
-    let rover: &'static RefCell<Rover> = unsafe { init_mut(&ROVER, RefCell::new(rover)) };
-    let part = |index| Part { rover: Some(rover), index };
+    let devices = unsafe { init_mut(&SIM_DEVICES, core::array::from_fn(|device| SimDevice { sim, device })) };
     // SAFETY: as above.
-    let [p0, p1, p2, p3] = unsafe { init_mut(&PARTS, [part(0), part(1), part(2), part(3)]) };
-    let executives = [
-        Executive::new("RobotBase", p0),
-        Executive::new("PTU", p1),
-        Executive::new("Camera", p2),
-        Executive::new("Communication", p3),
-    ];
+    let mailbox: &'static RefCell<Mailbox> = unsafe { put(&MAILBOX, || RefCell::new(Mailbox::new())) };
     // SAFETY: as above.
-    let executives = unsafe { init_mut(&EXECUTIVES, executives) };
+    let reactors = unsafe { put(&REACTORS, || Reactors::new(mailbox, Level::E4)) };
+    for (device, name) in devices.iter_mut().zip(DEVICES) {
+        if let Err(e) = reactors.executive(name, device) {
+            writeln!(out, "agent error {e}")?;
+            return Ok(None);
+        }
+    }
     // SAFETY: as above.
     let agent = unsafe { put(&AGENT, || Agent::new(TICK)) };
-    let mut added = agent.add(watched).map(|_| ());
-    for e in executives.iter_mut() {
-        added = added.and_then(|()| agent.add(e).map(|_| ()));
-    }
-    if let Err(e) = added.and_then(|()| agent.init()) {
-        writeln!(out, "agent error {e}")?;
-        return Ok(None);
-    }
-    let Some(mission) = agent.timelines().find("Mission") else {
-        writeln!(out, "no Mission timeline")?;
-        return Ok(None);
+    let mission = match reactors.attach(watched, agent) {
+        Ok(Some(mission)) => mission,
+        Ok(None) => {
+            writeln!(out, "no Mission timeline")?;
+            return Ok(None);
+        }
+        Err(e) => {
+            writeln!(out, "agent error {e}")?;
+            return Ok(None);
+        }
     };
-    Ok(Some(Setup { agent, mission, plans, rover }))
+    Ok(Some(Setup { agent, mission, plans, sim, mailbox }))
 }
 
 /// Runs the seed mission and prints its log, its plans and their hashes; `Ok(true)` when both goals
@@ -610,22 +450,23 @@ pub unsafe fn run<const VALIDATE: bool>(
     unsafe { init_mut(&STAGE, Some(stage)) };
     mark(Mark::Boot);
     // SAFETY: `run` is called once, so `setup` is.
-    let Some(Setup { agent, mission, plans, rover }) = (unsafe { setup::<VALIDATE>(out) })? else {
+    let Some(Setup { agent, mission, plans, sim, mailbox }) = (unsafe { setup::<VALIDATE>(out) })? else {
         return Ok(false);
     };
     mark(Mark::Ready);
     writeln!(out, "stack after setup {}", stack())?;
-    let goal = |file, waypoint, heading, priority| {
-        Value::new("Communicating", &[file, waypoint, heading]).map(|v| Goal::new(mission, v, priority))
-    };
-    let mut goals: [Option<GoalId>; 2] = [None; 2];
-    for (slot, g) in goals.iter_mut().zip([goal("f1", "w4-5", "h35-45", 10), goal("f2", "w5-2", "h55-45", 8)]) {
-        *slot = g.ok().and_then(|g| agent.post_goal(g).ok());
+    if let Err(limit) = mailbox.borrow_mut().submit(E4_GOALS) {
+        writeln!(out, "the E4 file does not fit the mailbox: {limit}")?;
+        return Ok(false);
     }
     writeln!(
         out,
-        "seed mission: 7x7 grid, rover at w0-0; G1 f1 at w4-5 h35-45 (hard), G2 f2 at w5-2 h55-45 (soft, priority 8)"
+        "seed mission: 7x7 grid, rover at w0-0; G1 f1 at w4-5 h35-45 (hard), G2 f2 at w5-2 h55-45 (soft, priority 8), \
+         uplinked as an E4 file"
     )?;
+    // The mission goals, as the Commanding reactor posts them from the file.
+    let mut goals: [Option<GoalId>; 2] = [None; 2];
+    let (mut pictures, mut sent) = (0, 0);
     let mut achieved = [false; 2];
     // SAFETY: as for `MARKS` in `mark_with`.
     let marks = unsafe { (*MARKS.ptr()).assume_init_ref() };
@@ -637,11 +478,27 @@ pub unsafe fn run<const VALIDATE: bool>(
         ticks += 1;
         while let Some(e) = agent.log.pop() {
             describe(out, &e, agent.timelines())?;
-            if let Event::GoalFeedback { goal, feedback: Feedback::Achieved } = e.event
-                && let Some(i) = goals.iter().position(|&g| g == Some(goal))
-                && let Some(a) = achieved.get_mut(i)
-            {
-                *a = true;
+            match e.event {
+                Event::GoalPosted { goal, timeline, from: Some(_), .. } if timeline == mission => {
+                    if let Some(slot) = goals.iter_mut().find(|g| g.is_none()) {
+                        *slot = Some(goal);
+                    }
+                }
+                Event::GoalFeedback { goal, feedback: Feedback::Achieved } => {
+                    if let Some(i) = goals.iter().position(|&g| g == Some(goal))
+                        && let Some(a) = achieved.get_mut(i)
+                    {
+                        *a = true;
+                    }
+                }
+                _ => {}
+            }
+        }
+        while let Some(r) = sim.borrow_mut().pop_record() {
+            match r {
+                Record::Picture(..) => pictures += 1,
+                Record::Sent(_) => sent += 1,
+                Record::Command(..) => {}
             }
         }
         let mut p = plans.borrow_mut();
@@ -661,10 +518,10 @@ pub unsafe fn run<const VALIDATE: bool>(
         m.clear();
     }
     let done = achieved.iter().filter(|&&a| a).count();
-    let r = rover.borrow();
+    let r = sim.borrow();
     writeln!(out)?;
     writeln!(out, "goals achieved: {done} of {}", achieved.len())?;
-    writeln!(out, "rover at w{}-{}, battery {}", r.at.0, r.at.1, r.battery)?;
+    writeln!(out, "rover at w{}-{}, battery {}; {pictures} pictures taken, {sent} files sent", r.at.0, r.at.1, r.battery)?;
     writeln!(out, "{ticks} ticks, {} plans adopted", plans.borrow().plans)?;
     Ok(done == achieved.len())
 }

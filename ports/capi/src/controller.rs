@@ -2,7 +2,8 @@
 //!
 //! [`Controller`] holds everything the agent needs: the parsed domain, mapping and model (which borrow
 //! the caller's texts), the Planning Reactor's memory and validator, the executives and their devices,
-//! the Commanding reactor and its mailbox, and the agent, whose reactors borrow the rest. It never
+//! the Commanding reactor and its mailbox, and the agent, whose reactors borrow the rest; the core's
+//! builder (`gotcha_core::agent::controller`) assembles them in place, as on the host and the images. It never
 //! moves: the caller promises (`gotcha.h`) that the buffer stays where it is, unfreed, and that the
 //! texts outlive it, which is what makes the `'static` borrows below sound.
 //!
@@ -17,17 +18,13 @@ use core::cell::RefCell;
 use core::ffi::c_void;
 use core::mem::{MaybeUninit, align_of, size_of};
 use core::ptr::{addr_of, addr_of_mut};
-use gotcha_core::agent::commanding::{Commanding, Mailbox};
-use gotcha_core::agent::executive::Executive;
-use gotcha_core::agent::model::{Model, ModelError};
+use gotcha_core::agent::commanding::Mailbox;
+use gotcha_core::agent::controller::{self, LoadError, Parsed, Reactors, Texts};
 use gotcha_core::agent::planning::{Config, PlanningMemory, PlanningReactor};
 use gotcha_core::agent::{Agent, AgentError};
-use gotcha_core::limits::Limit;
-use gotcha_core::pddl::{Domain, PddlError, Problem};
 use gotcha_core::plan::validate::Validator;
 use gotcha_core::tc::Level;
 use gotcha_core::time::Duration;
-use gotcha_core::timeline::{Mapping, TimelineError};
 use heapless::Vec;
 
 /// "gotcha", then the layout version: a buffer that was never given to `gotcha_init` (or was
@@ -55,16 +52,15 @@ pub struct Controller {
     /// Zeroable: valid from `gotcha_init`'s zeroing on.
     mem: PlanningMemory,
     validator: Validator,
+    /// The parsed domain, mapping and model: slots the builder writes (zeroed: valid, unwritten).
+    parsed: Parsed<'static>,
     // Written by `load`, in this order; each borrows the ones before it.
-    domain: MaybeUninit<Domain<'static>>,
-    mapping: MaybeUninit<Mapping<'static>>,
-    model: MaybeUninit<Model<'static>>,
     /// The executive timelines, in mapping order, read by `gotcha_observe`.
     timelines: MaybeUninit<Vec<&'static str, MAX_EXECUTIVES>>,
     devices: MaybeUninit<Vec<CDevice, MAX_EXECUTIVES>>,
-    executives: MaybeUninit<Vec<Executive<'static>, MAX_EXECUTIVES>>,
     planning: MaybeUninit<PlanningReactor<'static>>,
-    commanding: MaybeUninit<Commanding<'static>>,
+    /// The executives and the Commanding reactor.
+    reactors: MaybeUninit<Reactors<'static>>,
     agent: MaybeUninit<Agent<'static>>,
 }
 
@@ -108,33 +104,11 @@ pub enum Access {
     Reentered,
 }
 
-/// The texts of a domain, borrowed for as long as the controller lives.
-pub struct Texts {
-    pub domain: &'static str,
-    pub timelines: &'static str,
-    pub model: &'static str,
-    pub initial: &'static str,
-}
-
 /// How the controller runs.
 pub struct Setup {
     pub tick: Duration,
     pub level: Level,
     pub validate: bool,
-}
-
-/// Why a domain could not be loaded.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub enum LoadError {
-    Domain(PddlError),
-    Initial(PddlError),
-    Timelines(TimelineError),
-    Model(ModelError),
-    /// The initial world does not fit the Planning Reactor.
-    World(Limit),
-    /// The mapping names more executive timelines than [`MAX_EXECUTIVES`].
-    TooManyTimelines,
-    Agent(AgentError),
 }
 
 /// Zeroes `len` bytes at `mem` and makes them an initialised, not yet loaded controller.
@@ -248,13 +222,12 @@ impl Handle {
         (self.state() == State::Loaded).then(|| unsafe { (*addr_of_mut!((*self.p).agent)).assume_init_mut() })
     }
 
-    /// Parses the texts and builds the agent in place: the Planning Reactor, one executive per
-    /// timeline of the mapping (over [`CDevice`]s), the Commanding reactor, as `hosted::mission::run`
-    /// assembles them.
+    /// Parses the texts and builds the agent in place with the core's builder: the Planning Reactor, one
+    /// executive per timeline of the mapping (over [`CDevice`]s), the Commanding reactor.
     ///
     /// # Errors
     /// [`LoadError`]; the controller stays initialised and another load may be tried.
-    pub fn load(&mut self, texts: &Texts, setup: &Setup) -> Result<(), LoadError> {
+    pub fn load(&mut self, texts: &Texts<'static>, setup: &Setup) -> Result<(), LoadError> {
         if self.state() != State::Initialised {
             return Err(LoadError::Agent(AgentError::InitFailed { reactor: 0 }));
         }
@@ -268,19 +241,14 @@ impl Handle {
         // load returns with the state still `Initialised`, so no borrow made here outlives it: the
         // next load writes every field again (none needs dropping: no heap, no resources).
         unsafe {
-            let domain = (*addr_of_mut!((*p).domain)).write(Domain::new());
-            domain.parse(texts.domain).map_err(LoadError::Domain)?;
-            let domain: &'static Domain<'static> = domain;
-            let mapping = Mapping::parse(texts.timelines).map_err(LoadError::Timelines)?;
-            let mapping: &'static Mapping<'static> = (*addr_of_mut!((*p).mapping)).write(mapping);
-            let model = Model::parse(texts.model, domain).map_err(LoadError::Model)?;
-            let model: &'static Model<'static> = (*addr_of_mut!((*p).model)).write(model);
+            let parsed: &'static mut Parsed<'static> = &mut *addr_of_mut!((*p).parsed);
             let functions: &'static mut CFunctions = &mut *addr_of_mut!((*p).functions);
             let mem: &'static mut PlanningMemory = &mut *addr_of_mut!((*p).mem);
-            let planning = planning(domain, mapping, model, functions, mem, texts.initial)?;
+            let built = controller::planning(texts, parsed, functions, mem, Config::default())?;
+            let mapping = built.mapping;
             let planning = match setup.validate {
-                true => planning.with_validator(&mut *addr_of_mut!((*p).validator)),
-                false => planning,
+                true => built.reactor.with_validator(&mut *addr_of_mut!((*p).validator)),
+                false => built.reactor,
             };
             let planning = (*addr_of_mut!((*p).planning)).write(planning);
 
@@ -295,41 +263,18 @@ impl Handle {
             for (index, &timeline) in timelines.iter().enumerate() {
                 let _ = devices.push(CDevice { index, timeline, board });
             }
-            let executives = (*addr_of_mut!((*p).executives)).write(Vec::new());
+            let mailbox: &'static RefCell<Mailbox> = &*addr_of!((*p).mailbox);
+            let reactors = (*addr_of_mut!((*p).reactors)).write(Reactors::new(mailbox, setup.level));
             for d in devices.iter_mut() {
                 let name = d.timeline;
-                let _ = executives.push(Executive::new(name, d));
+                reactors.executive(name, d)?;
             }
-            let mailbox: &'static RefCell<Mailbox> = &*addr_of!((*p).mailbox);
-            let commanding = (*addr_of_mut!((*p).commanding)).write(Commanding::new(mailbox, setup.level));
-
             let agent = (*addr_of_mut!((*p).agent)).write(Agent::new(setup.tick));
-            agent.add(planning).map_err(LoadError::Agent)?;
-            for e in executives.iter_mut() {
-                agent.add(e).map_err(LoadError::Agent)?;
-            }
-            agent.add(commanding).map_err(LoadError::Agent)?;
-            agent.init().map_err(LoadError::Agent)?;
+            reactors.attach(planning, agent)?;
             addr_of_mut!((*p).state).write(State::Loaded);
         }
         Ok(())
     }
-}
-
-/// The Planning Reactor with its world loaded from `initial`. Not inlined: the initial `Problem` is a
-/// stack temporary of this call only.
-#[inline(never)]
-fn planning(
-    domain: &'static Domain<'static>,
-    mapping: &'static Mapping<'static>,
-    model: &'static Model<'static>,
-    functions: &'static mut CFunctions,
-    mem: &'static mut PlanningMemory,
-    initial: &'static str,
-) -> Result<PlanningReactor<'static>, LoadError> {
-    let mut problem = Problem::new();
-    problem.parse(initial, domain).map_err(LoadError::Initial)?;
-    PlanningReactor::new(domain, mapping, model, functions, mem, &problem, Config::default()).map_err(LoadError::World)
 }
 
 impl Drop for Handle {

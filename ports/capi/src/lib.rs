@@ -46,8 +46,9 @@ pub mod platform;
 pub mod telemetry;
 pub mod text;
 
-use controller::{Access, Handle, LoadError, Setup, State, Texts};
+use controller::{Access, Handle, Setup, State};
 use core::ffi::{c_char, c_void};
+use gotcha_core::agent::controller::{LoadError, Texts};
 use gotcha_core::agent::{AgentError, Event, Goal};
 use gotcha_core::limits::{Limit, MAX_TC_FILE};
 use gotcha_core::pddl::ErrorKind;

@@ -5,7 +5,7 @@
 use crate::text::CText;
 use core::cell::RefCell;
 use core::ffi::c_char;
-use gotcha_core::limits::{MAX_ARITY, MAX_REACTORS};
+use gotcha_core::limits::MAX_ARITY;
 use gotcha_core::num::Fixed;
 use gotcha_core::port::{Device, DeviceError, ExternalFunctions};
 use gotcha_core::time::Time;
@@ -52,9 +52,8 @@ unsafe extern "C" {
     pub fn gotcha_platform_panic(message: *const c_char, len: usize);
 }
 
-/// Timelines of executive reactors one controller may have: every reactor slot but the Planning and
-/// Commanding reactors'.
-pub const MAX_EXECUTIVES: usize = MAX_REACTORS - 2;
+/// Timelines of executive reactors one controller may have (the core builder's).
+pub use gotcha_core::agent::controller::MAX_EXECUTIVES;
 
 /// What the functional layer last delivered on one executive timeline.
 #[derive(Clone, Copy, Default)]

@@ -1,12 +1,15 @@
-//! The C ABI driven as C drives it, with the required functions defined here (per test thread): the
-//! seed mission on a small functional layer with the numbers of `hosted/src/sim.rs`, the caller errors,
+//! The C ABI driven as C drives it, with the required functions defined here (per test thread) over the
+//! core's simulated rover (`gotcha_core::sim`, an open 7x7 grid): the seed mission, the caller errors,
 //! re-entry, load errors.
 
 extern crate std;
 use super::*;
+use core::cell::RefCell;
 use core::ffi::CStr;
+use gotcha_core::port::{Device, DeviceError, ExternalFunctions};
+use gotcha_core::sim::{DEVICES, Map, PathPlanner, Sim, SimDevice, device};
 use std::alloc::{Layout, alloc_zeroed, dealloc};
-use std::cell::RefCell;
+use std::boxed::Box;
 use std::string::{String, ToString};
 use std::vec::Vec;
 
@@ -16,21 +19,11 @@ const MAPPING: &str = include_str!("../../../domains/rover/timelines.txt");
 const MODEL: &str = include_str!("../../../domains/rover/reactor.txt");
 const E4_GOALS: &str = include_str!("../../../domains/rover/tc/e4-goals.tc");
 
-/// A running activity on one device: its value, end (µs) and where it leaves the base or the PTU.
-#[derive(Clone)]
-struct Activity {
-    timeline: String,
-    end: i64,
-    rest: String,
-}
-
-/// The functional layer of one test thread.
-#[derive(Default)]
+/// The functional layer of one test thread: the simulated rover behind the required functions.
 struct Layer {
-    at: (i64, i64),
-    ptu: (i64, i64),
-    battery: i64,
-    running: Vec<Activity>,
+    sim: &'static RefCell<Sim>,
+    /// One per device of [`DEVICES`], by index.
+    devices: Vec<SimDevice<'static>>,
     commands: Vec<(String, String)>,
     telemetry: Vec<(u32, u16, String)>,
     /// When set, the command callback calls `gotcha_observe` on it (a forbidden re-entry).
@@ -39,17 +32,18 @@ struct Layer {
     refuse: bool,
 }
 
+impl Layer {
+    fn new() -> Layer {
+        // The thread's rover lives as long as the thread's tests.
+        let sim: &'static RefCell<Sim> =
+            Box::leak(Box::new(RefCell::new(Sim::new(Map::open(7, 7).unwrap(), 100))));
+        let devices = (0..DEVICES.len()).map(|device| SimDevice { sim, device }).collect();
+        Layer { sim, devices, commands: Vec::new(), telemetry: Vec::new(), reenter: None, reentered: None, refuse: false }
+    }
+}
+
 std::thread_local! {
-    static LAYER: RefCell<Layer> = RefCell::new(Layer { battery: 100, ..Layer::default() });
-}
-
-fn cell(name: &str) -> Option<(i64, i64)> {
-    let (a, b) = name.get(1..)?.split_once('-')?;
-    Some((a.parse().ok()?, b.parse().ok()?))
-}
-
-fn arg(value: &str) -> &str {
-    value.split_once('(').map_or("", |(_, r)| r.trim_end_matches(')').split(',').next().unwrap_or("").trim())
+    static LAYER: RefCell<Layer> = RefCell::new(Layer::new());
 }
 
 #[unsafe(no_mangle)]
@@ -66,37 +60,22 @@ extern "C" fn gotcha_platform_command(timeline: *const c_char, value: *const c_c
     LAYER.with(|l| {
         let mut l = l.borrow_mut();
         l.commands.push((timeline.to_string(), value.to_string()));
+        let Some(d) = device(timeline) else { return GOTCHA_COMMAND_UNKNOWN };
+        let now = Time(now_us);
         if value == "Stop" {
-            l.running.retain(|a| a.timeline != timeline);
+            l.devices[d].stop(now);
             return GOTCHA_COMMAND_ACCEPTED;
         }
         if l.refuse {
             return GOTCHA_COMMAND_FAULT;
         }
-        if l.running.iter().any(|a| a.timeline == timeline) {
-            return GOTCHA_COMMAND_BUSY;
+        let Ok(value) = Value::parse(value) else { return GOTCHA_COMMAND_UNKNOWN };
+        match l.devices[d].command(&value, now) {
+            Ok(()) => GOTCHA_COMMAND_ACCEPTED,
+            Err(DeviceError::Busy) => GOTCHA_COMMAND_BUSY,
+            Err(DeviceError::Unknown) => GOTCHA_COMMAND_UNKNOWN,
+            Err(DeviceError::Fault) => GOTCHA_COMMAND_FAULT,
         }
-        let target = cell(arg(value));
-        let (seconds, rest) = match (timeline, value.split('(').next().unwrap()) {
-            ("RobotBase", "GoingTo") => {
-                let Some(to) = target else { return GOTCHA_COMMAND_UNKNOWN };
-                let steps = (l.at.0 - to.0).abs() + (l.at.1 - to.1).abs();
-                l.battery -= steps;
-                l.at = to;
-                (steps * 10, std::format!("At({})", arg(value)))
-            }
-            ("PTU", "PointingTo") => {
-                let Some(to) = target else { return GOTCHA_COMMAND_UNKNOWN };
-                let s = ((l.ptu.0 - to.0).abs() + (l.ptu.1 - to.1).abs()) / 20;
-                l.ptu = to;
-                (s, std::format!("At({})", arg(value)))
-            }
-            ("Camera", "TakingPicture") => (2, "Idle".to_string()),
-            ("Communication", "Communicating") => (5, "Idle".to_string()),
-            _ => return GOTCHA_COMMAND_UNKNOWN,
-        };
-        l.running.push(Activity { timeline: timeline.to_string(), end: now_us + seconds * 1_000_000, rest });
-        GOTCHA_COMMAND_ACCEPTED
     })
 }
 
@@ -119,22 +98,10 @@ extern "C" fn gotcha_platform_evaluate(
         let args: Vec<&str> = (0..nargs).map(|i| CStr::from_ptr(*args.add(i)).to_str().unwrap()).collect::<Vec<_>>();
         (CStr::from_ptr(name).to_str().unwrap(), args)
     };
-    let (Some(a), Some(b)) = (args.first().and_then(|a| cell(a)), args.get(1).and_then(|b| cell(b))) else {
-        return false;
-    };
-    if a == b {
-        return false;
-    }
-    let d = (a.0 - b.0).abs() + (a.1 - b.1).abs();
-    let v = match name {
-        "connected" => 1,
-        "pathplanner_time" => d * 10,
-        "pathplanner_battery" => d,
-        "ptu_time" => d / 20,
-        _ => return false,
-    };
+    let sim = LAYER.with(|l| l.borrow().sim);
+    let Some(v) = (PathPlanner { sim }).evaluate(name, &args) else { return false };
     // SAFETY: writable, by the contract.
-    unsafe { *value = v * 1_000_000 };
+    unsafe { *value = v.raw() };
     true
 }
 
@@ -177,16 +144,16 @@ fn loaded() -> Mem {
     m
 }
 
-/// Reports every activity that ended by `now_us`, as the C functional layer does between ticks.
+/// Reports what every executive timeline's device is doing at `now_us` (its state, `Power` aside: the
+/// mapping gives it no executive), as the C functional layer does between ticks.
 fn report(m: &Mem, now_us: i64) {
-    let ended: Vec<Activity> = LAYER.with(|l| {
+    let states: Vec<(&str, String)> = LAYER.with(|l| {
         let mut l = l.borrow_mut();
-        let (done, running) = l.running.drain(..).partition(|a| a.end <= now_us);
-        l.running = running;
-        done
+        let now = Time(now_us);
+        l.devices.iter_mut().zip(DEVICES).filter(|(_, t)| *t != "Power").map(|(d, t)| (t, d.state(now).to_string())).collect()
     });
-    for a in ended {
-        let (t, v) = (std::ffi::CString::new(a.timeline).unwrap(), std::ffi::CString::new(a.rest).unwrap());
+    for (t, v) in states {
+        let (t, v) = (std::ffi::CString::new(t).unwrap(), std::ffi::CString::new(v).unwrap());
         // SAFETY: a loaded controller, NUL-terminated strings.
         assert_eq!(unsafe { gotcha_observe(m.0, t.as_ptr(), v.as_ptr()) }, gotcha_result::Ok);
     }
@@ -362,7 +329,8 @@ fn the_seed_mission_achieves_both_goals_through_the_c_abi() {
     assert!(achieved("1") && achieved("2"), "after {ticks} ticks: {:?}", LAYER.with(|l| l.borrow().telemetry.clone()));
     let (at, battery, commands) = LAYER.with(|l| {
         let l = l.borrow();
-        (l.at, l.battery, l.commands.clone())
+        let sim = l.sim.borrow();
+        (sim.at, sim.battery, l.commands.clone())
     });
     assert!(commands.contains(&("Communication".to_string(), "Communicating(f1)".to_string())), "{commands:?}");
     assert!(commands.contains(&("Communication".to_string(), "Communicating(f2)".to_string())), "{commands:?}");
