@@ -7,8 +7,8 @@
 use gotcha_core::agent::planning::Phase;
 use gotcha_core::agent::{Event, Feedback, GoalId, Replan};
 use gotcha_core::num::Fixed;
-use gotcha_hosted::mission::{self, Outcome, Scenario};
 use gotcha_core::sim::Fault;
+use gotcha_hosted::mission::{self, Outcome, Scenario};
 
 fn run(scenario: &Scenario) -> Outcome {
     let out = mission::run(scenario, |_, _, _| {});

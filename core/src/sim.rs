@@ -684,9 +684,8 @@ mod tests {
         assert_eq!(sim.state(CAMERA, s(93)).to_string(), "Failed", "until the next command");
         sim.command(CAMERA, &v("TakingPicture(f3)"), s(94)).unwrap();
         assert_eq!(sim.state(CAMERA, s(94)).to_string(), "TakingPicture(f3)");
-        let pictures: std::vec::Vec<Record> = core::iter::from_fn(|| sim.pop_record())
-            .filter(|r| matches!(r, Record::Picture(..)))
-            .collect();
+        let pictures: std::vec::Vec<Record> =
+            core::iter::from_fn(|| sim.pop_record()).filter(|r| matches!(r, Record::Picture(..))).collect();
         let picture = |f| Record::Picture(Name::new(f).unwrap(), (4, 2), (0, 0));
         assert_eq!(pictures, [picture("f1"), picture("f2"), picture("f3")]);
     }

@@ -41,6 +41,8 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("agent::planning::GoalBook", size_of::<agent::planning::GoalBook>()),
     ("agent::planning::PlanningReactor", size_of::<agent::planning::PlanningReactor>()),
     ("agent::executive::Executive", size_of::<agent::executive::Executive>()),
+    ("agent::controller::Reactors", size_of::<agent::controller::Reactors>()),
+    ("sim::Sim", size_of::<gotcha_core::sim::Sim>()),
 ];
 
 /// A row of the table: the structure's type, its budget, and where it lives.

@@ -112,7 +112,8 @@ impl Scenario {
             return text.clone();
         }
         let battery = format!("(= (battery r1) {})", self.battery);
-        let mut text = INITIAL.replace("w0-0", &CellName('w', self.start).to_string()).replace("(= (battery r1) 100)", &battery);
+        let mut text =
+            INITIAL.replace("w0-0", &CellName('w', self.start).to_string()).replace("(= (battery r1) 100)", &battery);
         if !self.windows.is_empty() {
             let mut comm = String::new();
             for &(start, end) in &self.windows {

@@ -6,7 +6,8 @@
 //! Ground's E4 file `domains/rover/tc/e4-goals.tc` is uplinked through the mailbox before tick 0 (as the
 //! C ABI's `tests/c/seed_mission.c` and the host's `e4-goals` scenario do); the Commanding reactor posts
 //! its goals G1 `Communicating(f1, w4-5, h35-45)` priority 10 and G2 `Communicating(f2, w5-2, h55-45)`
-//! priority 8 on the Mission timeline, and the mission runs until both are `Achieved` or [`MAX_TICKS`]. Every plan the reactor adopts is printed in IPC format with its FNV-1a
+//! priority 8 on the Mission timeline, and the mission runs until both are `Achieved` or [`MAX_TICKS`].
+//! Every plan the reactor adopts is printed in IPC format with its FNV-1a
 //! 64 hash, which `ports/run-images` compares with the host's. Included by each port with `#[path]`
 //! (no crate of its own, so the ports stay out of the main workspace and share no build state).
 //!
@@ -388,7 +389,9 @@ unsafe fn setup<const VALIDATE: bool>(out: &mut impl Write) -> Result<Option<Set
     // SAFETY: `setup` is called once, so each slot is taken once; the types are `Zeroable` or written.
     let sim: &'static RefCell<Sim> = unsafe { put(&SIM, || RefCell::new(Sim::new(map, BATTERY))) };
     // SAFETY: as above.
-    let (parsed, mem, paths) = unsafe { (zeroed_mut(&PARSED), zeroed_mut(&MEMORY), init_mut(&PATHS, PathPlanner { sim })) };
+    let (parsed, mem) = unsafe { (zeroed_mut(&PARSED), zeroed_mut(&MEMORY)) };
+    // SAFETY: as above.
+    let paths = unsafe { init_mut(&PATHS, PathPlanner { sim }) };
     let planning = match controller::planning(&texts, parsed, paths, mem, Config::default()) {
         Ok(p) => p,
         Err(e) => {
@@ -521,7 +524,8 @@ pub unsafe fn run<const VALIDATE: bool>(
     let r = sim.borrow();
     writeln!(out)?;
     writeln!(out, "goals achieved: {done} of {}", achieved.len())?;
-    writeln!(out, "rover at w{}-{}, battery {}; {pictures} pictures taken, {sent} files sent", r.at.0, r.at.1, r.battery)?;
+    let (at, battery) = (r.at, r.battery);
+    writeln!(out, "rover at w{}-{}, battery {battery}; {pictures} pictures taken, {sent} files sent", at.0, at.1)?;
     writeln!(out, "{ticks} ticks, {} plans adopted", plans.borrow().plans)?;
     Ok(done == achieved.len())
 }

@@ -235,7 +235,8 @@ mod tests {
         let mut paths = PathPlanner { sim: &sim };
         let mut planning = planning(&TEXTS, &mut parsed, &mut paths, &mut mem, Config::default()).unwrap();
         assert_eq!(planning.mapping.entries.len(), 4);
-        let mut devices: std::vec::Vec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim: &sim, device }).collect();
+        let mut devices: std::vec::Vec<SimDevice> =
+            (0..DEVICES.len()).map(|device| SimDevice { sim: &sim, device }).collect();
         let mailbox = RefCell::new(Mailbox::new());
         let mut reactors = Reactors::new(&mailbox, Level::E4);
         for (d, name) in devices.iter_mut().zip(DEVICES) {
@@ -243,8 +244,7 @@ mod tests {
         }
         let mut agent = Box::new(Agent::new(crate::time::Duration(1_000_000)));
         let mission = reactors.attach(&mut planning.reactor, &mut agent).unwrap();
-        let names: std::vec::Vec<&str> =
-            (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i))).collect();
+        let names: std::vec::Vec<&str> = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i))).collect();
         // The Planning Reactor's timelines first (it owns Mission, subscribes to Autonomy), then the
         // executives' in the order added.
         assert_eq!(names, ["Mission", "Autonomy", "RobotBase", "PTU", "Camera", "Communication", "Power"]);

@@ -35,10 +35,17 @@ struct Layer {
 impl Layer {
     fn new() -> Layer {
         // The thread's rover lives as long as the thread's tests.
-        let sim: &'static RefCell<Sim> =
-            Box::leak(Box::new(RefCell::new(Sim::new(Map::open(7, 7).unwrap(), 100))));
+        let sim: &'static RefCell<Sim> = Box::leak(Box::new(RefCell::new(Sim::new(Map::open(7, 7).unwrap(), 100))));
         let devices = (0..DEVICES.len()).map(|device| SimDevice { sim, device }).collect();
-        Layer { sim, devices, commands: Vec::new(), telemetry: Vec::new(), reenter: None, reentered: None, refuse: false }
+        Layer {
+            sim,
+            devices,
+            commands: Vec::new(),
+            telemetry: Vec::new(),
+            reenter: None,
+            reentered: None,
+            refuse: false,
+        }
     }
 }
 
@@ -150,7 +157,12 @@ fn report(m: &Mem, now_us: i64) {
     let states: Vec<(&str, String)> = LAYER.with(|l| {
         let mut l = l.borrow_mut();
         let now = Time(now_us);
-        l.devices.iter_mut().zip(DEVICES).filter(|(_, t)| *t != "Power").map(|(d, t)| (t, d.state(now).to_string())).collect()
+        l.devices
+            .iter_mut()
+            .zip(DEVICES)
+            .filter(|(_, t)| *t != "Power")
+            .map(|(d, t)| (t, d.state(now).to_string()))
+            .collect()
     });
     for (t, v) in states {
         let (t, v) = (std::ffi::CString::new(t).unwrap(), std::ffi::CString::new(v).unwrap());
