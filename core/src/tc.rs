@@ -165,13 +165,19 @@ pub enum Kind {
     SetLevel,
 }
 
-impl fmt::Display for Kind {
-    /// As in the header.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl Kind {
+    /// As in the header: `E1` .. `E4`, `LEVEL` (its stable telemetry name).
+    pub const fn as_str(self) -> &'static str {
         match self {
-            Kind::Commands(level) => level.fmt(f),
-            Kind::SetLevel => f.write_str("LEVEL"),
+            Kind::Commands(level) => level.as_str(),
+            Kind::SetLevel => "LEVEL",
         }
+    }
+}
+
+impl fmt::Display for Kind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 
@@ -294,6 +300,27 @@ impl Reason {
     /// The telemetry id.
     pub const fn code(self) -> u16 {
         self as u16
+    }
+
+    /// The stable telemetry name: the variant's, `BadCrc` ...
+    pub const fn name(self) -> &'static str {
+        match self {
+            Reason::MissingTrailer => "MissingTrailer",
+            Reason::BadCrc => "BadCrc",
+            Reason::BadHeader => "BadHeader",
+            Reason::Replayed => "Replayed",
+            Reason::WrongLevel => "WrongLevel",
+            Reason::UnknownCommand => "UnknownCommand",
+            Reason::NotAllowed => "NotAllowed",
+            Reason::BadArgument => "BadArgument",
+            Reason::TimeOrder => "TimeOrder",
+            Reason::BadBlock => "BadBlock",
+            Reason::MissingLevel => "MissingLevel",
+            Reason::TooManyCommands => "TooManyCommands",
+            Reason::NameTooLong => "NameTooLong",
+            Reason::TooManyArguments => "TooManyArguments",
+            Reason::UnknownTimeline => "UnknownTimeline",
+        }
     }
 
     /// The capacity that ran out, if that is the reason.

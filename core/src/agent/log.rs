@@ -1,11 +1,14 @@
 //! The agent's transaction log: every goal, feedback, dispatch, observation and plan change of every
-//! tick, in a fixed ring the host drains each tick (to print it, or to replay a run).
+//! tick, in a fixed ring the host drains each tick (to print it, or to replay a run). Each event has a
+//! stable name and named fields ([`Event::name`], [`Event::fields`]): the one schema that telemetry
+//! ([`super::telemetry`]) writes as JSON lines and as text.
 
 use super::{GoalId, Tick, TimelineId};
 use crate::limits::MAX_LOG;
 use crate::num::Fixed;
 use crate::tc::{Kind, Level, Rejection};
 use crate::value::Value;
+use core::fmt;
 use heapless::Deque;
 
 /// What happened to a goal. Every goal post gets `Accepted` or `Rejected`, then at most one of the rest.
@@ -21,6 +24,19 @@ pub enum Feedback {
     Failed = 4,
 }
 
+impl Feedback {
+    /// Its stable telemetry name: `Accepted`, `Achieved`, ...
+    pub const fn name(self) -> &'static str {
+        match self {
+            Feedback::Accepted => "Accepted",
+            Feedback::Rejected => "Rejected",
+            Feedback::Achieved => "Achieved",
+            Feedback::Dropped => "Dropped",
+            Feedback::Failed => "Failed",
+        }
+    }
+}
+
 /// Why the Planning Reactor plans again.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[repr(u8)]
@@ -33,6 +49,18 @@ pub enum Replan {
     MissedBound = 2,
     /// An action reported `Failed`.
     ActionFailed = 3,
+}
+
+impl Replan {
+    /// Its stable telemetry name: `Goals`, `Unexpected`, ...
+    pub const fn name(self) -> &'static str {
+        match self {
+            Replan::Goals => "Goals",
+            Replan::Unexpected => "Unexpected",
+            Replan::MissedBound => "MissedBound",
+            Replan::ActionFailed => "ActionFailed",
+        }
+    }
 }
 
 /// One logged transaction. Ids are explicit and never reused: telemetry decoders key on them.
@@ -114,12 +142,111 @@ pub enum Event {
     } = 17,
 }
 
+/// The value of one field of an event, as telemetry writes it.
+#[derive(Clone, Copy)]
+pub enum Field<'a> {
+    /// A count, an id, a number of a sequence or a line.
+    Unsigned(u32),
+    Bool(bool),
+    Number(Fixed),
+    /// A stable name: an enum's variant (`Achieved`, `BadCrc`, `E4`) or a fixed word (`ground`).
+    Name(&'static str),
+    /// Free text, as it displays.
+    Text(&'a dyn fmt::Display),
+    /// A timeline, written by its name.
+    Timeline(TimelineId),
+    Value(&'a Value),
+    /// A field this event has but this instance lacks (a rejection before the sequence number was read).
+    Null,
+}
+
 impl Event {
     /// The event's telemetry id.
     pub fn id(&self) -> u16 {
         // SAFETY: `Event` is `repr(u16)`, so its layout starts with the `u16` discriminant (the
         // Reference's "primitive representation of enums with fields").
         unsafe { *(self as *const Event).cast::<u16>() }
+    }
+
+    /// The event's stable telemetry name: its variant's, `GoalPosted` ...
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Event::GoalPosted { .. } => "GoalPosted",
+            Event::GoalFeedback { .. } => "GoalFeedback",
+            Event::Observed { .. } => "Observed",
+            Event::Dispatched { .. } => "Dispatched",
+            Event::PlanReady { .. } => "PlanReady",
+            Event::Replanning { .. } => "Replanning",
+            Event::NoPlan => "NoPlan",
+            Event::ReactorFailed { .. } => "ReactorFailed",
+            Event::LatencyExceeded { .. } => "LatencyExceeded",
+            Event::Lost { .. } => "Lost",
+            Event::ProblemError => "ProblemError",
+            Event::PlanInvalid => "PlanInvalid",
+            Event::TcAccepted { .. } => "TcAccepted",
+            Event::TcRejected(_) => "TcRejected",
+            Event::AutonomyChanged { .. } => "AutonomyChanged",
+            Event::CommandFailed { .. } => "CommandFailed",
+            Event::DeadlineMissed { .. } => "DeadlineMissed",
+        }
+    }
+
+    /// Calls `visit` with each field of the event, name and value, in their telemetry order (the schema
+    /// of [`super::telemetry`]). An event always has the same fields, each of one kind or [`Field::Null`];
+    /// stops at `visit`'s first error.
+    pub fn fields<E>(&self, mut visit: impl FnMut(&'static str, Field<'_>) -> Result<(), E>) -> Result<(), E> {
+        use Field::{Bool, Name, Null, Number, Text, Timeline, Unsigned};
+        let goal = |g: GoalId| Unsigned(u32::from(g.0));
+        match self {
+            Event::GoalPosted { goal: g, timeline, value, from } => {
+                visit("goal", goal(*g))?;
+                visit("timeline", Timeline(*timeline))?;
+                visit("value", Field::Value(value))?;
+                visit("from", Name(if from.is_some() { "reactor" } else { "ground" }))?;
+                visit("reactor", from.map_or(Null, |r| Unsigned(u32::from(r))))
+            }
+            Event::GoalFeedback { goal: g, feedback } => {
+                visit("goal", goal(*g))?;
+                visit("feedback", Name(feedback.name()))
+            }
+            Event::Observed { timeline, value } => {
+                visit("timeline", Timeline(*timeline))?;
+                visit("value", Field::Value(value))
+            }
+            Event::Dispatched { step, goal: g, timeline, value } => {
+                visit("step", Unsigned(u32::from(*step)))?;
+                visit("goal", goal(*g))?;
+                visit("timeline", Timeline(*timeline))?;
+                visit("value", Field::Value(value))
+            }
+            Event::PlanReady { steps, metric } => {
+                visit("steps", Unsigned(u32::from(*steps)))?;
+                visit("metric", Number(*metric))
+            }
+            Event::Replanning { reason } => visit("reason", Name(reason.name())),
+            Event::NoPlan | Event::ProblemError | Event::PlanInvalid => Ok(()),
+            Event::ReactorFailed { reactor } | Event::LatencyExceeded { reactor } => {
+                visit("reactor", Unsigned(u32::from(*reactor)))
+            }
+            Event::Lost { entries } => visit("entries", Unsigned(u32::from(*entries))),
+            Event::TcAccepted { sequence, kind } => {
+                visit("sequence", Unsigned(*sequence))?;
+                visit("kind", Name(kind.as_str()))
+            }
+            Event::TcRejected(r) => {
+                visit("line", Unsigned(r.line))?;
+                visit("reason", Name(r.reason.name()))?;
+                visit("code", Unsigned(u32::from(r.reason.code())))?;
+                visit("text", Text(r))?;
+                visit("sequence", r.sequence.map_or(Null, Unsigned))
+            }
+            Event::AutonomyChanged { from, to, automatic } => {
+                visit("from", Name(from.as_str()))?;
+                visit("to", Name(to.as_str()))?;
+                visit("automatic", Bool(*automatic))
+            }
+            Event::CommandFailed { goal: g } | Event::DeadlineMissed { goal: g } => visit("goal", goal(*g)),
+        }
     }
 }
 

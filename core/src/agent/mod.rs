@@ -21,6 +21,7 @@ pub mod executive;
 pub mod log;
 pub mod model;
 pub mod planning;
+pub mod telemetry;
 pub mod world;
 
 use crate::limits::{Limit, MAX_MESSAGES, MAX_REACTORS, MAX_SUBSCRIPTIONS, MAX_TIMELINES};
