@@ -13,7 +13,9 @@ use gotcha_core::agent::executive::Executive;
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::model::Model;
 use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanningMemory, PlanningReactor};
-use gotcha_core::agent::{Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
+use gotcha_core::agent::{
+    Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, telemetry,
+};
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::validate::Validator;
 use gotcha_core::tc::{self, Kind, Level, Staging, Telecommand};
@@ -476,29 +478,7 @@ pub fn replay(scenario: &Scenario, outcome: &Outcome) -> Vec<Entry> {
     log
 }
 
-/// One log entry as a line: `  71  RobotBase       At(w5-2)`.
+/// One log entry as a line: `   71  RobotBase      At(w5-2)` ([`telemetry::text`]).
 pub fn describe(entry: &Entry, timelines: &[String]) -> String {
-    let name = |t: TimelineId| timelines.get(usize::from(t.0)).map_or("?", String::as_str);
-    let what = match entry.event {
-        Event::GoalPosted { goal, timeline, value, from } => {
-            let who = if from.is_some() { "reactor" } else { "ground" };
-            format!("goal {} posted by {who} on {}: {value}", goal.0, name(timeline))
-        }
-        Event::GoalFeedback { goal, feedback } => format!("goal {} {feedback:?}", goal.0),
-        Event::Observed { timeline, value } => format!("{:<14} {value}", name(timeline)),
-        Event::Dispatched { step, goal, timeline, value } => {
-            format!("dispatch step {step} as goal {} to {}: {value}", goal.0, name(timeline))
-        }
-        Event::PlanReady { steps, metric } => format!("plan ready: {steps} steps, metric {metric}"),
-        Event::Replanning { reason } => format!("re-planning: {reason:?}"),
-        Event::NoPlan => "NO PLAN for the hard goals".to_string(),
-        Event::ReactorFailed { reactor } => format!("reactor {reactor} failed and was isolated"),
-        Event::LatencyExceeded { reactor } => format!("reactor {reactor} exceeded its latency"),
-        Event::Lost { entries } => format!("{entries} log entries lost"),
-        Event::ProblemError => "the problem could not be written or grounded".to_string(),
-        Event::PlanInvalid => "the validator refused the plan".to_string(),
-        Event::DeadlineMissed { goal } => format!("goal {} would be achieved after its deadline", goal.0),
-        _ => format!("{:?}", entry.event),
-    };
-    format!("{:5}  {what}", entry.tick)
+    telemetry::text(entry, timelines).to_string()
 }

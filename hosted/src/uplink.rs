@@ -8,7 +8,7 @@
 //! | `inbox/` | files to uplink; ground drops `*.tc` files here |
 //! | `accepted/` | files the rover accepted, moved out of the inbox after the tick that logged the verdict |
 //! | `rejected/` | files it rejected, each with `NAME.reason` beside it (line, reason, sequence number) |
-//! | `downlink/telemetry.jsonl` | every log entry as one JSON line, as it happens |
+//! | `downlink/telemetry.jsonl` | every log entry as one JSON line, as it happens (schema: `gotcha_core::agent::telemetry`) |
 //! | `downlink/plan-N.txt` | each adopted plan, in IPC format |
 //! | `downlink/gantt.svg` | the timelines, planned against executed ([`crate::gantt`]) |
 //!
@@ -21,10 +21,9 @@
 
 use crate::mission::{PlanRecord, Station};
 use gotcha_core::agent::log::Entry;
-use gotcha_core::agent::{Event, Tick};
+use gotcha_core::agent::{Event, Tick, telemetry};
 use gotcha_core::limits::MAX_TC_FILE;
 use gotcha_core::tc::trailer;
-use serde_json::{Map, Value, json};
 use std::collections::BTreeMap;
 use std::fs;
 use std::io::{self, Write};
@@ -111,7 +110,7 @@ impl Inbox {
                 }
                 Event::TcRejected(r) => {
                     let sequence = r.sequence.map_or(String::new(), |s| format!(", sequence {s}"));
-                    self.reject(&name, &format!("{r} ({:?}{sequence})", r.reason))?;
+                    self.reject(&name, &format!("{r} ({}{sequence})", r.reason.name()))?;
                 }
                 _ => continue,
             }
@@ -144,13 +143,14 @@ impl Downlink {
         Ok(Downlink { dir: dir.to_path_buf(), telemetry })
     }
 
-    /// Appends a tick's entries, one JSON line each.
+    /// Appends a tick's entries, one JSON line each ([`telemetry::json`], whose module documents the
+    /// schema).
     ///
     /// # Errors
     /// Writing fails.
     pub fn entries(&mut self, entries: &[Entry], timelines: &[String]) -> io::Result<()> {
         for e in entries {
-            writeln!(self.telemetry, "{}", json_line(e, timelines))?;
+            writeln!(self.telemetry, "{}", telemetry::json(e, timelines))?;
         }
         self.telemetry.flush()
     }
@@ -164,50 +164,6 @@ impl Downlink {
         fs::write(&path, contents)?;
         Ok(path)
     }
-}
-
-/// A log entry as a JSON object: `{"tick":71,"id":3,"event":"Observed","timeline":"RobotBase",
-/// "value":"At(w5-2)"}`, `id` the event's telemetry id ([`Event::id`]).
-pub fn json_line(entry: &Entry, timelines: &[String]) -> Value {
-    let name = |t: gotcha_core::agent::TimelineId| timelines.get(usize::from(t.0)).map_or("?", String::as_str);
-    let debug = format!("{:?}", entry.event);
-    let event: String = debug.chars().take_while(char::is_ascii_alphanumeric).collect();
-    let mut line = Map::new();
-    line.insert("tick".into(), json!(entry.tick));
-    line.insert("id".into(), json!(entry.event.id()));
-    line.insert("event".into(), json!(event));
-    let fields = match entry.event {
-        Event::GoalPosted { goal, timeline, value, from } => json!({
-            "goal": goal.0, "timeline": name(timeline), "value": value.to_string(),
-            "from": from.map_or(json!("ground"), |r| json!(r)),
-        }),
-        Event::GoalFeedback { goal, feedback } => json!({ "goal": goal.0, "feedback": format!("{feedback:?}") }),
-        Event::Observed { timeline, value } => json!({ "timeline": name(timeline), "value": value.to_string() }),
-        Event::Dispatched { step, goal, timeline, value } => {
-            json!({ "step": step, "goal": goal.0, "timeline": name(timeline), "value": value.to_string() })
-        }
-        Event::PlanReady { steps, metric } => {
-            json!({ "steps": steps, "metric": metric.to_string().parse::<f64>().unwrap_or_default() })
-        }
-        Event::Replanning { reason } => json!({ "reason": format!("{reason:?}") }),
-        Event::ReactorFailed { reactor } | Event::LatencyExceeded { reactor } => json!({ "reactor": reactor }),
-        Event::Lost { entries } => json!({ "entries": entries }),
-        Event::TcAccepted { sequence, kind } => json!({ "sequence": sequence, "kind": kind.to_string() }),
-        Event::TcRejected(r) => json!({
-            "line": r.line, "reason": format!("{:?}", r.reason), "code": r.reason.code(), "text": r.to_string(),
-            "sequence": r.sequence,
-        }),
-        Event::AutonomyChanged { from, to, automatic } => {
-            json!({ "from": from.as_str(), "to": to.as_str(), "automatic": automatic })
-        }
-        Event::CommandFailed { goal } | Event::DeadlineMissed { goal } => json!({ "goal": goal.0 }),
-        Event::NoPlan | Event::ProblemError | Event::PlanInvalid => json!({}),
-        _ => json!({ "detail": debug }),
-    };
-    if let Value::Object(fields) = fields {
-        line.extend(fields);
-    }
-    Value::Object(line)
 }
 
 /// A run's ground segment on folders: the inbox, if any, and the downlink. The run goes on after an I/O

@@ -18,11 +18,10 @@ use core::fmt::{self, Write};
 use core::mem::{MaybeUninit, size_of};
 use gotcha_core::Zeroable;
 use gotcha_core::agent::executive::Executive;
-use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::model::Model;
 use gotcha_core::agent::planning::{Config, Phase, PlanningMemory, PlanningReactor};
 use gotcha_core::agent::{Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
-use gotcha_core::agent::Timelines;
+use gotcha_core::agent::telemetry;
 use gotcha_core::value::Value;
 use gotcha_core::flex::FlexScratch;
 use gotcha_core::ground::Grounder;
@@ -483,26 +482,6 @@ fn planning_reactor(
         .map_err(|_| "the initial world does not fit")
 }
 
-/// One log entry as a line, as the host prints it: `   71  RobotBase      At(w5-2)`.
-fn describe(out: &mut impl Write, e: &Entry, timelines: &Timelines) -> fmt::Result {
-    let name = |t: TimelineId| timelines.name(t).unwrap_or("?");
-    write!(out, "{:5}  ", e.tick)?;
-    match e.event {
-        Event::GoalPosted { goal, timeline, value, from } => {
-            let who = if from.is_some() { "reactor" } else { "ground" };
-            writeln!(out, "goal {} posted by {who} on {}: {value}", goal.0, name(timeline))
-        }
-        Event::GoalFeedback { goal, feedback } => writeln!(out, "goal {} {feedback:?}", goal.0),
-        Event::Observed { timeline, value } => writeln!(out, "{:<14} {value}", name(timeline)),
-        Event::Dispatched { step, goal, timeline, value } => {
-            writeln!(out, "dispatch step {step} as goal {} to {}: {value}", goal.0, name(timeline))
-        }
-        Event::PlanReady { steps, metric } => writeln!(out, "plan ready: {steps} steps, metric {metric}"),
-        Event::Replanning { reason } => writeln!(out, "re-planning: {reason:?}"),
-        other => writeln!(out, "{other:?}"),
-    }
-}
-
 /// What `setup` leaves for the mission loop.
 struct Setup {
     agent: &'static mut Agent<'static>,
@@ -636,7 +615,8 @@ pub unsafe fn run<const VALIDATE: bool>(
         mark(Mark::TickEnd);
         ticks += 1;
         while let Some(e) = agent.log.pop() {
-            describe(out, &e, agent.timelines())?;
+            // As the host prints it (`gotcha run`).
+            writeln!(out, "{}", telemetry::text(&e, agent.timelines()))?;
             if let Event::GoalFeedback { goal, feedback: Feedback::Achieved } = e.event
                 && let Some(i) = goals.iter().position(|&g| g == Some(goal))
                 && let Some(a) = achieved.get_mut(i)

@@ -634,9 +634,9 @@ pub unsafe extern "C" fn gotcha_tick(ctl: *mut gotcha_mem, budget: u32) -> gotch
         if severity(code) > severity(worst) {
             worst = code;
         }
-        let (id, line) = telemetry::render(entry.tick, &entry.event, agent.timelines());
+        let (id, line) = telemetry::render(&entry, agent.timelines());
         // SAFETY: a NUL-terminated buffer of this frame; the integrator's function follows its contract.
-        unsafe { gotcha_platform_telemetry(entry.tick, id, line.text.as_ptr()) };
+        unsafe { gotcha_platform_telemetry(entry.tick, id, line.as_ptr()) };
     }
     debug_assert!(report.steps <= budget);
     worst

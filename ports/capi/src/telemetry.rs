@@ -1,123 +1,63 @@
-//! Each transaction-log entry as one JSON line for `gotcha_platform_telemetry`:
-//! `{"tick":12,"id":2,"event":"GoalFeedback","goal":1,"feedback":"Achieved"}`. The id is the event's
-//! telemetry id (gotcha-core's `Event::id`, never reused); timelines are named, values written as text.
+//! Each transaction-log entry as one JSON line for `gotcha_platform_telemetry`, as gotcha-core's
+//! telemetry writes it (`gotcha_core::agent::telemetry`, which lists every event's fields and their JSON
+//! types): `{"tick":12,"id":2,"event":"GoalFeedback","goal":1,"feedback":"Achieved"}`. The id is the
+//! event's telemetry id (`Event::id`, never reused); timelines are named, values written as text.
 
-use crate::text::JsonLine;
-use gotcha_core::agent::{Event, Timelines};
+use crate::text::CText;
+use core::fmt::Write;
+use gotcha_core::agent::log::Entry;
+use gotcha_core::agent::telemetry::{self, TimelineNames};
 
-/// Bytes of one telemetry line, its NUL included (the longest event, a dispatch with a three-argument
-/// value, takes about 160).
+/// Bytes of one telemetry line, its NUL included (the longest event, a file rejected for too many
+/// telecommands, takes 216 with the flight limits). A line that does not fit is sent as
+/// `{"tick":12,"id":4,"truncated":true}`.
 pub const GOTCHA_TELEMETRY_LINE: usize = 256;
 
 /// Telemetry id of a load error (`gotcha_load`): the file and why, outside gotcha-core's event ids.
 pub const GOTCHA_EVENT_LOAD_ERROR: u16 = 0x100;
 
-/// `entry` of tick `tick` as a JSON line, and its telemetry id.
-pub fn render(tick: u32, event: &Event, timelines: &Timelines) -> (u16, JsonLine<GOTCHA_TELEMETRY_LINE>) {
-    let id = event.id();
-    let mut l = JsonLine::new();
-    let name = |t| timelines.name(t).unwrap_or("?");
-    l.raw(format_args!("{{\"tick\":{tick},\"id\":{id}"));
-    match *event {
-        Event::GoalPosted { goal, timeline, value, from } => {
-            l.string("event", &"GoalPosted");
-            l.field("goal", &goal.0);
-            l.string("timeline", &name(timeline));
-            l.string("value", &value);
-            match from {
-                Some(r) => l.field("reactor", &r),
-                None => l.string("from", &"ground"),
-            }
-        }
-        Event::GoalFeedback { goal, feedback } => {
-            l.string("event", &"GoalFeedback");
-            l.field("goal", &goal.0);
-            l.string("feedback", &format_args!("{feedback:?}"));
-        }
-        Event::Observed { timeline, value } => {
-            l.string("event", &"Observed");
-            l.string("timeline", &name(timeline));
-            l.string("value", &value);
-        }
-        Event::Dispatched { step, goal, timeline, value } => {
-            l.string("event", &"Dispatched");
-            l.field("step", &step);
-            l.field("goal", &goal.0);
-            l.string("timeline", &name(timeline));
-            l.string("value", &value);
-        }
-        Event::PlanReady { steps, metric } => {
-            l.string("event", &"PlanReady");
-            l.field("steps", &steps);
-            l.field("metric", &metric);
-        }
-        Event::Replanning { reason } => {
-            l.string("event", &"Replanning");
-            l.string("reason", &format_args!("{reason:?}"));
-        }
-        Event::NoPlan => l.string("event", &"NoPlan"),
-        Event::ReactorFailed { reactor } => {
-            l.string("event", &"ReactorFailed");
-            l.field("reactor", &reactor);
-        }
-        Event::LatencyExceeded { reactor } => {
-            l.string("event", &"LatencyExceeded");
-            l.field("reactor", &reactor);
-        }
-        Event::Lost { entries } => {
-            l.string("event", &"Lost");
-            l.field("entries", &entries);
-        }
-        Event::ProblemError => l.string("event", &"ProblemError"),
-        Event::PlanInvalid => l.string("event", &"PlanInvalid"),
-        Event::TcAccepted { sequence, kind } => {
-            l.string("event", &"TcAccepted");
-            l.field("sequence", &sequence);
-            l.string("kind", &kind);
-        }
-        Event::TcRejected(r) => {
-            l.string("event", &"TcRejected");
-            l.field("line", &r.line);
-            l.field("reason", &r.reason.code());
-            l.string("text", &r);
-            match r.sequence {
-                Some(s) => l.field("sequence", &s),
-                None => l.field("sequence", &"null"),
-            }
-        }
-        Event::AutonomyChanged { from, to, automatic } => {
-            l.string("event", &"AutonomyChanged");
-            l.string("from", &from);
-            l.string("to", &to);
-            l.field("automatic", &automatic);
-        }
-        Event::CommandFailed { goal } => {
-            l.string("event", &"CommandFailed");
-            l.field("goal", &goal.0);
-        }
-        Event::DeadlineMissed { goal } => {
-            l.string("event", &"DeadlineMissed");
-            l.field("goal", &goal.0);
-        }
-        // An event added to the core later: its id, and its debug text.
-        other => {
-            l.string("event", &"Other");
-            l.string("debug", &format_args!("{other:?}"));
-        }
-    }
-    if l.truncated {
-        // Cut short: a parser still gets a closed object and knows it was cut.
-        return (id, truncated(tick, id));
-    }
-    l.raw(format_args!("}}"));
-    if l.truncated {
-        return (id, truncated(tick, id));
-    }
-    (id, l)
+/// `entry` as a JSON line, and its telemetry id.
+pub fn render<N: TimelineNames + ?Sized>(entry: &Entry, timelines: &N) -> (u16, CText<GOTCHA_TELEMETRY_LINE>) {
+    let id = entry.event.id();
+    let line = CText::display(&telemetry::json(entry, timelines)).unwrap_or_else(|_| {
+        // Cut short: a parser still gets a closed object and knows it was cut (this one always fits).
+        let mut cut = CText::EMPTY;
+        let _ = write!(cut, "{{\"tick\":{},\"id\":{id},\"truncated\":true}}", entry.tick);
+        cut
+    });
+    (id, line)
 }
 
-fn truncated(tick: u32, id: u16) -> JsonLine<GOTCHA_TELEMETRY_LINE> {
-    let mut l = JsonLine::new();
-    l.raw(format_args!("{{\"tick\":{tick},\"id\":{id},\"truncated\":true}}"));
-    l
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use gotcha_core::agent::{Event, GoalId, TimelineId};
+    use gotcha_core::limits::{MAX_NAME, MAX_VALUE_ARGS};
+    use gotcha_core::tc::{Reason, Rejection};
+    use gotcha_core::value::Value;
+    use std::string::String;
+    use std::vec::Vec;
+
+    #[test]
+    fn the_longest_lines_fit_and_a_line_that_does_not_is_marked_truncated() {
+        let long = "n".repeat(MAX_NAME);
+        let args: Vec<&str> = (0..MAX_VALUE_ARGS).map(|_| long.as_str()).collect();
+        let value = Value::new(&long, &args).unwrap();
+        let names = [long.clone()];
+        let goal = Event::GoalPosted { goal: GoalId(u16::MAX), timeline: TimelineId(0), value, from: Some(u8::MAX) };
+        let rejections =
+            Reason::ALL.map(|reason| Event::TcRejected(Rejection { line: u32::MAX, reason, sequence: Some(u32::MAX) }));
+        for event in rejections.into_iter().chain([goal]) {
+            let (id, line) = render(&Entry { tick: u32::MAX, event }, &names[..]);
+            assert_eq!(id, event.id());
+            assert!(!line.as_str().contains(r#""truncated":true"#), "{}", line.as_str());
+            assert!(line.as_str().ends_with('}'), "{}", line.as_str());
+        }
+        // A timeline name longer than any the agent allows, to force the cut.
+        let names = [String::from("x").repeat(GOTCHA_TELEMETRY_LINE)];
+        let event = Event::Observed { timeline: TimelineId(0), value: Value::default() };
+        let (id, line) = render(&Entry { tick: 12, event }, &names[..]);
+        assert_eq!((id, line.as_str()), (3, r#"{"tick":12,"id":3,"truncated":true}"#));
+    }
 }

@@ -306,7 +306,7 @@ fn observations_and_goals_are_checked() {
     }
     assert_eq!(telemetry_with("TcAccepted").len(), 1);
     let rejected = telemetry_with("TcRejected");
-    assert!(rejected.len() == 1 && rejected[0].contains(r#""reason":4"#), "{rejected:?}");
+    assert!(rejected.len() == 1 && rejected[0].contains(r#""reason":"Replayed","code":4,"#), "{rejected:?}");
 }
 
 #[test]

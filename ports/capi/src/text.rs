@@ -3,6 +3,7 @@
 
 use core::ffi::{CStr, c_char};
 use core::fmt::{self, Write};
+use gotcha_core::agent::telemetry::JsonString;
 
 /// A NUL-terminated text of at most `N - 1` bytes, on the stack.
 #[derive(Clone, Copy)]
@@ -60,8 +61,8 @@ impl<const N: usize> Write for CText<N> {
     }
 }
 
-/// A JSON line being written: what does not fit is cut at a character boundary and flagged, so that
-/// telemetry is never lost to a long value.
+/// A JSON line being written field by field (the `LoadError` line; log entries are written whole by
+/// [`crate::telemetry::render`]): what does not fit is cut and flagged.
 pub struct JsonLine<const N: usize> {
     pub text: CText<N>,
     pub truncated: bool,
@@ -72,13 +73,10 @@ impl<const N: usize> JsonLine<N> {
         JsonLine { text: CText::EMPTY, truncated: false }
     }
 
-    /// Writes `"key":` then `value` as a JSON string (quotes, backslashes and control characters
-    /// escaped).
+    /// Writes `"key":` then `value` as a JSON string (gotcha-core's [`JsonString`]: quotes, backslashes
+    /// and control characters escaped).
     pub fn string(&mut self, key: &str, value: &impl fmt::Display) {
-        self.raw(format_args!(",\"{key}\":\""));
-        let mut esc = Escape { out: self };
-        let _ = write!(esc, "{value}");
-        self.raw(format_args!("\""));
+        self.raw(format_args!(",\"{key}\":{}", JsonString(value)));
     }
 
     /// Writes `"key":value` with `value` as it displays (a number, `true`, `null`).
@@ -96,24 +94,6 @@ impl<const N: usize> JsonLine<N> {
 impl<const N: usize> Default for JsonLine<N> {
     fn default() -> Self {
         Self::new()
-    }
-}
-
-struct Escape<'a, const N: usize> {
-    out: &'a mut JsonLine<N>,
-}
-
-impl<const N: usize> Write for Escape<'_, N> {
-    fn write_str(&mut self, s: &str) -> fmt::Result {
-        for c in s.chars() {
-            match c {
-                '"' => self.out.raw(format_args!("\\\"")),
-                '\\' => self.out.raw(format_args!("\\\\")),
-                c if (c as u32) < 0x20 => self.out.raw(format_args!("\\u{:04x}", c as u32)),
-                c => self.out.raw(format_args!("{c}")),
-            }
-        }
-        Ok(())
     }
 }
 
