@@ -47,8 +47,9 @@
 // A hardware fault; nothing started. Any other return value is read as a fault too.
 #define GOTCHA_COMMAND_FAULT 3
 
-// Bytes of one telemetry line, its NUL included (the longest event, a dispatch with a three-argument
-// value, takes about 160).
+// Bytes of one telemetry line, its NUL included (the longest event, a file rejected for too many
+// telecommands, takes 216 with the flight limits). A line that does not fit is sent as
+// `{"tick":12,"id":4,"truncated":true}`.
 #define GOTCHA_TELEMETRY_LINE 256
 
 // Telemetry id of a load error (`gotcha_load`): the file and why, outside gotcha-core's event ids.
@@ -290,7 +291,11 @@ extern uint32_t gotcha_platform_command(const char *timeline,
 
 // REQUIRED. One telemetry event of tick `tick`: `id` is its number (the `Event` ids of
 // gotcha-core, never reused, or `GOTCHA_EVENT_LOAD_ERROR`), `json` a one-line JSON object,
-// NUL-terminated, valid only during the call. MUST NOT call any `gotcha_` function.
+// NUL-terminated, valid only during the call: `{"tick":71,"id":3,"event":"Observed",...}`, then the
+// event's fields, each always present with one JSON type or `null` (the schema: gotcha-core's
+// `core/src/agent/telemetry.rs`, the same lines as the ground downlink's `telemetry.jsonl`), or
+// `{"tick":71,"id":3,"truncated":true}` when the line would not fit `GOTCHA_TELEMETRY_LINE`.
+// MUST NOT call any `gotcha_` function.
 extern void gotcha_platform_telemetry(uint32_t tick, uint16_t id, const char *json);
 
 // REQUIRED. The external function or predicate `name` (`pathplanner_time`) for the `nargs`

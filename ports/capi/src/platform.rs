@@ -31,7 +31,11 @@ unsafe extern "C" {
 
     /// REQUIRED. One telemetry event of tick `tick`: `id` is its number (the `Event` ids of
     /// gotcha-core, never reused, or `GOTCHA_EVENT_LOAD_ERROR`), `json` a one-line JSON object,
-    /// NUL-terminated, valid only during the call. MUST NOT call any `gotcha_` function.
+    /// NUL-terminated, valid only during the call: `{"tick":71,"id":3,"event":"Observed",...}`, then the
+    /// event's fields, each always present with one JSON type or `null` (the schema: gotcha-core's
+    /// `core/src/agent/telemetry.rs`, the same lines as the ground downlink's `telemetry.jsonl`), or
+    /// `{"tick":71,"id":3,"truncated":true}` when the line would not fit `GOTCHA_TELEMETRY_LINE`.
+    /// MUST NOT call any `gotcha_` function.
     pub fn gotcha_platform_telemetry(tick: u32, id: u16, json: *const c_char);
 
     /// REQUIRED. The external function or predicate `name` (`pathplanner_time`) for the `nargs`

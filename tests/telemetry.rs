@@ -1,0 +1,122 @@
+//! The telemetry JSON lines are the same bytes from the hosted downlink (`telemetry.jsonl`, written by
+//! `gotcha_hosted::uplink::Downlink`) and from the C ABI (`gotcha_capi::telemetry::render`, the lines
+//! `gotcha_platform_telemetry` gets) for the same log, and each line is the schema that
+//! `gotcha_core::agent::telemetry` documents: the seed mission, its goals uplinked as an E4 file, the
+//! malformed files and the impossible goal (between them most events, rejections with and without a
+//! sequence number). The C ABI's renderer runs here on the hosted mission's log: the two simulated rovers
+//! differ, the writer under test does not.
+
+use gotcha_capi::telemetry::render;
+use gotcha_hosted::mission::{self, Scenario};
+use gotcha_hosted::scenario;
+use gotcha_hosted::uplink::Downlink;
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::fs;
+use std::path::Path;
+
+/// A field's name and the JSON types it may have.
+type Field = (&'static str, &'static [&'static str]);
+
+/// The documented fields of each event, in order.
+const SCHEMA: [(u16, &str, &[Field]); 17] = [
+    (1, "GoalPosted", &[("goal", N), ("timeline", S), ("value", S), ("from", S), ("reactor", N_OR_NULL)]),
+    (2, "GoalFeedback", &[("goal", N), ("feedback", S)]),
+    (3, "Observed", &[("timeline", S), ("value", S)]),
+    (4, "Dispatched", &[("step", N), ("goal", N), ("timeline", S), ("value", S)]),
+    (5, "PlanReady", &[("steps", N), ("metric", N)]),
+    (6, "Replanning", &[("reason", S)]),
+    (7, "NoPlan", &[]),
+    (8, "ReactorFailed", &[("reactor", N)]),
+    (9, "LatencyExceeded", &[("reactor", N)]),
+    (10, "Lost", &[("entries", N)]),
+    (11, "ProblemError", &[]),
+    (12, "PlanInvalid", &[]),
+    (13, "TcAccepted", &[("sequence", N), ("kind", S)]),
+    (14, "TcRejected", &[("line", N), ("reason", S), ("code", N), ("text", S), ("sequence", N_OR_NULL)]),
+    (15, "AutonomyChanged", &[("from", S), ("to", S), ("automatic", B)]),
+    (16, "CommandFailed", &[("goal", N)]),
+    (17, "DeadlineMissed", &[("goal", N)]),
+];
+const N: &[&str] = &["number"];
+const S: &[&str] = &["string"];
+const B: &[&str] = &["bool"];
+const N_OR_NULL: &[&str] = &["number", "null"];
+
+fn json_type(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "bool",
+        Value::Number(_) => "number",
+        Value::String(_) => "string",
+        Value::Array(_) => "array",
+        Value::Object(_) => "object",
+    }
+}
+
+/// Runs `scenario`, downlinks its log as `gotcha run` does and renders it through the C ABI; checks
+/// each line and returns them parsed.
+fn lines_of(name: &str, scenario: &Scenario) -> Vec<Value> {
+    let out = mission::run(scenario, |_, _, _| {});
+    let dir = std::env::temp_dir().join(format!("gotcha-telemetry-{}-{name}", std::process::id()));
+    let mut downlink = Downlink::create(&dir).unwrap();
+    downlink.entries(&out.log, &out.timelines).unwrap();
+    drop(downlink);
+    let hosted = fs::read_to_string(dir.join("telemetry.jsonl")).unwrap();
+    fs::remove_dir_all(&dir).unwrap();
+    let hosted: Vec<&str> = hosted.lines().collect();
+    assert_eq!(hosted.len(), out.log.len(), "{name}: one line per entry");
+    let mut parsed = Vec::new();
+    for (entry, line) in out.log.iter().zip(hosted) {
+        let (id, c) = render(entry, out.timelines.as_slice());
+        assert_eq!(c.as_str(), line, "{name}: the C ABI's line differs from the downlink's");
+        assert_eq!(id, entry.event.id());
+        let v: Value = serde_json::from_str(line).unwrap_or_else(|e| panic!("{name}: {e}: {line}"));
+        let (_, event, fields) = SCHEMA.iter().find(|(i, ..)| *i == id).unwrap_or_else(|| panic!("id {id}: {line}"));
+        let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+        let documented: Vec<&str> = ["tick", "id", "event"].into_iter().chain(fields.iter().map(|(k, _)| *k)).collect();
+        assert_eq!(keys, documented, "{line}");
+        assert!(v["tick"].as_u64() == Some(u64::from(entry.tick)) && v["id"].as_u64() == Some(u64::from(id)));
+        assert_eq!(v["event"], *event);
+        for (key, types) in *fields {
+            assert!(types.contains(&json_type(&v[key])), "{key} of {line}");
+        }
+        parsed.push(v);
+    }
+    parsed
+}
+
+#[test]
+fn the_downlink_and_the_c_abi_write_the_same_documented_lines() {
+    let file = |name: &str| {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../domains/rover/scenarios/{name}.toml"));
+        scenario::load(&path).unwrap_or_else(|e| panic!("{e}")).scenario
+    };
+    let mut lines = lines_of("seed", &Scenario::seed());
+    for name in ["e4-goals", "malformed", "impossible"] {
+        lines.extend(lines_of(name, &file(name)));
+    }
+    // What the runs covered: every event but the faults they do not have, both forms of the optional
+    // fields.
+    let seen: BTreeSet<&str> = lines.iter().map(|l| l["event"].as_str().unwrap()).collect();
+    for event in [
+        "GoalPosted",
+        "GoalFeedback",
+        "Observed",
+        "Dispatched",
+        "PlanReady",
+        "Replanning",
+        "NoPlan",
+        "TcAccepted",
+        "TcRejected",
+        "AutonomyChanged",
+    ] {
+        assert!(seen.contains(event), "no {event} line");
+    }
+    let has = |event: &str, key: &str, v: Value| lines.iter().any(|l| l["event"] == event && l[key] == v);
+    assert!(has("GoalPosted", "from", "ground".into()) && has("GoalPosted", "reactor", Value::Null));
+    assert!(has("GoalPosted", "from", "reactor".into()) && has("GoalPosted", "reactor", 0.into()));
+    assert!(has("TcRejected", "sequence", Value::Null) && has("TcRejected", "sequence", 12.into()));
+    assert!(has("TcRejected", "reason", "BadCrc".into()) && has("TcRejected", "code", 2.into()));
+    assert!(lines.iter().any(|l| l["event"] == "PlanReady" && l["metric"].as_f64() == Some(119.001)));
+}
