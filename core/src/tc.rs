@@ -165,13 +165,19 @@ pub enum Kind {
     SetLevel,
 }
 
-impl fmt::Display for Kind {
-    /// As in the header.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl Kind {
+    /// As in the header: `E1` .. `E4`, `LEVEL` (its stable telemetry name).
+    pub const fn as_str(self) -> &'static str {
         match self {
-            Kind::Commands(level) => level.fmt(f),
-            Kind::SetLevel => f.write_str("LEVEL"),
+            Kind::Commands(level) => level.as_str(),
+            Kind::SetLevel => "LEVEL",
         }
+    }
+}
+
+impl fmt::Display for Kind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 
@@ -296,6 +302,27 @@ impl Reason {
         self as u16
     }
 
+    /// The stable telemetry name: the variant's, `BadCrc` ...
+    pub const fn name(self) -> &'static str {
+        match self {
+            Reason::MissingTrailer => "MissingTrailer",
+            Reason::BadCrc => "BadCrc",
+            Reason::BadHeader => "BadHeader",
+            Reason::Replayed => "Replayed",
+            Reason::WrongLevel => "WrongLevel",
+            Reason::UnknownCommand => "UnknownCommand",
+            Reason::NotAllowed => "NotAllowed",
+            Reason::BadArgument => "BadArgument",
+            Reason::TimeOrder => "TimeOrder",
+            Reason::BadBlock => "BadBlock",
+            Reason::MissingLevel => "MissingLevel",
+            Reason::TooManyCommands => "TooManyCommands",
+            Reason::NameTooLong => "NameTooLong",
+            Reason::TooManyArguments => "TooManyArguments",
+            Reason::UnknownTimeline => "UnknownTimeline",
+        }
+    }
+
     /// The capacity that ran out, if that is the reason.
     pub const fn limit(self) -> Option<Limit> {
         match self {
@@ -340,8 +367,9 @@ pub struct Rejection {
 impl fmt::Display for Rejection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "line {}: {}", self.line, self.reason.text())?;
+        // The limit and its value; what lifts it is for the ground tools' messages, not a telemetry line.
         if let Some(limit) = self.reason.limit() {
-            write!(f, " (capacity exceeded: {limit})")?;
+            write!(f, " (capacity exceeded: {} = {})", limit.name(), limit.capacity())?;
         }
         Ok(())
     }
@@ -1194,12 +1222,7 @@ CRC32 351000F9
         rejected(&content, Level::E1, line, Reason::TooManyCommands);
         assert_eq!(Reason::TooManyCommands.limit(), Some(Limit::Telecommands));
         let shown = format!("{}", Rejection { line, reason: Reason::TooManyCommands, sequence: Some(11) });
-        assert_eq!(
-            shown,
-            format!(
-                "line {line}: too many telecommands (capacity exceeded: MAX_TELECOMMANDS = 32 (every profile; raise it in core/src/limits.rs))"
-            )
-        );
+        assert_eq!(shown, format!("line {line}: too many telecommands (capacity exceeded: MAX_TELECOMMANDS = 32)"));
     }
 
     #[test]

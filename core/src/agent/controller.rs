@@ -114,6 +114,7 @@ pub struct Planning<'r> {
     pub reactor: PlanningReactor<'r>,
     pub domain: &'r Domain<'r>,
     pub mapping: &'r Mapping<'r>,
+    pub model: &'r Model<'r>,
 }
 
 /// Writes `make()`'s value into `slot`, in a frame of its own: a large value is a temporary of this
@@ -145,7 +146,7 @@ pub fn planning<'r, 't: 'r>(
     let mapping: &'r Mapping<'t> = put(mapping, || Mapping::parse(texts.timelines)).map_err(LoadError::Timelines)?;
     let model: &'r Model<'t> = put(model, || Model::parse(texts.model, domain)).map_err(LoadError::Model)?;
     let reactor = reactor(domain, mapping, model, functions, mem, texts.initial, config)?;
-    Ok(Planning { reactor, domain, mapping })
+    Ok(Planning { reactor, domain, mapping, model })
 }
 
 /// The Planning Reactor with its world loaded from `initial`. Not inlined: the initial `Problem` is a
@@ -170,6 +171,26 @@ pub struct Reactors<'r> {
     /// In the order added: the order the agent ticks them in among equals.
     pub executives: Vec<Executive<'r>, MAX_EXECUTIVES>,
     pub commanding: Commanding<'r>,
+}
+
+/// The executive timelines a domain needs, once each: the mapping's (where plan steps run), then those
+/// the model observes that the mapping does not name (what the functional layer only reports, such as
+/// the battery on `Power`). For the rover: RobotBase, PTU, Camera, Communication, Power.
+///
+/// # Errors
+/// [`LoadError::TooManyTimelines`].
+pub fn executive_timelines<'s>(
+    mapping: &Mapping<'s>,
+    model: &Model<'s>,
+) -> Result<Vec<&'s str, MAX_EXECUTIVES>, LoadError> {
+    let mut timelines: Vec<&'s str, MAX_EXECUTIVES> = Vec::new();
+    let named = mapping.entries.iter().map(|e| e.timeline).chain(model.observe.iter().map(|o| o.timeline));
+    for timeline in named {
+        if !timelines.iter().any(|t| t.eq_ignore_ascii_case(timeline)) {
+            timelines.push(timeline).map_err(|_| LoadError::TooManyTimelines)?;
+        }
+    }
+    Ok(timelines)
 }
 
 impl<'r> Reactors<'r> {
@@ -222,6 +243,15 @@ mod tests {
         model: include_str!("../../../domains/rover/reactor.txt"),
         initial: include_str!("../../../domains/rover/initial.pddl"),
     };
+
+    #[test]
+    fn the_rovers_executive_timelines_are_the_simulated_devices() {
+        let mut domain = Box::new(Domain::new());
+        domain.parse(TEXTS.domain).unwrap();
+        let mapping = Mapping::parse(TEXTS.timelines).unwrap();
+        let model = Model::parse(TEXTS.model, &domain).unwrap();
+        assert_eq!(executive_timelines(&mapping, &model).unwrap().as_slice(), DEVICES);
+    }
 
     fn zeroed<T: crate::Zeroable>() -> Box<T> {
         // SAFETY: `Zeroable`: all-zero memory is a valid `T`.

@@ -223,7 +223,8 @@ impl Handle {
     }
 
     /// Parses the texts and builds the agent in place with the core's builder: the Planning Reactor, one
-    /// executive per timeline of the mapping (over [`CDevice`]s), the Commanding reactor.
+    /// executive per executive timeline of the domain (`controller::executive_timelines`, over
+    /// [`CDevice`]s), the Commanding reactor.
     ///
     /// # Errors
     /// [`LoadError`]; the controller stays initialised and another load may be tried.
@@ -245,19 +246,14 @@ impl Handle {
             let functions: &'static mut CFunctions = &mut *addr_of_mut!((*p).functions);
             let mem: &'static mut PlanningMemory = &mut *addr_of_mut!((*p).mem);
             let built = controller::planning(texts, parsed, functions, mem, Config::default())?;
-            let mapping = built.mapping;
+            let (mapping, model) = (built.mapping, built.model);
             let planning = match setup.validate {
                 true => built.reactor.with_validator(&mut *addr_of_mut!((*p).validator)),
                 false => built.reactor,
             };
             let planning = (*addr_of_mut!((*p).planning)).write(planning);
 
-            let timelines = (*addr_of_mut!((*p).timelines)).write(Vec::new());
-            for e in &mapping.entries {
-                if !timelines.iter().any(|t| t.eq_ignore_ascii_case(e.timeline)) {
-                    timelines.push(e.timeline).map_err(|_| LoadError::TooManyTimelines)?;
-                }
-            }
+            let timelines = (*addr_of_mut!((*p).timelines)).write(controller::executive_timelines(mapping, model)?);
             let board: &'static RefCell<Board> = &*addr_of!((*p).board);
             let devices = (*addr_of_mut!((*p).devices)).write(Vec::new());
             for (index, &timeline) in timelines.iter().enumerate() {

@@ -24,8 +24,9 @@
 //!   period, and the time of a command is passed to `gotcha_platform_command`. Reading a clock inside
 //!   would make the controller's time differ from the one its plans and their STN are built on, and a
 //!   run could not be replayed from its telemetry.
-//! - **Observations.** Each executive timeline (one per timeline of the mapping: `RobotBase`, `PTU`,
-//!   `Camera`, `Communication` for the rover) holds what the functional layer last delivered with
+//! - **Observations.** Each executive timeline (one per timeline of the mapping, then one per timeline
+//!   the model observes that the mapping does not name: `RobotBase`, `PTU`, `Camera`, `Communication`
+//!   and `Power`, the battery's `Level(N)`, for the rover) holds what the functional layer last delivered with
 //!   `gotcha_observe` (`At(w4-5)`, `Idle`, `Failed`): report a change when it happens, an activity's end
 //!   at least. After an accepted command the timeline holds the activity until the next report, and
 //!   the activity is always shown to the executive once, even if its end is reported before the next
@@ -355,7 +356,7 @@ pub unsafe extern "C" fn gotcha_init(mem: *mut c_void, len: usize) -> gotcha_res
 }
 
 /// Loads a domain and builds the agent: the Planning Reactor (world from the initial state), one
-/// executive reactor per timeline of the mapping, the Commanding reactor at `config->level`. The
+/// executive reactor per executive timeline (the mapping's, then those the model observes), the Commanding reactor at `config->level`. The
 /// texts are borrowed, not copied. A failed load emits a `LoadError` telemetry line and may be tried
 /// again.
 ///
@@ -638,9 +639,9 @@ pub unsafe extern "C" fn gotcha_tick(ctl: *mut gotcha_mem, budget: u32) -> gotch
         if severity(code) > severity(worst) {
             worst = code;
         }
-        let (id, line) = telemetry::render(entry.tick, &entry.event, agent.timelines());
+        let (id, line) = telemetry::render(&entry, agent.timelines());
         // SAFETY: a NUL-terminated buffer of this frame; the integrator's function follows its contract.
-        unsafe { gotcha_platform_telemetry(entry.tick, id, line.text.as_ptr()) };
+        unsafe { gotcha_platform_telemetry(entry.tick, id, line.as_ptr()) };
     }
     debug_assert!(report.steps <= budget);
     worst
