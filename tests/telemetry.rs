@@ -21,7 +21,7 @@ use std::path::Path;
 type Field = (&'static str, &'static [&'static str]);
 
 /// The documented fields of each event, in order.
-const SCHEMA: [(u16, &str, &[Field]); 17] = [
+const SCHEMA: [(u16, &str, &[Field]); 18] = [
     (1, "GoalPosted", &[("goal", N), ("timeline", S), ("value", S), ("from", S), ("reactor", N_OR_NULL)]),
     (2, "GoalFeedback", &[("goal", N), ("feedback", S)]),
     (3, "Observed", &[("timeline", S), ("value", S)]),
@@ -39,6 +39,7 @@ const SCHEMA: [(u16, &str, &[Field]); 17] = [
     (15, "AutonomyChanged", &[("from", S), ("to", S), ("automatic", B)]),
     (16, "CommandFailed", &[("goal", N)]),
     (17, "DeadlineMissed", &[("goal", N)]),
+    (18, "CapacityExceeded", &[("limit", S), ("capacity", N)]),
 ];
 const N: &[&str] = &["number"];
 const S: &[&str] = &["string"];

@@ -4,7 +4,7 @@
 //! ([`super::telemetry`]) writes as JSON lines and as text.
 
 use super::{GoalId, Tick, TimelineId};
-use crate::limits::MAX_LOG;
+use crate::limits::{Limit, MAX_LOG};
 use crate::num::Fixed;
 use crate::tc::{Kind, Level, Rejection};
 use crate::value::Value;
@@ -140,6 +140,11 @@ pub enum Event {
     DeadlineMissed {
         goal: GoalId,
     } = 17,
+    /// A capacity of the Planning Reactor ran out on board (a dispatch the agent's queue had no room for,
+    /// the world's facts): what it cut is what the events around it say (a re-plan, a failed reactor).
+    CapacityExceeded {
+        limit: Limit,
+    } = 18,
 }
 
 /// The value of one field of an event, as telemetry writes it.
@@ -188,6 +193,7 @@ impl Event {
             Event::AutonomyChanged { .. } => "AutonomyChanged",
             Event::CommandFailed { .. } => "CommandFailed",
             Event::DeadlineMissed { .. } => "DeadlineMissed",
+            Event::CapacityExceeded { .. } => "CapacityExceeded",
         }
     }
 
@@ -246,6 +252,10 @@ impl Event {
                 visit("automatic", Bool(*automatic))
             }
             Event::CommandFailed { goal: g } | Event::DeadlineMissed { goal: g } => visit("goal", goal(*g)),
+            Event::CapacityExceeded { limit } => {
+                visit("limit", Name(limit.name()))?;
+                visit("capacity", Unsigned(u32::try_from(limit.capacity()).unwrap_or(u32::MAX)))
+            }
         }
     }
 }
@@ -302,6 +312,31 @@ mod tests {
     use super::*;
     use crate::tc::Reason;
 
+    /// The telemetry id each event must have, decided event by event: a new event does not compile until
+    /// it is given one here (and ids are never reused: ground decoders key on them).
+    fn declared_id(e: &Event) -> u16 {
+        match e {
+            Event::GoalPosted { .. } => 1,
+            Event::GoalFeedback { .. } => 2,
+            Event::Observed { .. } => 3,
+            Event::Dispatched { .. } => 4,
+            Event::PlanReady { .. } => 5,
+            Event::Replanning { .. } => 6,
+            Event::NoPlan => 7,
+            Event::ReactorFailed { .. } => 8,
+            Event::LatencyExceeded { .. } => 9,
+            Event::Lost { .. } => 10,
+            Event::ProblemError => 11,
+            Event::PlanInvalid => 12,
+            Event::TcAccepted { .. } => 13,
+            Event::TcRejected(_) => 14,
+            Event::AutonomyChanged { .. } => 15,
+            Event::CommandFailed { .. } => 16,
+            Event::DeadlineMissed { .. } => 17,
+            Event::CapacityExceeded { .. } => 18,
+        }
+    }
+
     #[test]
     fn event_ids_are_the_declared_ones() {
         let v = Value::default();
@@ -324,10 +359,12 @@ mod tests {
             (Event::AutonomyChanged { from: Level::E4, to: Level::E3, automatic: true }, 15),
             (Event::CommandFailed { goal: g }, 16),
             (Event::DeadlineMissed { goal: g }, 17),
+            (Event::CapacityExceeded { limit: crate::limits::Limit::Messages }, 18),
         ];
-        for (i, (e, id)) in all.iter().enumerate() {
-            assert_eq!(e.id(), *id);
-            assert!(all.iter().skip(i + 1).all(|(o, _)| o.id() != e.id()), "id {id} reused");
+        // `id` reads the discriminant through a pointer: check it against the declaration, and the
+        // declaration against the ids ground was given.
+        for (e, id) in all {
+            assert_eq!((e.id(), declared_id(&e)), (id, id), "{e:?}");
         }
     }
 

@@ -11,7 +11,7 @@
 use super::log::{Event, Feedback, Replan};
 use super::model::Model;
 use super::world::{Ground, ProblemGoal, Sym, World, Written};
-use super::{Context, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
+use super::{AgentError, Context, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
 use crate::dispatch::Dispatcher;
 use crate::flex::{self, FlexScratch, FlexiblePlan};
 use crate::ground::Grounder;
@@ -199,6 +199,10 @@ pub struct PlanningReactor<'a> {
     /// When the current deliberation began.
     since: Tick,
     warned: bool,
+    /// What the tick start found for synchronisation to act on (it cannot fail or re-plan itself): a
+    /// step of the reactor's own started outside its window, a capacity its effects ran out of.
+    replan_at_sync: Option<Replan>,
+    failed_at_start: Option<Limit>,
 }
 
 impl<'a> PlanningReactor<'a> {
@@ -235,6 +239,8 @@ impl<'a> PlanningReactor<'a> {
             origin,
             since: 0,
             warned: false,
+            replan_at_sync: None,
+            failed_at_start: None,
         })
     }
 
@@ -526,11 +532,22 @@ impl<'a> PlanningReactor<'a> {
                 && let Some(entry) = self.mapping.entries.get(usize::from(index))
             {
                 exec.timeline = cx.timelines().find(entry.timeline);
-                exec.value = Value::new(entry.state, &[]).unwrap_or_default();
-                for o in args {
-                    let _ = crate::value::Name::new(mem.object_name(o)).map(|n| exec.value.push(n));
+                // A token whose value does not fit (a long object name, too many shown arguments) would
+                // command something else than the plan: no plan rather than a wrong one.
+                let value = Value::new(entry.state, &[]).and_then(|mut v| {
+                    args.into_iter().try_for_each(|o| v.push(crate::value::Name::new(mem.object_name(o))?))?;
+                    Ok(v)
+                });
+                match value {
+                    Ok(v) => exec.value = v,
+                    Err(limit) => {
+                        cx.event(Event::CapacityExceeded { limit });
+                        self.no_plan(cx);
+                        return;
+                    }
                 }
             }
+            // As many as the plan has steps, which both hold at most MAX_PLAN_STEPS.
             let _ = mem.steps.push(exec);
         }
         cx.event(Event::PlanReady { steps: mem.steps.len() as u16, metric: mem.solution.metric });
@@ -620,6 +637,51 @@ impl<'a> PlanningReactor<'a> {
         Ok(reason)
     }
 
+    /// [`Reactor::synchronize`]: what this tick's observations mean, the goals achieved, re-planning.
+    fn sync(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+        if let Some(limit) = self.failed_at_start.take() {
+            return Err(limit.into());
+        }
+        self.mem.world.advance(cx.now)?;
+        let (mut reason, mut failed) = (self.replan_at_sync.take(), None);
+        for k in 0..self.mem.heard.len() {
+            let Some((t, v)) = self.mem.heard.get(k).copied() else { break };
+            match self.observed(cx, t, &v) {
+                Ok(r) => reason = reason.or(r),
+                Err(e) => failed = failed.or(Some(e)),
+            }
+        }
+        // Heard once: even when the world could not take it all (a capacity), it is not heard again.
+        self.mem.heard.clear();
+        if let Some(e) = failed {
+            return Err(e.into());
+        }
+        if matches!(self.phase, Phase::Executing | Phase::Waiting) {
+            reason = reason.or(self.check_bounds(cx.now)?);
+        }
+        let mut i = 0;
+        while let Some(g) = self.mem.book.get(i).copied() {
+            if self.mem.world.holds(&g.fact) {
+                cx.feedback(g.id, Feedback::Achieved);
+                self.mem.book.remove(i);
+            } else {
+                i += 1;
+            }
+        }
+        match reason {
+            Some(r) if self.phase != Phase::Idle && self.phase != Phase::NoPlan => self.replan(cx, r),
+            _ => {}
+        }
+        if self.phase == Phase::Executing && self.mem.steps.iter().all(|s| s.exec == Exec::Done) {
+            self.phase = if self.mem.book.iter().any(|g| !g.failed) { Phase::Waiting } else { Phase::Idle };
+        }
+        if self.phase == Phase::Waiting && !self.running() {
+            self.deliberate(cx);
+        }
+        cx.observe(self.mission, Value::new(self.phase.state(), &[])?)?;
+        Ok(())
+    }
+
     /// Bounds that passed without their observation, and the reactor's own steps that are over.
     fn check_bounds(&mut self, now: Time) -> Result<Option<Replan>, Limit> {
         let at = self.rel(now);
@@ -633,7 +695,9 @@ impl<'a> PlanningReactor<'a> {
                 }
                 Exec::Running if s.timeline.is_none() && at >= w.end.0 => {
                     let mem = &mut *self.mem;
-                    let _ = mem.dispatcher.observe_end(&mem.flexible, &mut mem.stn, i, at);
+                    if mem.dispatcher.observe_end(&mem.flexible, &mut mem.stn, i, at).is_err() {
+                        reason = Some(Replan::Unexpected);
+                    }
                     if let Some(s) = self.mem.steps.get_mut(i) {
                         s.exec = Exec::Done;
                     }
@@ -694,11 +758,15 @@ impl Reactor for PlanningReactor<'_> {
             }
             let Some(timeline) = s.timeline else {
                 let mem = &mut *self.mem;
-                let _ = mem.dispatcher.observe_start(&mem.flexible, &mut mem.stn, i, at);
+                if mem.dispatcher.observe_start(&mem.flexible, &mut mem.stn, i, at).is_err() {
+                    self.replan_at_sync = Some(Replan::Unexpected);
+                }
                 if let Some(s) = self.mem.steps.get_mut(i) {
                     s.exec = Exec::Running;
                 }
-                let _ = self.apply(i, AT_START);
+                if let Err(limit) = self.apply(i, AT_START) {
+                    self.failed_at_start = Some(limit);
+                }
                 continue;
             };
             let abs = |t: Time| self.origin.plus(Duration(t.0));
@@ -710,11 +778,20 @@ impl Reactor for PlanningReactor<'_> {
                 end: (abs(w.end.0), abs(w.end.1)),
                 priority: 10,
             };
-            if let Ok(id) = cx.post_goal(goal) {
-                cx.event(Event::Dispatched { step: i as u16, goal: id, timeline, value: s.value });
-                if let Some(s) = self.mem.steps.get_mut(i) {
-                    s.exec = Exec::Dispatched;
-                    s.goal = id;
+            match cx.post_goal(goal) {
+                Ok(id) => {
+                    cx.event(Event::Dispatched { step: i as u16, goal: id, timeline, value: s.value });
+                    if let Some(s) = self.mem.steps.get_mut(i) {
+                        s.exec = Exec::Dispatched;
+                        s.goal = id;
+                    }
+                }
+                // Still pending: tried again next tick while its window is open, then a missed bound. (A
+                // full queue is the only way a post fails.)
+                Err(e) => {
+                    if let AgentError::LimitReached(limit) = e {
+                        cx.event(Event::CapacityExceeded { limit });
+                    }
                 }
             }
         }
@@ -726,44 +803,13 @@ impl Reactor for PlanningReactor<'_> {
     }
 
     fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
-        self.mem.world.advance(cx.now)?;
-        let (mut reason, mut failed) = (None, None);
-        for k in 0..self.mem.heard.len() {
-            let Some((t, v)) = self.mem.heard.get(k).copied() else { break };
-            match self.observed(cx, t, &v) {
-                Ok(r) => reason = reason.or(r),
-                Err(e) => failed = failed.or(Some(e)),
-            }
+        // A capacity that runs out here loses track of the world: the agent isolates the reactor, and
+        // ground is told which capacity.
+        let result = self.sync(cx);
+        if let Err(ReactorError::LimitReached(limit) | ReactorError::Agent(AgentError::LimitReached(limit))) = result {
+            cx.event(Event::CapacityExceeded { limit });
         }
-        // Heard once: even when the world could not take it all (a capacity), it is not heard again.
-        self.mem.heard.clear();
-        if let Some(e) = failed {
-            return Err(e.into());
-        }
-        if matches!(self.phase, Phase::Executing | Phase::Waiting) {
-            reason = reason.or(self.check_bounds(cx.now)?);
-        }
-        let mut i = 0;
-        while let Some(g) = self.mem.book.get(i).copied() {
-            if self.mem.world.holds(&g.fact) {
-                cx.feedback(g.id, Feedback::Achieved);
-                self.mem.book.remove(i);
-            } else {
-                i += 1;
-            }
-        }
-        match reason {
-            Some(r) if self.phase != Phase::Idle && self.phase != Phase::NoPlan => self.replan(cx, r),
-            _ => {}
-        }
-        if self.phase == Phase::Executing && self.mem.steps.iter().all(|s| s.exec == Exec::Done) {
-            self.phase = if self.mem.book.iter().any(|g| !g.failed) { Phase::Waiting } else { Phase::Idle };
-        }
-        if self.phase == Phase::Waiting && !self.running() {
-            self.deliberate(cx);
-        }
-        cx.observe(self.mission, Value::new(self.phase.state(), &[])?)?;
-        Ok(())
+        result
     }
 
     fn has_work(&self) -> bool {

@@ -32,6 +32,7 @@
 //! | 15 | `AutonomyChanged` | `from` (`"E1"` .. `"E4"`), `to` (same), `automatic` (bool: on board, because no plan reaches the hard goals) |
 //! | 16 | `CommandFailed` | `goal` (number) |
 //! | 17 | `DeadlineMissed` | `goal` (number) |
+//! | 18 | `CapacityExceeded` | `limit` (string: the constant, `"MAX_MESSAGES"` ...), `capacity` (number: its value on board) |
 //!
 //! # Text
 //! `   71  RobotBase      At(w5-2)`, `    0  goal 1 posted by ground on Mission: Communicating(...)`:
@@ -183,6 +184,9 @@ impl<N: TimelineNames + ?Sized> fmt::Display for Text<'_, N> {
             }
             Event::CommandFailed { goal } => write!(f, "the telecommand of goal {} could not be run", goal.0),
             Event::DeadlineMissed { goal } => write!(f, "goal {} would be achieved after its deadline", goal.0),
+            Event::CapacityExceeded { limit } => {
+                write!(f, "capacity exceeded on board: {} = {}", limit.name(), limit.capacity())
+            }
         }
     }
 }
@@ -212,7 +216,7 @@ mod tests {
         let rejection = |sequence| Rejection { line: 4, reason: Reason::BadCrc, sequence };
         let limit = crate::limits::MAX_TELECOMMANDS;
         let too_many = format!("line 35: too many telecommands (capacity exceeded: MAX_TELECOMMANDS = {limit})");
-        let all: [(Event, &str, &str); 21] = [
+        let all: [(Event, &str, &str); 22] = [
             (
                 Event::GoalPosted { goal: g, timeline: mission, value: goal, from: None },
                 r#""event":"GoalPosted","goal":1,"timeline":"Mission","value":"Communicating(f1, w4-5, h35-45)","from":"ground","reactor":null"#,
@@ -301,6 +305,11 @@ mod tests {
                 Event::DeadlineMissed { goal: g },
                 r#""event":"DeadlineMissed","goal":1"#,
                 "goal 1 would be achieved after its deadline",
+            ),
+            (
+                Event::CapacityExceeded { limit: crate::limits::Limit::Messages },
+                r#""event":"CapacityExceeded","limit":"MAX_MESSAGES","capacity":32"#,
+                "capacity exceeded on board: MAX_MESSAGES = 32",
             ),
         ];
         let fill = |s: &str| s.replace("TOO_MANY", &too_many);

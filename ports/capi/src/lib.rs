@@ -658,13 +658,14 @@ fn outcome(e: &Event) -> gotcha_result {
         Event::CommandFailed { .. } => gotcha_result::CommandFailed,
         Event::Lost { .. } => gotcha_result::TelemetryLost,
         Event::LatencyExceeded { .. } => gotcha_result::LatencyExceeded,
+        Event::CapacityExceeded { .. } => gotcha_result::Limit,
         _ => gotcha_result::Ok,
     }
 }
 
 /// The order in which `gotcha_tick` reports the outcomes of one tick, the most severe last.
 fn severity(r: gotcha_result) -> usize {
-    const ORDER: [gotcha_result; 9] = [
+    const ORDER: [gotcha_result; 10] = [
         gotcha_result::Ok,
         gotcha_result::LatencyExceeded,
         gotcha_result::TelemetryLost,
@@ -672,6 +673,7 @@ fn severity(r: gotcha_result) -> usize {
         gotcha_result::TcRejected,
         gotcha_result::PlanInvalid,
         gotcha_result::ProblemTooLarge,
+        gotcha_result::Limit,
         gotcha_result::NoPlan,
         gotcha_result::ReactorFailed,
     ];
