@@ -205,7 +205,7 @@ const char *gotcha_result_name(uint32_t code);
 gotcha_result gotcha_init(void *mem, size_t len);
 
 // Loads a domain and builds the agent: the Planning Reactor (world from the initial state), one
-// executive reactor per timeline of the mapping, the Commanding reactor at `config->level`. The
+// executive reactor per executive timeline (the mapping's, then those the model observes), the Commanding reactor at `config->level`. The
 // texts are borrowed, not copied. A failed load emits a `LoadError` telemetry line and may be tried
 // again.
 //
