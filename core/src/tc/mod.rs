@@ -921,11 +921,11 @@ CLSTP
 CRC32 351000F9
 ";
 
-    const E1: &str = include_str!("../../domains/rover/tc/e1-drive.tc");
-    const E2: &str = include_str!("../../domains/rover/tc/e2-schedule.tc");
-    const E3: &str = include_str!("../../domains/rover/tc/e3-procedure.tc");
-    const E4: &str = include_str!("../../domains/rover/tc/e4-goals.tc");
-    const LEVEL_E4: &str = include_str!("../../domains/rover/tc/level-e4.tc");
+    const E1: &str = include_str!("../../../domains/rover/tc/e1-drive.tc");
+    const E2: &str = include_str!("../../../domains/rover/tc/e2-schedule.tc");
+    const E3: &str = include_str!("../../../domains/rover/tc/e3-procedure.tc");
+    const E4: &str = include_str!("../../../domains/rover/tc/e4-goals.tc");
+    const LEVEL_E4: &str = include_str!("../../../domains/rover/tc/level-e4.tc");
     const EXAMPLES: [(&str, Level); 6] = [
         (DOC_EXAMPLE, Level::E1),
         (E1, Level::E1),
