@@ -22,6 +22,7 @@ pub mod executive;
 pub mod log;
 pub mod model;
 pub mod planning;
+mod reactor;
 pub mod telemetry;
 pub mod world;
 
@@ -31,6 +32,8 @@ use crate::value::{Name, Value};
 use core::fmt;
 use heapless::Vec;
 pub use log::{Event, Feedback, Log, Replan};
+use reactor::Message;
+pub use reactor::{Context, Reactor, ReactorError};
 
 /// Agent ticks since start (tick 0 is the first).
 pub type Tick = u32;
@@ -108,75 +111,6 @@ impl fmt::Display for AgentError {
     }
 }
 
-/// Why a reactor refused a goal or failed a callback.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-#[non_exhaustive]
-pub enum ReactorError {
-    /// The goal's value is not one the timeline can take.
-    BadValue,
-    /// The reactor is busy with another goal on this timeline.
-    Busy,
-    /// A capacity of the reactor ran out.
-    LimitReached(Limit),
-    /// The platform below the reactor failed.
-    Platform,
-    Agent(AgentError),
-}
-
-impl From<AgentError> for ReactorError {
-    fn from(e: AgentError) -> Self {
-        ReactorError::Agent(e)
-    }
-}
-
-impl From<Limit> for ReactorError {
-    fn from(l: Limit) -> Self {
-        ReactorError::LimitReached(l)
-    }
-}
-
-/// One control loop of the agent. Every callback MUST be short compared with a tick; long work is cut
-/// into `resume` steps.
-pub trait Reactor {
-    /// Ticks it may need to deliberate before it must act.
-    fn latency(&self) -> u32 {
-        0
-    }
-    /// Ticks ahead it accepts goals for; 0 means it takes no goals.
-    fn look_ahead(&self) -> u32 {
-        1
-    }
-    /// Declares its timelines ([`Context::own`], [`Context::subscribe`]) and initial observations.
-    ///
-    /// # Errors
-    /// The reactor cannot start; the agent refuses to run.
-    fn handle_init(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError>;
-    fn handle_tick_start(&mut self, _cx: &mut Context<'_>) {}
-    /// An observation on one of its external timelines, delivered before its `synchronize`.
-    fn notify(&mut self, _timeline: TimelineId, _value: &Value) {}
-    /// Resolves its state for this tick and posts the observations of its internal timelines.
-    ///
-    /// # Errors
-    /// The reactor lost track of its timelines: it is isolated and they are marked `Failed`.
-    fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError>;
-    /// Whether it wants `resume` steps.
-    fn has_work(&self) -> bool {
-        false
-    }
-    /// One bounded deliberation step.
-    fn resume(&mut self, _cx: &mut Context<'_>) {}
-    /// A goal on one of its internal timelines.
-    ///
-    /// # Errors
-    /// The goal is rejected (the poster gets `Rejected` feedback).
-    fn handle_request(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError>;
-    /// A goal it accepted is withdrawn; it may not be able to undo what is under way.
-    fn handle_recall(&mut self, _cx: &mut Context<'_>, _goal: GoalId) {}
-    /// What became of a goal it posted (every post gets `Accepted` or `Rejected`, then at most one of
-    /// `Achieved`, `Dropped`, `Failed`).
-    fn handle_feedback(&mut self, _cx: &mut Context<'_>, _goal: GoalId, _feedback: Feedback) {}
-}
-
 /// A timeline, its owner and subscribers, and what it holds now.
 #[derive(Clone, Copy, Debug)]
 struct Timeline {
@@ -202,132 +136,6 @@ impl Timelines {
     /// What `timeline` holds now (its last observation).
     pub fn value(&self, id: TimelineId) -> Option<&Value> {
         self.0.get(usize::from(id.0)).map(|t| &t.value)
-    }
-}
-
-/// What reactors hand the agent during a callback.
-#[derive(Clone, Copy, Debug)]
-enum Message {
-    /// A goal and the reactor that posted it.
-    Goal(Goal, u8),
-    Recall(GoalId),
-    Feedback(GoalId, Feedback),
-}
-
-/// The shared state a reactor sees and posts to during a callback.
-pub struct Context<'a> {
-    pub tick: Tick,
-    /// The start of this tick.
-    pub now: Time,
-    /// The length of a tick.
-    pub tick_length: Duration,
-    reactor: u8,
-    timelines: &'a mut Timelines,
-    subscriptions: &'a mut Vec<(u8, TimelineId), MAX_SUBSCRIPTIONS>,
-    /// Observations posted this tick, in order.
-    observations: &'a mut Vec<(TimelineId, Value), MAX_MESSAGES>,
-    outbox: &'a mut Vec<Message, MAX_MESSAGES>,
-    next_goal: &'a mut u16,
-    log: &'a mut Log,
-}
-
-impl Context<'_> {
-    fn find_or_add(&mut self, name: &str) -> Result<TimelineId, AgentError> {
-        if let Some(i) = self.timelines.0.iter().position(|t| t.name.is(name)) {
-            return Ok(TimelineId(i as u8));
-        }
-        let name = Name::new(name)?;
-        let id = TimelineId(self.timelines.0.len() as u8);
-        let value = Value::new("undefined", &[])?;
-        self.timelines.0.push(Timeline { name, owner: None, value }).map_err(|_| Limit::Timelines)?;
-        Ok(id)
-    }
-
-    /// Declares `name` internal: this reactor alone observes it and takes goals on it.
-    ///
-    /// # Errors
-    /// [`AgentError::AlreadyOwned`], or a capacity.
-    pub fn own(&mut self, name: &str) -> Result<TimelineId, AgentError> {
-        let id = self.find_or_add(name)?;
-        let t = self.timelines.0.get_mut(usize::from(id.0)).ok_or(AgentError::UnknownTimeline)?;
-        match t.owner {
-            Some(o) if o != self.reactor => Err(AgentError::AlreadyOwned(id)),
-            _ => {
-                t.owner = Some(self.reactor);
-                Ok(id)
-            }
-        }
-    }
-
-    /// Subscribes to `name`, an external timeline (its owner may declare it later).
-    ///
-    /// # Errors
-    /// A capacity.
-    pub fn subscribe(&mut self, name: &str) -> Result<TimelineId, AgentError> {
-        let id = self.find_or_add(name)?;
-        if !self.subscriptions.contains(&(self.reactor, id)) {
-            self.subscriptions.push((self.reactor, id)).map_err(|_| Limit::Subscriptions)?;
-        }
-        Ok(id)
-    }
-
-    /// The agent's timelines, as they are now.
-    pub fn timelines(&self) -> &Timelines {
-        self.timelines
-    }
-
-    /// Says what holds on one of this reactor's internal timelines from now on. Within a tick the last
-    /// observation wins; an unchanged value is not posted again.
-    ///
-    /// # Errors
-    /// [`AgentError::NotOwner`], or the tick's observations are full.
-    pub fn observe(&mut self, timeline: TimelineId, value: Value) -> Result<(), AgentError> {
-        let t = self.timelines.0.get_mut(usize::from(timeline.0)).ok_or(AgentError::UnknownTimeline)?;
-        if t.owner != Some(self.reactor) {
-            return Err(AgentError::NotOwner(timeline));
-        }
-        if t.value == value {
-            return Ok(());
-        }
-        t.value = value;
-        self.observations.push((timeline, value)).map_err(|_| Limit::Messages)?;
-        self.log.push(self.tick, Event::Observed { timeline, value });
-        Ok(())
-    }
-
-    /// Posts a goal to the owner of `goal.timeline`; the agent delivers it when its window opens.
-    ///
-    /// # Errors
-    /// The agent's queue is full.
-    pub fn post_goal(&mut self, mut goal: Goal) -> Result<GoalId, AgentError> {
-        *self.next_goal = self.next_goal.wrapping_add(1);
-        goal.id = GoalId(*self.next_goal);
-        self.outbox.push(Message::Goal(goal, self.reactor)).map_err(|_| Limit::Messages)?;
-        let from = Some(self.reactor);
-        self.log.push(self.tick, Event::GoalPosted { goal: goal.id, timeline: goal.timeline, value: goal.value, from });
-        Ok(goal.id)
-    }
-
-    /// Withdraws a goal this reactor posted.
-    ///
-    /// # Errors
-    /// The agent's queue is full.
-    pub fn recall(&mut self, goal: GoalId) -> Result<(), AgentError> {
-        self.outbox.push(Message::Recall(goal)).map_err(|_| Limit::Messages.into())
-    }
-
-    /// Reports what became of a goal this reactor accepted; the agent logs it and tells the poster.
-    pub fn feedback(&mut self, goal: GoalId, feedback: Feedback) {
-        if self.outbox.push(Message::Feedback(goal, feedback)).is_err() {
-            // Still logged, but the poster will not hear it: say so in the log.
-            self.log.push(self.tick, Event::GoalFeedback { goal, feedback });
-            self.log.push(self.tick, Event::Lost { entries: 1 });
-        }
-    }
-
-    /// Logs an event.
-    pub fn event(&mut self, event: Event) {
-        self.log.push(self.tick, event);
     }
 }
 
