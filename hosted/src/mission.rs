@@ -13,7 +13,7 @@ use gotcha_core::agent::controller::{self, Parsed, Reactors, Texts};
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanningMemory};
 use gotcha_core::agent::{
-    Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, telemetry,
+    Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, is_hard, telemetry,
 };
 use gotcha_core::limits::Limit;
 use gotcha_core::pddl::Domain;
@@ -188,7 +188,7 @@ impl PlanObserver for Recorder<'_> {
 pub struct MissionGoal {
     pub id: GoalId,
     pub value: Value,
-    /// >= 10 hard.
+    /// Hard from `HARD_PRIORITY` (10) on.
     pub priority: u8,
 }
 
@@ -254,7 +254,7 @@ impl Outcome {
 
     /// How many of the hard (or soft) mission goals were achieved, of how many.
     pub fn achieved(&self, hard: bool) -> (usize, usize) {
-        let goals: Vec<&MissionGoal> = self.mission.iter().filter(|g| (g.priority >= 10) == hard).collect();
+        let goals: Vec<&MissionGoal> = self.mission.iter().filter(|g| is_hard(g.priority) == hard).collect();
         let achieved = goals.iter().filter(|g| self.fate(g.id) == Some(Feedback::Achieved)).count();
         (achieved, goals.len())
     }

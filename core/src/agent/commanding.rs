@@ -20,7 +20,7 @@
 //! Planning Reactor then tries its goals again.
 
 use super::log::{Event, Feedback};
-use super::{Context, Goal, GoalId, Reactor, ReactorError, TimelineId};
+use super::{Context, Goal, GoalId, HARD_PRIORITY, Reactor, ReactorError, TimelineId};
 use crate::limits::{Limit, MAX_PROGRAM, MAX_TC_FILE};
 use crate::tc::{self, Command, Level, Staging, Telecommand};
 use crate::time::Time;
@@ -211,7 +211,7 @@ impl<'a> Commanding<'a> {
         };
         let timeline = cx.timelines().find(timeline).ok_or(ReactorError::BadValue)?;
         let args: &[&str] = if arg.is_empty() { &[] } else { &[arg.as_str()] };
-        let goal = Goal::new(timeline, Value::new(state, args)?, 10);
+        let goal = Goal::new(timeline, Value::new(state, args)?, HARD_PRIORITY);
         Ok(cx.post_goal(goal)?)
     }
 

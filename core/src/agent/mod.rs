@@ -44,8 +44,13 @@ pub struct TimelineId(pub u8);
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, Default)]
 pub struct GoalId(pub u16);
 
+/// The lowest priority of a hard goal (paper section 4.3): a goal of this priority or more must be in the
+/// plan, one below it is soft, achieved if the resources allow.
+pub const HARD_PRIORITY: u8 = 10;
+
 /// A goal: a value wanted on a timeline, with its start and end windows (absolute times, bounds
-/// included; [`Time::MAX`] for "no bound") and a priority (>= 10 hard, <= 9 soft, paper section 4.3).
+/// included; [`Time::MAX`] for "no bound") and a priority (hard from [`HARD_PRIORITY`] on, paper section
+/// 4.3).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub struct Goal {
     /// Set by the agent when the goal is posted.
@@ -57,15 +62,20 @@ pub struct Goal {
     pub priority: u8,
 }
 
+/// Whether a goal of `priority` is hard.
+pub const fn is_hard(priority: u8) -> bool {
+    priority >= HARD_PRIORITY
+}
+
 impl Goal {
     /// A goal on `timeline` with open windows.
     pub fn new(timeline: TimelineId, value: Value, priority: u8) -> Goal {
         Goal { id: GoalId(0), timeline, value, start: (Time::ZERO, Time::MAX), end: (Time::ZERO, Time::MAX), priority }
     }
 
-    /// Whether the goal is hard (priority >= 10).
+    /// Whether the goal is hard (priority [`HARD_PRIORITY`] or more).
     pub fn is_hard(&self) -> bool {
-        self.priority >= 10
+        is_hard(self.priority)
     }
 
     /// The end bound, if any: the goal's deadline.

@@ -11,7 +11,7 @@
 use super::log::{Event, Feedback, Replan};
 use super::model::Model;
 use super::world::{Ground, ProblemGoal, Sym, World, Written};
-use super::{AgentError, Context, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
+use super::{AgentError, Context, Goal, GoalId, HARD_PRIORITY, Reactor, ReactorError, Tick, TimelineId, is_hard};
 use crate::dispatch::Dispatcher;
 use crate::flex::{self, FlexScratch, FlexiblePlan};
 use crate::ground::Grounder;
@@ -30,6 +30,10 @@ use crate::timeline::Mapping;
 use crate::value::Value;
 use heapless::{String, Vec};
 
+/// The penalty of a soft goal the plan leaves out, per point of priority, on top of `max_time` (paper
+/// section 4.3: `penalty(g) = max_time + 50 * p`).
+pub const PENALTY_PER_PRIORITY: i64 = 50;
+
 /// How the reactor deliberates and how much slack its plans get.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub struct Config {
@@ -39,7 +43,8 @@ pub struct Config {
     pub look_ahead: u32,
     /// Planner expansions per deliberation step.
     pub slice: u32,
-    /// `max_time` of the penalty `max_time + 50 * priority` when no pending goal has a deadline.
+    /// `max_time` of the penalty `max_time + PENALTY_PER_PRIORITY * priority` when no pending goal has a
+    /// deadline.
     pub max_time: Duration,
     /// How far past the makespan the windows of a plan without deadlines reach.
     pub slack: Duration,
@@ -367,8 +372,8 @@ impl<'a> PlanningReactor<'a> {
         let max_time = deadline.map_or(self.config.max_time, |d| d.since(now));
         let mut goals: Vec<ProblemGoal, MAX_BOOK_GOALS> = Vec::new();
         for g in self.mem.book.iter().filter(|g| !g.failed) {
-            let penalty = (g.priority < 10).then(|| {
-                let p = Fixed::from_int(50 * i64::from(g.priority));
+            let penalty = (!is_hard(g.priority)).then(|| {
+                let p = Fixed::from_int(PENALTY_PER_PRIORITY * i64::from(g.priority));
                 max_time.seconds().checked_add(p).unwrap_or(p)
             });
             let _ = goals.push(ProblemGoal { fact: g.fact, penalty, id: g.id.0 });
@@ -400,7 +405,7 @@ impl<'a> PlanningReactor<'a> {
 
     fn no_plan(&mut self, cx: &mut Context<'_>) {
         cx.event(Event::NoPlan);
-        for g in self.mem.book.iter_mut().filter(|g| g.priority >= 10 && !g.failed) {
+        for g in self.mem.book.iter_mut().filter(|g| is_hard(g.priority) && !g.failed) {
             g.failed = true;
             cx.feedback(g.id, Feedback::Failed);
         }
@@ -459,7 +464,7 @@ impl<'a> PlanningReactor<'a> {
                 continue;
             }
             cx.event(Event::DeadlineMissed { goal: g.id });
-            if g.priority >= 10 {
+            if is_hard(g.priority) {
                 self.no_plan(cx);
                 return false;
             }
@@ -500,7 +505,7 @@ impl<'a> PlanningReactor<'a> {
         }
         let mut i = 0;
         while let Some(g) = self.mem.book.get(i).copied() {
-            if !g.failed && g.priority < 10 && self.achiever(&g.fact) == Achieved::No {
+            if !g.failed && !is_hard(g.priority) && self.achiever(&g.fact) == Achieved::No {
                 cx.feedback(g.id, Feedback::Dropped);
                 self.mem.book.remove(i);
             } else {
@@ -776,7 +781,7 @@ impl Reactor for PlanningReactor<'_> {
                 value: s.value,
                 start: (cx.now, abs(w.start.1)),
                 end: (abs(w.end.0), abs(w.end.1)),
-                priority: 10,
+                priority: HARD_PRIORITY,
             };
             match cx.post_goal(goal) {
                 Ok(id) => {

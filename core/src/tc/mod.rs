@@ -228,7 +228,7 @@ pub struct GoalSpec {
     pub timeline: Name,
     /// `Communicating(f1, w4-5, h35-45)`: the state and its arguments.
     pub value: Value,
-    /// >= 10 hard, <= 9 soft (paper section 4.3).
+    /// Hard from `agent::HARD_PRIORITY` (10) on, soft below (paper section 4.3).
     pub priority: u8,
     pub deadline: Option<Time>,
 }
