@@ -168,7 +168,8 @@ fn markers(s: &mut String, out: &Outcome, x: &dyn Fn(f64) -> f64, axis: f64) {
             Event::Replanning { reason } => {
                 let _ = writeln!(
                     s,
-                    r##"<g class="replan"><title>re-planning at {tick} s: {reason:?}</title><line x1="{at:.1}" y1="{TOP}" x2="{at:.1}" y2="{axis}" stroke="#e67e22" stroke-width="2" opacity="0.8"/></g>"##
+                    r##"<g class="replan"><title>re-planning at {tick} s: {}</title><line x1="{at:.1}" y1="{TOP}" x2="{at:.1}" y2="{axis}" stroke="#e67e22" stroke-width="2" opacity="0.8"/></g>"##,
+                    reason.name()
                 );
             }
             Event::NoPlan => {
