@@ -342,7 +342,7 @@ fn the_inbox_takes_a_file_only_once_complete() {
     assert_eq!(inbox.poll().unwrap(), None, "nothing seen before");
     put("b.tc", &file);
     assert_eq!(inbox.poll().unwrap(), None, "b.tc grew since the last poll");
-    assert_eq!(inbox.poll().unwrap().as_deref(), Some(file.as_str()));
+    assert_eq!(inbox.poll().unwrap().as_deref(), Some(file.as_bytes()));
     assert_eq!(inbox.poll().unwrap(), None, "one at a time, until its verdict");
     for _ in 0..3 {
         assert_eq!(inbox.poll().unwrap(), None, "dot-files, *.part and other names are never taken");
@@ -357,7 +357,7 @@ struct SlowWriter {
 }
 
 impl Station for SlowWriter {
-    fn uplink(&mut self, tick: u32) -> Option<String> {
+    fn uplink(&mut self, tick: u32) -> Option<Vec<u8>> {
         let half = self.text.len() / 2;
         match tick {
             3 => fs::write(&self.path, &self.text[..half]).unwrap(),
@@ -414,4 +414,35 @@ fn the_uplink_folder_moves_files_by_their_verdict() {
     // The goals the accepted file gave were achieved, and the plan downlinked.
     assert_eq!(out.achieved(true), (1, 1));
     assert!(dir.join("downlink/plan-1.txt").exists());
+}
+
+#[test]
+fn a_file_the_rover_cannot_read_is_rejected_in_telemetry_too() {
+    let dir = temp("unreadable");
+    let inbox = dir.join("inbox");
+    fs::create_dir_all(&inbox).unwrap();
+    fs::write(inbox.join("01-binary.tc"), [b'T', b'C', 0xff, 0xfe, b'\n']).unwrap();
+    fs::write(inbox.join("02-huge.tc"), vec![b'#'; gotcha_core::limits::MAX_TC_FILE + 1]).unwrap();
+    // A right CRC in a trailer with a blank after it: not the trailer the format defines.
+    let mut blank = gotcha_hosted::uplink::sealed("TCFILE 7 LEVEL\nLEVEL E4\n");
+    blank.insert(blank.len() - 1, ' ');
+    fs::write(inbox.join("03-blank.tc"), blank).unwrap();
+    let mut s = Scenario::seed();
+    s.goals.clear();
+    s.ticks = 8;
+    let mut link = Link::open(Some(&dir), &dir).unwrap();
+    mission::run_with(&s, &mut link);
+    assert_eq!(link.error, None);
+    let telemetry = read_telemetry(&dir.join("downlink"));
+    let rejected: Vec<(u64, &str, u64)> = telemetry
+        .iter()
+        .filter(|l| l["event"] == "TcRejected")
+        .map(|l| (l["tick"].as_u64().unwrap(), l["reason"].as_str().unwrap(), l["line"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(rejected, [(1, "NotText", 0), (2, "TooLong", 0), (3, "BadCrc", 3)]);
+    assert!(!telemetry.iter().any(|l| l["event"] == "TcAccepted"));
+    for (name, reason) in [("01-binary.tc", "NotText"), ("02-huge.tc", "TooLong"), ("03-blank.tc", "BadCrc")] {
+        let why = fs::read_to_string(dir.join("rejected").join(format!("{name}.reason"))).unwrap();
+        assert!(why.contains(reason), "{name}: {why}");
+    }
 }

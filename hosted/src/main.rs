@@ -248,7 +248,7 @@ fn plan_hash(text: &str) -> u64 {
 }
 
 impl gotcha_hosted::mission::Station for Ground {
-    fn uplink(&mut self, tick: u32) -> Option<String> {
+    fn uplink(&mut self, tick: u32) -> Option<Vec<u8>> {
         self.link.uplink(tick)
     }
 

@@ -195,7 +195,7 @@ pub struct MissionGoal {
 /// The ground segment of a run: files to uplink besides the scenario's, and what it is told.
 pub trait Station {
     /// Asked before tick `tick` when the mailbox is free and no scenario file is waiting.
-    fn uplink(&mut self, _tick: Tick) -> Option<String> {
+    fn uplink(&mut self, _tick: Tick) -> Option<Vec<u8>> {
         None
     }
     /// After each tick, with the entries it logged (`timelines`: names by id).
@@ -308,20 +308,20 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
     let mission = mission.expect("the model declares the Mission timeline");
     let timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
     let mut out = Outcome { timelines, ..Outcome::default() };
-    let mut waiting: VecDeque<&str> = VecDeque::new();
+    let mut waiting: VecDeque<&[u8]> = VecDeque::new();
     for t in 0..scenario.ticks {
         for g in scenario.goals.iter().filter(|g| g.tick == t) {
             let id = agent.post_goal(goal_of(mission, g)).expect("room for the goal");
             out.goals.push(id);
             out.mission.push(MissionGoal { id, value: goal_of(mission, g).value, priority: g.priority });
         }
-        waiting.extend(scenario.uplinks.iter().filter(|(at, _)| *at == t).map(|(_, text)| text.as_str()));
+        waiting.extend(scenario.uplinks.iter().filter(|(at, _)| *at == t).map(|(_, text)| text.as_bytes()));
         let mut uplinked = None;
         if !mailbox.borrow().is_full() {
-            uplinked = waiting.pop_front().map(str::to_string).or_else(|| station.uplink(t));
-            if let Some(text) = &uplinked {
-                // A file longer than the mailbox is refused: hosted::uplink rejects those itself.
-                let _ = mailbox.borrow_mut().submit(text);
+            uplinked = waiting.pop_front().map(<[u8]>::to_vec).or_else(|| station.uplink(t));
+            if let Some(file) = &uplinked {
+                // The mailbox is free (checked above): the file goes in, readable or not.
+                let _ = mailbox.borrow_mut().submit(file);
             }
         }
         let started = Instant::now();
@@ -333,7 +333,8 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
         }
         collect(&mut sim.borrow_mut(), &mut out);
         let entries = &out.log[first..];
-        out.mission.extend(uplinked_goals(uplinked.as_deref(), mission, entries));
+        let text = uplinked.as_deref().and_then(|f| std::str::from_utf8(f).ok());
+        out.mission.extend(uplinked_goals(text, mission, entries));
         station.downlink(t, entries, &out.timelines);
         for plan in adopted.borrow().iter().skip(out.plans.len()) {
             out.plans.push(plan.clone());

@@ -26,7 +26,7 @@ use gotcha_core::limits::MAX_TC_FILE;
 use gotcha_core::tc::trailer;
 use std::collections::BTreeMap;
 use std::fs;
-use std::io::{self, Write};
+use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 
 /// `body` (header and telecommands) with its `CRC32` trailer, ready to uplink.
@@ -61,12 +61,13 @@ impl Inbox {
         Ok(Inbox { dir: dir.to_path_buf(), sizes: BTreeMap::new(), pending: None })
     }
 
-    /// The next complete file's text, unless one is still waiting for its verdict. A file the rover
-    /// could not even read (not UTF-8, longer than `MAX_TC_FILE`) is rejected here.
+    /// The next complete file's bytes, unless one is still waiting for its verdict. Every file goes to
+    /// the rover, which rejects one it cannot read (not UTF-8, longer than `MAX_TC_FILE`: read no
+    /// further than one byte past it) with a `TcRejected` event like any other.
     ///
     /// # Errors
-    /// The inbox cannot be listed, or a file read or moved.
-    pub fn poll(&mut self) -> io::Result<Option<String>> {
+    /// The inbox cannot be listed, or a file read.
+    pub fn poll(&mut self) -> io::Result<Option<Vec<u8>>> {
         let mut sizes = BTreeMap::new();
         for entry in fs::read_dir(self.dir.join("inbox"))? {
             let entry = entry?;
@@ -82,19 +83,12 @@ impl Inbox {
         if self.pending.is_some() {
             return Ok(None);
         }
-        for name in complete {
-            self.sizes.remove(&name);
-            let bytes = fs::read(self.dir.join("inbox").join(&name))?;
-            match String::from_utf8(bytes) {
-                Ok(text) if text.len() <= MAX_TC_FILE => {
-                    self.pending = Some(name);
-                    return Ok(Some(text));
-                }
-                Ok(_) => self.reject(&name, &format!("longer than MAX_TC_FILE = {MAX_TC_FILE} bytes"))?,
-                Err(_) => self.reject(&name, "not UTF-8 text")?,
-            }
-        }
-        Ok(None)
+        let Some(name) = complete.into_iter().next() else { return Ok(None) };
+        self.sizes.remove(&name);
+        let mut bytes = Vec::new();
+        fs::File::open(self.dir.join("inbox").join(&name))?.take(MAX_TC_FILE as u64 + 1).read_to_end(&mut bytes)?;
+        self.pending = Some(name);
+        Ok(Some(bytes))
     }
 
     /// After a tick: moves the pending file to `accepted/` or `rejected/` if the tick logged its verdict.
@@ -197,7 +191,7 @@ impl Link {
 }
 
 impl Station for Link {
-    fn uplink(&mut self, _tick: Tick) -> Option<String> {
+    fn uplink(&mut self, _tick: Tick) -> Option<Vec<u8>> {
         let polled = self.inbox.as_mut()?.poll();
         match polled {
             Ok(file) => file,

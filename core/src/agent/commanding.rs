@@ -31,35 +31,44 @@ use heapless::{String, Vec};
 
 /// The timeline the Commanding reactor owns.
 pub const AUTONOMY: &str = "Autonomy";
-/// The timeline whose `NoPlan` value lowers the autonomy (the Planning Reactor's).
+/// The Planning Reactor's timeline: ground posts mission goals on it (the rover model's `goal Mission ...`
+/// rule), and its `NoPlan` value lowers the autonomy.
 pub const MISSION: &str = "Mission";
 
 // A whole E4 file's goals are posted in one synchronisation, into the (then empty) outbox: all of them
 // fit, so an accepted file is never half posted.
 const _: () = assert!(crate::limits::MAX_TELECOMMANDS <= crate::limits::MAX_MESSAGES);
 
-/// Where the platform puts an uplinked file for the next tick: one file at a time.
+/// Where the platform puts an uplinked file for the next tick: one file at a time, as it came. A file
+/// the controller cannot read (longer than [`MAX_TC_FILE`], not UTF-8) is taken too, without its bytes,
+/// and rejected at the next tick with its reason like any other: ground hears of every file it sent.
 #[derive(Default)]
 pub struct Mailbox {
     text: String<MAX_TC_FILE>,
+    /// Why the waiting file cannot be read, if so.
+    unreadable: Option<tc::Reason>,
     full: bool,
 }
 
 impl Mailbox {
     pub const fn new() -> Mailbox {
-        Mailbox { text: String::new(), full: false }
+        Mailbox { text: String::new(), unreadable: None, full: false }
     }
 
-    /// Leaves a file for the next tick.
+    /// Leaves a file for the next tick, whatever its bytes.
     ///
     /// # Errors
-    /// [`Limit::TcFile`] when a file is already waiting or `text` is longer than [`MAX_TC_FILE`].
-    pub fn submit(&mut self, text: &str) -> Result<(), Limit> {
+    /// [`Limit::TcFile`] when a file is already waiting (one per tick): nothing changed.
+    pub fn submit(&mut self, file: &[u8]) -> Result<(), Limit> {
         if self.full {
             return Err(Limit::TcFile);
         }
         self.text.clear();
-        self.text.push_str(text).map_err(|_| Limit::TcFile)?;
+        self.unreadable = match core::str::from_utf8(file) {
+            _ if file.len() > MAX_TC_FILE => Some(tc::Reason::TooLong),
+            Ok(text) => self.text.push_str(text).err().map(|_| tc::Reason::TooLong),
+            Err(_) => Some(tc::Reason::NotText),
+        };
         self.full = true;
         Ok(())
     }
@@ -128,6 +137,10 @@ impl<'a> Commanding<'a> {
             return Ok(());
         }
         mailbox.full = false;
+        if let Some(reason) = mailbox.unreadable.take() {
+            cx.event(Event::TcRejected(tc::Rejection { line: 0, reason, sequence: None }));
+            return Ok(());
+        }
         let accepted = match tc::decode(&mailbox.text, self.level, self.last_sequence, &mut self.staging) {
             Ok(a) => (a.sequence, a.kind),
             Err(rejection) => {

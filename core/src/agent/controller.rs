@@ -20,6 +20,7 @@
 //! The caller keeps the storage in place as long as the agent lives (a `static`, heap boxes or locals,
 //! the C caller's buffer that must not move).
 
+pub use super::commanding::MISSION;
 use super::commanding::{Commanding, Mailbox};
 use super::executive::Executive;
 use super::model::{Model, ModelError};
@@ -37,9 +38,6 @@ use heapless::Vec;
 
 /// Executive reactors one agent may have: every reactor slot but the Planning and Commanding reactors'.
 pub const MAX_EXECUTIVES: usize = MAX_REACTORS - 2;
-
-/// The timeline ground posts mission goals on (the rover model's `goal Mission ...` rule).
-pub const MISSION: &str = "Mission";
 
 /// The texts of a domain: PDDL domain, timeline mapping, Planning Reactor model, initial state.
 #[derive(Clone, Copy, Debug)]

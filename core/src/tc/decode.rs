@@ -67,13 +67,14 @@ fn check(text: &str, current: Level, last_accepted: Option<u32>) -> Result<File<
     let trailer_line = count_lines(content).saturating_add(1);
     let reject = |line, reason| Rejection { line, reason, sequence: None };
 
-    // Integrity before anything else: the lines of a corrupted file would give misleading faults.
-    let mut words = Tokens(trailer);
-    if words.next() != Some("CRC32") {
+    // Integrity before anything else: the lines of a corrupted file would give misleading faults. The
+    // trailer is exactly `CRC32 XXXXXXXX` (its line end `\n` or `\r\n`): no blank more or less.
+    let trailer = trailer.strip_suffix('\r').unwrap_or(trailer);
+    let Some(digits) = trailer.strip_prefix("CRC32") else {
         return Err(reject(trailer_line, Reason::MissingTrailer));
-    }
-    let crc = words.next().and_then(hex32).ok_or(reject(trailer_line, Reason::BadCrc))?;
-    if words.next().is_some() || crc != crc32(content.as_bytes()) {
+    };
+    let crc = digits.strip_prefix(' ').and_then(hex32).ok_or(reject(trailer_line, Reason::BadCrc))?;
+    if crc != crc32(content.as_bytes()) {
         return Err(reject(trailer_line, Reason::BadCrc));
     }
 
@@ -380,6 +381,27 @@ mod tests {
     #[track_caller]
     fn rejected(content: &str, current: Level, line: u32, reason: Reason) {
         rejected_raw(&sealed(content), current, line, reason);
+    }
+
+    #[test]
+    fn the_trailer_is_exactly_crc32_and_eight_digits() {
+        let file = sealed("TCFILE 11 LEVEL\nLEVEL E4\n");
+        let trailer = file.as_str().lines().last().unwrap();
+        let content = file.as_str().strip_suffix(&std::format!("{trailer}\n")).unwrap();
+        let with = |t: &str| std::format!("{content}{t}");
+        let mut staging = Staging::new();
+        assert!(decode(&with(&std::format!("{trailer}\r\n")), Level::E4, None, &mut staging).is_ok());
+        assert!(decode(&with(trailer), Level::E4, None, &mut staging).is_ok(), "no line end after it");
+        let digits = trailer.strip_prefix("CRC32 ").unwrap();
+        for (bad, reason) in [
+            (std::format!("{trailer} \n"), Reason::BadCrc),
+            (std::format!("{trailer}\t\n"), Reason::BadCrc),
+            (std::format!("CRC32  {digits}\n"), Reason::BadCrc),
+            (std::format!(" {trailer}\n"), Reason::MissingTrailer),
+            (std::format!("crc32 {digits}\n"), Reason::MissingTrailer),
+        ] {
+            rejected_raw(&with(&bad), Level::E4, 3, reason);
+        }
     }
 
     #[test]

@@ -284,11 +284,15 @@ pub enum Reason {
     /// A goal or trigger on a timeline the controller does not have (checked on board once the file is
     /// decoded, against the agent's timelines; line 0: the file).
     UnknownTimeline = 15,
+    /// Longer than [`crate::limits::MAX_TC_FILE`] bytes: not read at all (line 0).
+    TooLong = 16,
+    /// Not UTF-8 text: not read at all (line 0).
+    NotText = 17,
 }
 
 impl Reason {
     /// Every reason, in id order.
-    pub const ALL: [Reason; 15] = [
+    pub const ALL: [Reason; 17] = [
         Reason::MissingTrailer,
         Reason::BadCrc,
         Reason::BadHeader,
@@ -304,6 +308,8 @@ impl Reason {
         Reason::NameTooLong,
         Reason::TooManyArguments,
         Reason::UnknownTimeline,
+        Reason::TooLong,
+        Reason::NotText,
     ];
 
     /// The telemetry id.
@@ -329,6 +335,8 @@ impl Reason {
             Reason::NameTooLong => "NameTooLong",
             Reason::TooManyArguments => "TooManyArguments",
             Reason::UnknownTimeline => "UnknownTimeline",
+            Reason::TooLong => "TooLong",
+            Reason::NotText => "NotText",
         }
     }
 
@@ -336,6 +344,7 @@ impl Reason {
     pub const fn limit(self) -> Option<Limit> {
         match self {
             Reason::TooManyCommands => Some(Limit::Telecommands),
+            Reason::TooLong => Some(Limit::TcFile),
             Reason::NameTooLong => Some(Limit::Name),
             Reason::TooManyArguments => Some(Limit::ValueArgs),
             _ => None,
@@ -359,6 +368,8 @@ impl Reason {
             Reason::NameTooLong => "name too long",
             Reason::TooManyArguments => "value with too many arguments",
             Reason::UnknownTimeline => "goal or trigger on a timeline the controller does not have",
+            Reason::TooLong => "file longer than the mailbox holds",
+            Reason::NotText => "not UTF-8 text",
         }
     }
 }

@@ -223,15 +223,19 @@ gotcha_result gotcha_load(struct gotcha_mem *ctl,
 
 // Uplinks a telecommand file (`domains/rover/tc/*.tc`: header, telecommands, CRC32 trailer): copied
 // into the mailbox, decoded at the next tick whole or not at all; its verdict is telemetry
-// (`TcAccepted` or `TcRejected`). One file per tick.
+// (`TcAccepted` or `TcRejected`), for every file, one the controller cannot read included (longer
+// than `MAX_TC_FILE` bytes, not UTF-8: `TcRejected` with reason `TooLong` or `NotText`). One file per
+// tick.
 //
 // # Errors
-// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`, `BAD_TEXT`, `MAILBOX_FULL` (a file is waiting),
-// `TC_FILE_TOO_LONG`.
+// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`, `MAILBOX_FULL` (a file is waiting: nothing
+// changed), `TC_FILE_TOO_LONG` (taken, and rejected at the next tick).
 //
 // # Safety
 // `ctl` is null or a controller's buffer; `file` is null or `len` readable bytes (copied at once).
-gotcha_result gotcha_uplink(struct gotcha_mem *ctl, const uint8_t *file, size_t len);
+gotcha_result gotcha_uplink(struct gotcha_mem *ctl,
+                            const uint8_t *file,
+                            size_t len);
 
 // Delivers what the functional layer reports on an executive timeline: `timeline` (`RobotBase`)
 // holds `value` (`At(w4-5)`, `Idle`, `Failed`) from now on. Both are NUL-terminated and copied. The

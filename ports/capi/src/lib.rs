@@ -477,11 +477,13 @@ fn load_error(texts: &Texts, e: &LoadError) {
 
 /// Uplinks a telecommand file (`domains/rover/tc/*.tc`: header, telecommands, CRC32 trailer): copied
 /// into the mailbox, decoded at the next tick whole or not at all; its verdict is telemetry
-/// (`TcAccepted` or `TcRejected`). One file per tick.
+/// (`TcAccepted` or `TcRejected`), for every file, one the controller cannot read included (longer
+/// than `MAX_TC_FILE` bytes, not UTF-8: `TcRejected` with reason `TooLong` or `NotText`). One file per
+/// tick.
 ///
 /// # Errors
-/// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`, `BAD_TEXT`, `MAILBOX_FULL` (a file is waiting),
-/// `TC_FILE_TOO_LONG`.
+/// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`, `MAILBOX_FULL` (a file is waiting: nothing
+/// changed), `TC_FILE_TOO_LONG` (taken, and rejected at the next tick).
 ///
 /// # Safety
 /// `ctl` is null or a controller's buffer; `file` is null or `len` readable bytes (copied at once).
@@ -492,19 +494,21 @@ pub unsafe extern "C" fn gotcha_uplink(ctl: *mut gotcha_mem, file: *const u8, le
         Ok(h) => h,
         Err(e) => return e.into(),
     };
-    if len > MAX_TC_FILE {
-        return gotcha_result::TcFileTooLong;
+    if file.is_null() {
+        return gotcha_result::NullPointer;
     }
-    // SAFETY: `len` readable bytes, by the caller's promise; only read during this call.
-    let text = match unsafe { text::bytes_str(file, len) } {
-        Ok(t) => t,
-        Err(e) => return e.into(),
-    };
     let Ok(mut mailbox) = h.mailbox().try_borrow_mut() else { return gotcha_result::Internal };
     if mailbox.is_full() {
         return gotcha_result::MailboxFull;
     }
-    result(mailbox.submit(text).map_err(gotcha_result::from))
+    // Ground sees only telemetry: a file too long or not UTF-8 goes in all the same, to be rejected at
+    // the next tick with its reason (`TcRejected`); only its first MAX_TC_FILE + 1 bytes are read.
+    // SAFETY: `len` readable bytes, by the caller's promise; only read during this call.
+    let bytes = unsafe { core::slice::from_raw_parts(file, len.min(MAX_TC_FILE + 1)) };
+    if let Err(e) = mailbox.submit(bytes) {
+        return e.into();
+    }
+    if len > MAX_TC_FILE { gotcha_result::TcFileTooLong } else { gotcha_result::Ok }
 }
 
 /// Longest timeline or value text read from C, NUL included.

@@ -281,15 +281,24 @@ fn observations_and_goals_are_checked() {
         let file = E4_GOALS.as_bytes();
         assert_eq!(gotcha_uplink(m.0, file.as_ptr(), file.len()), gotcha_result::Ok);
         assert_eq!(gotcha_uplink(m.0, file.as_ptr(), file.len()), gotcha_result::MailboxFull);
-        assert_eq!(gotcha_uplink(m.0, file.as_ptr(), MAX_TC_FILE + 1), gotcha_result::TcFileTooLong);
         assert_eq!(gotcha_tick(m.0, 1), gotcha_result::Ok);
         // The same file again: replayed sequence number.
         assert_eq!(gotcha_uplink(m.0, file.as_ptr(), file.len()), gotcha_result::Ok);
         assert_eq!(gotcha_tick(m.0, 1), gotcha_result::TcRejected);
+        // Files the controller cannot read reach telemetry too, with their reason.
+        let long = std::vec![b'x'; MAX_TC_FILE + 7];
+        assert_eq!(gotcha_uplink(m.0, long.as_ptr(), long.len()), gotcha_result::TcFileTooLong);
+        assert_eq!(gotcha_tick(m.0, 1), gotcha_result::TcRejected);
+        let binary = [b'T', 0xff, 0xfe, b'\n'];
+        assert_eq!(gotcha_uplink(m.0, binary.as_ptr(), binary.len()), gotcha_result::Ok);
+        assert_eq!(gotcha_tick(m.0, 1), gotcha_result::TcRejected);
     }
     assert_eq!(telemetry_with("TcAccepted").len(), 1);
     let rejected = telemetry_with("TcRejected");
-    assert!(rejected.len() == 1 && rejected[0].contains(r#""reason":"Replayed","code":4,"#), "{rejected:?}");
+    assert_eq!(rejected.len(), 3, "{rejected:?}");
+    assert!(rejected[0].contains(r#""reason":"Replayed","code":4,"#), "{rejected:?}");
+    assert!(rejected[1].contains(r#""line":0,"reason":"TooLong","code":16,"#), "{rejected:?}");
+    assert!(rejected[2].contains(r#""line":0,"reason":"NotText","code":17,"#), "{rejected:?}");
 }
 
 #[test]
