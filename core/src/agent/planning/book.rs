@@ -1,0 +1,143 @@
+//! The goal book: the goals the reactor works for, admitted from requests, recalled, written into the
+//! problem (the soft ones with their penalties), bounded by their deadlines, leaving once achieved.
+
+use super::deliberation::Achieved;
+use super::{PENALTY_PER_PRIORITY, Phase, PlanningReactor};
+use crate::agent::log::{Event, Feedback, Replan};
+use crate::agent::world::{Ground, ProblemGoal, Sym};
+use crate::agent::{Context, Goal, GoalId, ReactorError, is_hard};
+use crate::limits::{Limit, MAX_BOOK_GOALS};
+use crate::num::Fixed;
+use crate::stn::{NEG_INFINITY, Point};
+use crate::time::{Duration, Time};
+use heapless::Vec;
+
+/// A goal in the book.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct BookGoal {
+    pub id: GoalId,
+    pub fact: Ground,
+    pub priority: u8,
+    pub deadline: Option<Time>,
+    /// A hard goal no plan could achieve: kept, but left out of planning until the autonomy level is
+    /// raised to E4 again.
+    pub failed: bool,
+}
+
+/// The goals the reactor works for, in the order they arrived.
+pub type GoalBook = Vec<BookGoal, MAX_BOOK_GOALS>;
+
+impl PlanningReactor<'_> {
+    /// [`handle_request`](crate::agent::Reactor::handle_request): a goal the model knows, on objects of the
+    /// right types (new ones join the world), enters the book, and the reactor plans again.
+    pub(super) fn admit(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError> {
+        let timeline = cx.timelines().name(goal.timeline).ok_or(ReactorError::BadValue)?;
+        let rule = self.model.goal_rule(timeline, goal.value.state.as_str()).ok_or(ReactorError::BadValue)?;
+        let params = self.domain.predicate_params(rule.predicate);
+        if params.len() != goal.value.args().len() {
+            return Err(ReactorError::BadValue);
+        }
+        if self.mem.book.is_full() {
+            return Err(ReactorError::LimitReached(Limit::BookGoals));
+        }
+        // Check every argument before the world learns any new object.
+        for (a, p) in goal.value.args().iter().zip(params) {
+            if let Some(s) = self.mem.world.find(a.as_str()) {
+                let ty = self.mem.world.objects.get(usize::from(s.0)).map(|o| o.ty);
+                if !ty.is_some_and(|t| self.domain.is_subtype(t, p.ty)) {
+                    return Err(ReactorError::BadValue);
+                }
+            }
+        }
+        let mut syms: Vec<Sym, { crate::limits::MAX_ARITY }> = Vec::new();
+        for (a, p) in goal.value.args().iter().zip(params) {
+            let (s, new) = self.mem.world.intern(a.as_str(), p.ty)?;
+            if new {
+                for rule in self.model.new.iter().filter(|r| self.domain.is_subtype(p.ty, r.ty)) {
+                    self.mem.world.add(self.domain, self.model.atoms_of(rule.atoms), &[*a])?;
+                }
+            }
+            syms.push(s).map_err(|_| Limit::Arity)?;
+        }
+        let fact = Ground::new(rule.predicate.0, &syms)?;
+        let entry = BookGoal { id: goal.id, fact, priority: goal.priority, deadline: goal.deadline(), failed: false };
+        self.mem.book.push(entry).map_err(|_| Limit::BookGoals)?;
+        self.replan(cx, Replan::Goals);
+        Ok(())
+    }
+
+    /// [`handle_recall`](crate::agent::Reactor::handle_recall): the goal leaves the book, and the reactor
+    /// plans again without it.
+    pub(super) fn recall(&mut self, cx: &mut Context<'_>, goal: GoalId) {
+        if let Some(i) = self.mem.book.iter().position(|g| g.id == goal) {
+            self.mem.book.remove(i);
+            cx.feedback(goal, Feedback::Dropped);
+            self.replan(cx, Replan::Goals);
+        }
+    }
+
+    /// The goals the problem is written with: those not failed, each soft one with its penalty
+    /// `max_time + PENALTY_PER_PRIORITY * priority`, `max_time` the time from `now` to the latest deadline
+    /// ([`Config::max_time`](super::Config::max_time) when no such goal has one).
+    pub(super) fn problem_goals(&self, now: Time) -> Vec<ProblemGoal, MAX_BOOK_GOALS> {
+        let deadline = self.mem.book.iter().filter(|g| !g.failed).filter_map(|g| g.deadline).max();
+        let max_time = deadline.map_or(self.config.max_time, |d| d.since(now));
+        let mut goals: Vec<ProblemGoal, MAX_BOOK_GOALS> = Vec::new();
+        for g in self.mem.book.iter().filter(|g| !g.failed) {
+            let penalty = (!is_hard(g.priority)).then(|| {
+                let p = Fixed::from_int(PENALTY_PER_PRIORITY * i64::from(g.priority));
+                max_time.seconds().checked_add(p).unwrap_or(p)
+            });
+            let _ = goals.push(ProblemGoal { fact: g.fact, penalty, id: g.id.0 });
+        }
+        goals
+    }
+
+    /// Adds each pending deadline to the network as a bound on the end of the step that achieves its
+    /// goal. A hard goal the plan cannot achieve in time means no plan; a soft one is dropped and the
+    /// reactor plans again without it. Whether the plan stands.
+    pub(super) fn bound_deadlines(&mut self, cx: &mut Context<'_>) -> bool {
+        let mut dropped = false;
+        let mut k = 0;
+        while let Some(g) = self.mem.book.get(k).copied() {
+            k += 1;
+            let (Some(deadline), false) = (g.deadline, g.failed) else { continue };
+            let Achieved::By(step) = self.achiever(&g.fact) else { continue };
+            let mem = &mut *self.mem;
+            let Ok(points) = mem.flexible.points(step) else { continue };
+            let latest = Duration(deadline.0.saturating_sub(self.origin.0));
+            if mem.stn.tighten(Point::ORIGIN, points.end, NEG_INFINITY, latest).is_ok() {
+                continue;
+            }
+            cx.event(Event::DeadlineMissed { goal: g.id });
+            if is_hard(g.priority) {
+                self.no_plan(cx);
+                return false;
+            }
+            cx.feedback(g.id, Feedback::Dropped);
+            k -= 1;
+            self.mem.book.remove(k);
+            dropped = true;
+        }
+        if dropped {
+            cx.event(Event::Replanning { reason: Replan::Goals });
+            self.mem.steps.clear();
+            self.phase = Phase::Waiting;
+            return false;
+        }
+        true
+    }
+
+    /// The goals whose fact holds leave the book, achieved.
+    pub(super) fn leave_achieved(&mut self, cx: &mut Context<'_>) {
+        let mut i = 0;
+        while let Some(g) = self.mem.book.get(i).copied() {
+            if self.mem.world.holds(&g.fact) {
+                cx.feedback(g.id, Feedback::Achieved);
+                self.mem.book.remove(i);
+            } else {
+                i += 1;
+            }
+        }
+    }
+}

@@ -1,0 +1,203 @@
+//! Deliberation: the problem of the pending goals written from the real state, grounded and planned in
+//! slices across ticks; the best plan validated and adopted, or no plan.
+
+use super::{Phase, PlanningReactor, StepExec};
+use crate::agent::log::{Event, Feedback};
+use crate::agent::world::{Ground, Sym, Written};
+use crate::agent::{Context, is_hard};
+use crate::dispatch::Dispatcher;
+use crate::flex;
+use crate::ground::Grounder;
+use crate::pddl::Problem;
+use crate::pddl::ast::{ObjectId, PredicateId};
+use crate::plan::Plan;
+use crate::plan::search::Progress;
+use crate::plan::validate::validate;
+use crate::time::{Duration, Time};
+use crate::value::Value;
+use heapless::Vec;
+
+/// How a plan leaves a goal's fact.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(super) enum Achieved {
+    No,
+    Initially,
+    /// Made true last by this step.
+    By(usize),
+}
+
+impl PlanningReactor<'_> {
+    /// Writes, parses and grounds the problem of the pending goals, and starts the planner.
+    pub(super) fn deliberate(&mut self, cx: &mut Context<'_>) {
+        let now = cx.now;
+        let goals = self.problem_goals(now);
+        if goals.is_empty() {
+            self.phase = Phase::Idle;
+            return;
+        }
+        let grounded = {
+            let mem = &mut *self.mem;
+            let out = Written { text: &mut mem.text, objects: &mut mem.objects };
+            let written = mem.world.write_problem(self.domain, self.model, &goals, self.functions, now, out);
+            // The problem lives on the stack only while it is grounded: the task keeps no reference to it.
+            let mut problem = Problem::default();
+            written.is_ok()
+                && problem.parse(&mem.text, self.domain).is_ok()
+                && Grounder::default().ground(self.domain, &problem, &mut mem.task).is_ok()
+                && mem.planner.start(&mem.task).is_ok()
+        };
+        if !grounded {
+            cx.event(Event::ProblemError);
+            self.no_plan(cx);
+            return;
+        }
+        self.phase = Phase::Deliberating;
+        self.since = cx.tick;
+        self.warned = false;
+    }
+
+    /// [`resume`](crate::agent::Reactor::resume): one slice of search; the best plan is adopted when the
+    /// search is over, or once one is found and the latency has passed.
+    pub(super) fn search(&mut self, cx: &mut Context<'_>) {
+        let mem = &mut *self.mem;
+        let progress = mem.planner.step(&mem.task, self.config.slice);
+        let waited = cx.tick.saturating_sub(self.since);
+        let found = mem.planner.best().is_some();
+        if !found && waited > self.config.latency && !self.warned {
+            self.warned = true;
+            cx.event(Event::LatencyExceeded { reactor: 0 });
+        }
+        if matches!(progress, Progress::Done(_)) || (found && waited >= self.config.latency) {
+            self.adopt(cx);
+        }
+    }
+
+    pub(super) fn no_plan(&mut self, cx: &mut Context<'_>) {
+        cx.event(Event::NoPlan);
+        for g in self.mem.book.iter_mut().filter(|g| is_hard(g.priority) && !g.failed) {
+            g.failed = true;
+            cx.feedback(g.id, Feedback::Failed);
+        }
+        self.mem.steps.clear();
+        self.phase = Phase::NoPlan;
+    }
+
+    /// The problem's object id of a world symbol.
+    fn object_of(&self, s: Sym) -> Option<ObjectId> {
+        self.mem.objects.iter().position(|&o| o == s).map(|i| ObjectId(i as u16))
+    }
+
+    /// How the solution leaves `fact`: false, true as it was initially (no step touches it last), or made
+    /// true last by a step.
+    pub(super) fn achiever(&self, fact: &Ground) -> Achieved {
+        let mem = &*self.mem;
+        let mut args: Vec<ObjectId, { crate::limits::MAX_ARITY }> = Vec::new();
+        for &s in fact.args() {
+            let Some(o) = self.object_of(s) else { return Achieved::No };
+            let _ = args.push(o);
+        }
+        let Some(f) = mem.task.find_fact(PredicateId(fact.head), &args) else { return Achieved::No };
+        // The last happening that touches it (an add wins a tie with a delete).
+        let mut last: Option<(Time, bool, Option<usize>)> =
+            mem.task.init.contains(f).then_some((Time(i64::MIN), true, None));
+        for (i, &(a, p)) in mem.solution.steps.iter().enumerate() {
+            let Some(act) = mem.task.action(a) else { continue };
+            let ([del_start, del_end], [add_start, add_end]) = (act.del, act.add);
+            let end = p.start.plus(p.duration);
+            for (at, del, add) in [(p.start, del_start, add_start), (end, del_end, add_end)] {
+                for (span, value) in [(del, false), (add, true)] {
+                    if span.of(&mem.task.lits).iter().any(|l| l.fact() == f)
+                        && last.is_none_or(|(t, v, _)| at > t || (at == t && value && !v))
+                    {
+                        last = Some((at, value, Some(i)));
+                    }
+                }
+            }
+        }
+        match last {
+            Some((_, true, Some(i))) => Achieved::By(i),
+            Some((_, true, None)) => Achieved::Initially,
+            _ => Achieved::No,
+        }
+    }
+
+    /// Takes the best plan found: drops the soft goals it leaves out, builds its network, prepares its
+    /// steps' tokens.
+    fn adopt(&mut self, cx: &mut Context<'_>) {
+        let mem = &mut *self.mem;
+        mem.planner.polish(&mem.task);
+        let Some(best) = mem.planner.best().cloned() else {
+            self.no_plan(cx);
+            return;
+        };
+        mem.plan = Plan::from_solution(&mem.task, &best);
+        mem.solution = best;
+        let valid = self.validator.as_deref_mut().is_none_or(|v| {
+            let mut problem = Problem::default();
+            problem.parse(&mem.text, self.domain).is_ok()
+                && validate(self.domain, &problem, &mem.plan, v).is_ok_and(|r| r.metric == Some(mem.solution.metric))
+        });
+        if !valid {
+            cx.event(Event::PlanInvalid);
+            self.no_plan(cx);
+            return;
+        }
+        let mut i = 0;
+        while let Some(g) = self.mem.book.get(i).copied() {
+            if !g.failed && !is_hard(g.priority) && self.achiever(&g.fact) == Achieved::No {
+                cx.feedback(g.id, Feedback::Dropped);
+                self.mem.book.remove(i);
+            } else {
+                i += 1;
+            }
+        }
+        self.origin = cx.now.plus(cx.tick_length);
+        let mem = &mut *self.mem;
+        let deadline = mem.book.iter().filter_map(|g| g.deadline).max().map(|d| d.since(self.origin));
+        let makespan = Duration(mem.solution.makespan.0);
+        let horizon = Time(deadline.unwrap_or(Duration::ZERO).0.max(makespan.plus(self.config.slack).0));
+        match flex::build(&mem.task, &mem.solution, horizon, &mut mem.stn, &mut mem.scratch) {
+            Ok(f) => mem.flexible = f,
+            Err(_) => {
+                cx.event(Event::ProblemError);
+                self.no_plan(cx);
+                return;
+            }
+        }
+        if !self.bound_deadlines(cx) {
+            return;
+        }
+        let mem = &mut *self.mem;
+        mem.dispatcher = Dispatcher::new(&mem.flexible);
+        mem.steps.clear();
+        for step in &mem.plan.steps {
+            let mut exec = StepExec::default();
+            if let Ok(Some((index, args))) = self.mapping.shown(self.domain, step)
+                && let Some(entry) = self.mapping.entries.get(usize::from(index))
+            {
+                exec.timeline = cx.timelines().find(entry.timeline);
+                // A token whose value does not fit (a long object name, too many shown arguments) would
+                // command something else than the plan: no plan rather than a wrong one.
+                let value = Value::new(entry.state, &[]).and_then(|mut v| {
+                    args.into_iter().try_for_each(|o| v.push(crate::value::Name::new(mem.object_name(o))?))?;
+                    Ok(v)
+                });
+                match value {
+                    Ok(v) => exec.value = v,
+                    Err(limit) => {
+                        cx.event(Event::CapacityExceeded { limit });
+                        self.no_plan(cx);
+                        return;
+                    }
+                }
+            }
+            // As many as the plan has steps, which both hold at most MAX_PLAN_STEPS.
+            let _ = mem.steps.push(exec);
+        }
+        cx.event(Event::PlanReady { steps: mem.steps.len() as u16, metric: mem.solution.metric });
+        self.phase = Phase::Executing;
+        if let Some(o) = self.observer.as_deref_mut() {
+            o.plan_adopted(self.origin, self.domain, self.mem);
+        }
+    }
+}
