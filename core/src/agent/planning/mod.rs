@@ -1,0 +1,298 @@
+//! The Planning Reactor (paper section 4): a goal book, online problem generation from the real state,
+//! the planner run in slices across ticks, plan -> STN -> tokens dispatched to the executive reactors in
+//! their windows, synchronisation with their observations every tick, and re-planning from the real
+//! state when an observation is unexpected, a bound passes, an action fails, or the goals change.
+//!
+//! The real state is the [`World`]: the expected state (the initial problem plus the effects of every
+//! step as it is observed to start and end) updated with the observations, through the domain's
+//! [`Model`]. Re-planning waits until no step is running (an action under way cannot be undone), then
+//! writes a new problem with the goals still pending.
+
+mod book;
+mod deliberation;
+mod monitor;
+
+pub use book::{BookGoal, GoalBook};
+use monitor::StepExec;
+
+use super::log::{Event, Feedback, Replan};
+use super::model::Model;
+use super::world::{Sym, World};
+use super::{AgentError, Context, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
+use crate::dispatch::Dispatcher;
+use crate::flex::{FlexScratch, FlexiblePlan};
+use crate::limits::{Limit, MAX_MESSAGES, MAX_OBJECTS, MAX_PLAN_STEPS, MAX_PROBLEM_TEXT};
+use crate::pddl::ast::ObjectId;
+use crate::pddl::{Domain, Problem};
+use crate::plan::Plan;
+use crate::plan::search::{Planner, Solution};
+use crate::plan::validate::Validator;
+use crate::port::ExternalFunctions;
+use crate::stn::Stn;
+use crate::task::Task;
+use crate::time::{Duration, Time};
+use crate::timeline::Mapping;
+use crate::value::Value;
+use heapless::{String, Vec};
+
+/// The penalty of a soft goal the plan leaves out, per point of priority, on top of `max_time` (paper
+/// section 4.3: `penalty(g) = max_time + 50 * p`).
+pub const PENALTY_PER_PRIORITY: i64 = 50;
+
+/// How the reactor deliberates and how much slack its plans get.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct Config {
+    /// Ticks it keeps improving a plan before dispatching the best one (T-REX latency).
+    pub latency: u32,
+    /// Ticks ahead it accepts goals for.
+    pub look_ahead: u32,
+    /// Planner expansions per deliberation step.
+    pub slice: u32,
+    /// `max_time` of the penalty `max_time + PENALTY_PER_PRIORITY * priority` when no pending goal has a
+    /// deadline.
+    pub max_time: Duration,
+    /// How far past the makespan the windows of a plan without deadlines reach.
+    pub slack: Duration,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            latency: 2,
+            look_ahead: 1_000_000,
+            slice: 64,
+            max_time: Duration::from_millis(100_000),
+            slack: Duration::from_millis(60_000),
+        }
+    }
+}
+
+/// What the reactor is doing.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub enum Phase {
+    /// No goals.
+    #[default]
+    Idle,
+    /// Will plan as soon as no step is running.
+    Waiting,
+    Deliberating,
+    Executing,
+    /// The hard goals cannot be planned: nothing is dispatched.
+    NoPlan,
+    /// The autonomy level is below E4: ground commands, the reactor only keeps its world and goals.
+    Suspended,
+}
+
+impl Phase {
+    fn state(self) -> &'static str {
+        match self {
+            Phase::Idle => "Idle",
+            Phase::Waiting | Phase::Deliberating => "Planning",
+            Phase::Executing => "Executing",
+            Phase::NoPlan => "NoPlan",
+            Phase::Suspended => "Suspended",
+        }
+    }
+}
+
+/// The reactor's large working memory, caller-owned (a `static`, a buffer, a zeroed heap block).
+#[derive(Debug, Default)]
+pub struct PlanningMemory {
+    pub world: World,
+    pub book: GoalBook,
+    /// The last problem written, and the world's symbol of each of its objects.
+    pub text: String<MAX_PROBLEM_TEXT>,
+    objects: Vec<Sym, MAX_OBJECTS>,
+    pub task: Task,
+    planner: Planner,
+    pub solution: Solution,
+    pub plan: Plan,
+    pub stn: Stn,
+    scratch: FlexScratch,
+    pub flexible: FlexiblePlan,
+    dispatcher: Dispatcher,
+    steps: Vec<StepExec, MAX_PLAN_STEPS>,
+    heard: Vec<(TimelineId, Value), MAX_MESSAGES>,
+}
+
+// SAFETY: every field is Zeroable or a heapless container of integers, `Value`s and `Option`s with a tag.
+unsafe impl crate::Zeroable for PlanningMemory {}
+
+/// Told of every plan the reactor adopts (to downlink it, draw it, log it), with the reactor's memory
+/// to read it from: [`PlanningMemory::plan`], [`PlanningMemory::window`], [`PlanningMemory::token`].
+pub trait PlanObserver {
+    /// A plan is in force from `origin` (agent time of its time 0).
+    fn plan_adopted(&mut self, origin: Time, domain: &Domain<'_>, mem: &PlanningMemory);
+}
+
+impl PlanningMemory {
+    /// The name of an object of the current problem.
+    pub fn object_name(&self, o: ObjectId) -> &str {
+        self.objects.get(usize::from(o.0)).map_or("?", |&s| self.world.name(s))
+    }
+
+    /// Step `i`'s windows in the current plan (plan time).
+    pub fn window(&self, i: usize) -> Option<crate::flex::StepWindow> {
+        self.flexible.window(&self.stn, i).ok()
+    }
+
+    /// Step `i`'s timeline and value (`None`: a step no timeline shows).
+    pub fn token(&self, i: usize) -> Option<(TimelineId, Value)> {
+        self.steps.get(i).and_then(|s| s.timeline.map(|t| (t, s.value)))
+    }
+}
+
+/// The Planning Reactor.
+pub struct PlanningReactor<'a> {
+    domain: &'a Domain<'a>,
+    mapping: &'a Mapping<'a>,
+    model: &'a Model<'a>,
+    functions: &'a mut dyn ExternalFunctions,
+    pub mem: &'a mut PlanningMemory,
+    /// When set, every plan is checked by the validator (which shares no code with search) before it runs.
+    validator: Option<&'a mut Validator>,
+    observer: Option<&'a mut dyn PlanObserver>,
+    config: Config,
+    mission: TimelineId,
+    /// The Commanding reactor's level; dispatching only at E4 (or with no such timeline).
+    autonomy: TimelineId,
+    phase: Phase,
+    /// Plan time 0.
+    origin: Time,
+    /// When the current deliberation began.
+    since: Tick,
+    warned: bool,
+    /// What the tick start found for synchronisation to act on (it cannot fail or re-plan itself): a
+    /// step of the reactor's own started outside its window, a capacity its effects ran out of.
+    replan_at_sync: Option<Replan>,
+    failed_at_start: Option<Limit>,
+}
+
+impl<'a> PlanningReactor<'a> {
+    /// A reactor whose world starts as `initial` (its goals are ignored: goals arrive as tokens).
+    ///
+    /// # Errors
+    /// A world capacity.
+    pub fn new(
+        domain: &'a Domain<'a>,
+        mapping: &'a Mapping<'a>,
+        model: &'a Model<'a>,
+        functions: &'a mut dyn ExternalFunctions,
+        mem: &'a mut PlanningMemory,
+        initial: &Problem<'_>,
+        config: Config,
+    ) -> Result<Self, Limit> {
+        mem.world.load(domain, initial)?;
+        mem.book.clear();
+        mem.steps.clear();
+        mem.heard.clear();
+        let (mission, phase, origin) = (TimelineId(0), Phase::Idle, Time::ZERO);
+        Ok(PlanningReactor {
+            domain,
+            mapping,
+            model,
+            functions,
+            mem,
+            validator: None,
+            observer: None,
+            config,
+            mission,
+            autonomy: TimelineId(u8::MAX),
+            phase,
+            origin,
+            since: 0,
+            warned: false,
+            replan_at_sync: None,
+            failed_at_start: None,
+        })
+    }
+
+    /// Checks every plan with `validator` before running it; a plan it refuses is logged
+    /// ([`Event::PlanInvalid`]) and treated as no plan.
+    pub fn with_validator(mut self, validator: &'a mut Validator) -> Self {
+        self.validator = Some(validator);
+        self
+    }
+
+    /// Tells `observer` of every plan adopted.
+    pub fn with_observer(mut self, observer: &'a mut dyn PlanObserver) -> Self {
+        self.observer = Some(observer);
+        self
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// Plan time 0 of the plan in force, in agent time.
+    pub fn origin(&self) -> Time {
+        self.origin
+    }
+}
+
+impl Reactor for PlanningReactor<'_> {
+    fn latency(&self) -> u32 {
+        self.config.latency
+    }
+
+    fn look_ahead(&self) -> u32 {
+        self.config.look_ahead
+    }
+
+    fn handle_init(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+        let mut first = None;
+        for g in &self.model.goals {
+            let id = cx.own(g.timeline)?;
+            first.get_or_insert(id);
+        }
+        self.mission = first.ok_or(ReactorError::BadValue)?;
+        self.autonomy = cx.subscribe(super::commanding::AUTONOMY)?;
+        for e in &self.mapping.entries {
+            cx.subscribe(e.timeline)?;
+        }
+        for o in &self.model.observe {
+            cx.subscribe(o.timeline)?;
+        }
+        cx.observe(self.mission, Value::new(self.phase.state(), &[])?)?;
+        Ok(())
+    }
+
+    fn handle_tick_start(&mut self, cx: &mut Context<'_>) {
+        self.dispatch(cx);
+    }
+
+    fn notify(&mut self, timeline: TimelineId, value: &Value) {
+        // Full means more observations in one tick than the agent can carry, which it refuses first.
+        let _ = self.mem.heard.push((timeline, *value));
+    }
+
+    fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+        // A capacity that runs out here loses track of the world: the agent isolates the reactor, and
+        // ground is told which capacity.
+        let result = self.sync(cx);
+        if let Err(ReactorError::LimitReached(limit) | ReactorError::Agent(AgentError::LimitReached(limit))) = result {
+            cx.event(Event::CapacityExceeded { limit });
+        }
+        result
+    }
+
+    fn has_work(&self) -> bool {
+        self.phase == Phase::Deliberating
+    }
+
+    fn resume(&mut self, cx: &mut Context<'_>) {
+        self.search(cx);
+    }
+
+    fn handle_request(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError> {
+        self.admit(cx, goal)
+    }
+
+    fn handle_feedback(&mut self, cx: &mut Context<'_>, goal: GoalId, feedback: Feedback) {
+        self.step_feedback(cx, goal, feedback);
+    }
+
+    fn handle_recall(&mut self, cx: &mut Context<'_>, goal: GoalId) {
+        self.recall(cx, goal);
+    }
+}
