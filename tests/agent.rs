@@ -1,5 +1,5 @@
 //! The paper's scenarios (sections 4.2-4.5) on the T-REX agent with the Planning Reactor and four
-//! executive reactors over the simulated rover (hosted/src/sim.rs): nominal, unexpected observation,
+//! executive reactors over the simulated rover (gotcha_core::sim): nominal, unexpected observation,
 //! missed bound, a goal injected mid-execution, a soft goal made infeasible by the battery, an infeasible
 //! hard goal, and a replay of a run's log. Every assertion is on goals' feedback, dispatched tokens,
 //! times and the rover, read from the agent's log; every plan the reactor ran was validated first.
@@ -226,4 +226,20 @@ fn deadlines_bound_the_achieving_steps() {
     assert_eq!(count(&out, |e| *e == Event::DeadlineMissed { goal: out.goals[0] }), 1);
     assert_eq!(feedback(&out, out.goals[0]), [Feedback::Accepted, Feedback::Failed]);
     assert_eq!(count(&out, |e| matches!(e, Event::Dispatched { .. })), 0);
+}
+
+#[test]
+fn a_heading_with_negative_angles_is_planned_and_taken() {
+    // Pan -175 and tilt -60 (CPTU's ranges are -180..180 and -90..90): the names `h-175--60` and
+    // `h-175-60` must survive their signs through the problem, the path planner and the PTU.
+    for (heading, angles) in [("h-175-60", (-175, 60)), ("h-175--60", (-175, -60)), ("h10--20", (10, -20))] {
+        let mut s = Scenario::seed();
+        s.goals.truncate(1);
+        s.goals[0].waypoint = "w1-3".into();
+        s.goals[0].heading = heading.into();
+        let out = run(&s);
+        assert_eq!(feedback(&out, out.goals[0]), ACHIEVED, "{heading}");
+        assert_eq!(out.pictures, [("f1".to_string(), (1, 3), angles)], "{heading}");
+        assert_eq!(out.sent, ["f1"], "{heading}");
+    }
 }

@@ -10,6 +10,7 @@
 pub mod agent;
 pub mod dispatch;
 pub mod flex;
+pub mod grid;
 pub mod ground;
 pub mod hash;
 pub mod limits;

@@ -25,26 +25,10 @@ use crate::port::{Device, DeviceError, ExternalFunctions};
 use crate::time::{Duration, Time};
 use crate::value::{Name, Value};
 use core::cell::RefCell;
-use core::fmt::{self, Write};
+use core::fmt::Write;
 use heapless::{Deque, Vec};
 
-/// A cell of the grid: `(x, y)`, named `wX-Y` as a waypoint (and a PTU heading `hPAN-TILT`, degrees).
-pub type Cell = (i64, i64);
-
-/// A cell's name: `CellName('w', (4, 5))` is `w4-5`, `CellName('h', (35, 45))` is `h35-45`.
-pub struct CellName(pub char, pub Cell);
-
-impl fmt::Display for CellName {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}{}-{}", self.0, self.1.0, self.1.1)
-    }
-}
-
-/// `w4-5` -> (4, 5); `h35-45` -> (35, 45).
-pub fn cell(name: &str) -> Option<Cell> {
-    let (a, b) = name.get(1..)?.split_once('-')?;
-    Some((a.parse().ok()?, b.parse().ok()?))
-}
+pub use crate::grid::{Cell, CellName, cell};
 
 /// Grid steps (or PTU degrees) between two cells when nothing is in the way.
 fn manhattan(a: Cell, b: Cell) -> i64 {

@@ -21,6 +21,7 @@
 
 use super::log::{Event, Feedback};
 use super::{Context, Goal, GoalId, HARD_PRIORITY, Reactor, ReactorError, TimelineId};
+use crate::grid::CellName;
 use crate::limits::{Limit, MAX_PROGRAM, MAX_TC_FILE};
 use crate::tc::{self, Command, Level, Staging, Telecommand};
 use crate::time::Time;
@@ -205,11 +206,11 @@ impl<'a> Commanding<'a> {
                 ("PTU", "PointingTo")
             }
             Command::Move { x, y } => {
-                write!(arg, "w{x}-{y}").map_err(|_| Limit::Name)?;
+                write!(arg, "{}", CellName('w', (i64::from(x), i64::from(y)))).map_err(|_| Limit::Name)?;
                 ("RobotBase", "GoingTo")
             }
             Command::Ptu { pan, tilt } => {
-                write!(arg, "h{pan}-{tilt}").map_err(|_| Limit::Name)?;
+                write!(arg, "{}", CellName('h', (i64::from(pan), i64::from(tilt)))).map_err(|_| Limit::Name)?;
                 ("PTU", "PointingTo")
             }
             Command::Picture { file } => {

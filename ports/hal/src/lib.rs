@@ -18,6 +18,7 @@
 use embedded_hal::delay::DelayNs;
 use embedded_hal::digital::OutputPin;
 use embedded_hal::pwm::SetDutyCycle;
+use gotcha_core::grid::CellName;
 use gotcha_core::port::{Device, DeviceError};
 use gotcha_core::time::{Duration, Time};
 use gotcha_core::value::Value;
@@ -25,10 +26,10 @@ use gotcha_core::value::Value;
 // Flight adapters over the flight core: never the ground capacities, whatever else the build holds.
 const _: () = assert!(matches!(gotcha_core::limits::PROFILE, gotcha_core::limits::Profile::Flight));
 
-/// `h35-45` -> (35, 45).
+/// `h35-45` -> (35, 45), `h-175--60` -> (-175, -60).
 fn heading(name: &str) -> Option<(i32, i32)> {
-    let (a, b) = name.strip_prefix('h')?.split_once('-')?;
-    Some((a.parse().ok()?, b.parse().ok()?))
+    let (pan, tilt) = gotcha_core::grid::cell(name).filter(|_| name.starts_with('h'))?;
+    Some((pan.try_into().ok()?, tilt.try_into().ok()?))
 }
 
 fn value(state: &str, arg: Option<&str>) -> Value {
@@ -155,7 +156,10 @@ impl<P: SetDutyCycle, T: SetDutyCycle> Device for Ptu<P, T> {
             if now < s.end || !s.shown {
                 s.shown = true;
                 let mut arg: heapless::String<16> = heapless::String::new();
-                let _ = core::fmt::write(&mut arg, format_args!("h{}-{}", s.target.0, s.target.1));
+                let _ = core::fmt::write(
+                    &mut arg,
+                    format_args!("{}", CellName('h', (i64::from(s.target.0), i64::from(s.target.1)))),
+                );
                 return value("PointingTo", Some(&arg));
             }
             self.at = s.target;
@@ -165,7 +169,8 @@ impl<P: SetDutyCycle, T: SetDutyCycle> Device for Ptu<P, T> {
             return value(Value::FAILED, None);
         }
         let mut arg: heapless::String<16> = heapless::String::new();
-        let _ = core::fmt::write(&mut arg, format_args!("h{}-{}", self.at.0, self.at.1));
+        let _ =
+            core::fmt::write(&mut arg, format_args!("{}", CellName('h', (i64::from(self.at.0), i64::from(self.at.1)))));
         value("At", Some(&arg))
     }
 }
