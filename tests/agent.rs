@@ -243,3 +243,17 @@ fn a_heading_with_negative_angles_is_planned_and_taken() {
         assert_eq!(out.sent, ["f1"], "{heading}");
     }
 }
+
+#[test]
+fn a_step_late_within_its_tolerance_is_awaited_on_every_timeline() {
+    // 10 s late: the drive (70 s, tolerance 50% + 10 s), the pointing (5 s), the picture (2 s), the
+    // transmission (5 s), each tolerating 15 s (domains/rover/timelines.txt).
+    for device in 0..4 {
+        let mut s = Scenario::seed();
+        s.faults = vec![Fault::Delay { device, nth: 1, seconds: 10 }];
+        let out = run(&s);
+        both_achieved(&out);
+        assert_eq!(count(&out, |e| matches!(e, Event::Replanning { reason: Replan::MissedBound })), 0, "{device}");
+        assert_eq!(count(&out, |e| matches!(e, Event::PlanReady { .. })), 1, "device {device}: one plan");
+    }
+}

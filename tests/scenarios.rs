@@ -446,3 +446,15 @@ fn a_file_the_rover_cannot_read_is_rejected_in_telemetry_too() {
         assert!(why.contains(reason), "{name}: {why}");
     }
 }
+
+#[test]
+fn a_drive_slower_than_planned_is_awaited_and_both_goals_are_achieved() {
+    let r = run("delayed-drive");
+    assert_eq!(r.mission_achieved(), 2);
+    assert!(r.loaded.expect.met(&r.out));
+    assert_eq!(r.find("PlanReady", json!({})).len(), 1, "no re-plan: the delay is within the tolerance");
+    assert!(r.find("Replanning", json!({ "reason": "MissedBound" })).is_empty());
+    // Dispatched at tick 2, planned to arrive 70 s later: it arrives 10 s after that.
+    let arrived = r.ticks("Observed", json!({ "timeline": "RobotBase", "value": "At(w5-2)" }));
+    assert_eq!(arrived, [82]);
+}

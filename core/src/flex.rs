@@ -180,6 +180,22 @@ pub fn build(
     stn: &mut Stn,
     scratch: &mut FlexScratch,
 ) -> Result<FlexiblePlan, FlexError> {
+    build_tolerant(task, solution, horizon, |_| Duration::ZERO, stn, scratch)
+}
+
+/// As [`build`], each durative step `i` allowed to run `late(i)` longer than planned on board (the
+/// mapping's tolerance, [`crate::timeline::Tolerance`]): its duration's upper bound grows by that much.
+///
+/// # Errors
+/// As [`build`].
+pub fn build_tolerant(
+    task: &Task,
+    solution: &Solution,
+    horizon: Time,
+    late: impl Fn(usize) -> Duration,
+    stn: &mut Stn,
+    scratch: &mut FlexScratch,
+) -> Result<FlexiblePlan, FlexError> {
     stn.clear();
     let mut plan = FlexiblePlan::default();
     let acc = &mut scratch.accesses;
@@ -192,6 +208,7 @@ pub fn build(
         plan.steps.push(StepPoints { start, end }).map_err(|_| FlexError::LimitReached(Limit::PlanSteps))?;
         let d = placement.duration;
         let (lo, hi) = duration_bounds(task, act, d);
+        let hi = if act.durative && hi != INFINITY { hi.plus(late(i)) } else { hi };
         stn.add_constraint(start, end, lo, hi)?;
         stn.add_constraint(Point::ORIGIN, start, Duration(0), INFINITY)?;
         stn.add_constraint(Point::ORIGIN, end, NEG_INFINITY, Duration(horizon.0))?;

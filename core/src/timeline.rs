@@ -9,8 +9,14 @@
 //! camera_takingpicture           Camera         TakingPicture  1
 //! ```
 //!
-//! One mapping a line: `ACTION TIMELINE STATE [ARG-INDEX ...]`, fields separated by blanks, `#` starting
-//! a comment. Steps of actions the mapping does not name have no token.
+//! One mapping a line: `ACTION TIMELINE STATE [ARG-INDEX ...] [late=P%+Ss]`, fields separated by blanks,
+//! `#` starting a comment. Steps of actions the mapping does not name have no token.
+//!
+//! `late=` is how much longer than planned a step of the action may run on board before its end counts
+//! as a missed bound: P percent of its planned duration plus S seconds (`late=50%+10s`, `late=15s`,
+//! `late=20%`; none by default). The real functional layer is slower or faster than the planner's
+//! models; the flexible plan's duration bound grows by this tolerance (the plan itself is unchanged), so
+//! a late drive is awaited and what follows it waits too.
 
 use crate::flex::{FlexError, FlexiblePlan, StepWindow};
 use crate::limits::{Limit, MAX_ARITY, MAX_PLAN_STEPS, MAX_TIMELINE_ENTRIES};
@@ -18,6 +24,7 @@ use crate::pddl::Domain;
 use crate::pddl::ast::ObjectId;
 use crate::plan::{Plan, Step};
 use crate::stn::Stn;
+use crate::time::{Duration, UNITS_PER_SECOND};
 use core::fmt;
 use heapless::Vec;
 
@@ -27,6 +34,10 @@ use heapless::Vec;
 pub enum TimelineError {
     /// A line with fewer than three fields.
     MissingField {
+        line: u32,
+    },
+    /// A `late=` field that is not `P%`, `Ss` or `P%+Ss`.
+    BadTolerance {
         line: u32,
     },
     /// An argument index that is not a number, or past the action's parameters.
@@ -58,6 +69,9 @@ impl fmt::Display for TimelineError {
                 write!(f, "line {line}: expected ACTION TIMELINE STATE [ARG-INDEX ...]")
             }
             TimelineError::BadArgument { line } => write!(f, "line {line}: bad argument index"),
+            TimelineError::BadTolerance { line } => {
+                write!(f, "line {line}: expected late=P%, late=Ss or late=P%+Ss (whole numbers)")
+            }
             TimelineError::UnknownAction { line } => write!(f, "line {line}: the domain has no such action"),
             TimelineError::Duplicate { line } => write!(f, "line {line}: action mapped twice"),
             TimelineError::LimitReached(l) => write!(f, "capacity exceeded: {l}"),
@@ -74,8 +88,36 @@ pub struct Entry<'s> {
     pub state: &'s str,
     /// The action's parameters shown as the state's arguments, 0-based.
     pub args: Vec<u8, MAX_ARITY>,
+    /// How much longer than planned its steps may run.
+    pub late: Tolerance,
     /// The line it was declared on.
     pub line: u32,
+}
+
+/// How much longer than planned a step may run: `percent` of its planned duration plus `seconds`.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub struct Tolerance {
+    pub percent: u16,
+    pub seconds: u16,
+}
+
+impl Tolerance {
+    /// `50%+10s`, `15s`, `20%`.
+    fn parse(text: &str) -> Option<Tolerance> {
+        let (percent, seconds) = match text.split_once('+') {
+            Some((p, s)) => (Some(p), Some(s)),
+            None if text.ends_with('%') => (Some(text), None),
+            None => (None, Some(text)),
+        };
+        let number = |t: Option<&str>, unit: char| t.map_or(Some(0), |t| t.strip_suffix(unit)?.parse::<u16>().ok());
+        Some(Tolerance { percent: number(percent, '%')?, seconds: number(seconds, 's')? })
+    }
+
+    /// The extra time a step planned to take `planned` may run.
+    pub fn of(self, planned: Duration) -> Duration {
+        let share = planned.0.saturating_mul(i64::from(self.percent)) / 100;
+        Duration(share.saturating_add(i64::from(self.seconds).saturating_mul(UNITS_PER_SECOND)))
+    }
 }
 
 /// A parsed mapping from actions to timelines and states.
@@ -99,18 +141,28 @@ impl<'s> Mapping<'s> {
             let (Some(timeline), Some(state)) = (fields.next(), fields.next()) else {
                 return Err(TimelineError::MissingField { line });
             };
-            let mut args = Vec::new();
+            let (mut args, mut late) = (Vec::new(), Tolerance::default());
             for field in fields {
+                if let Some(t) = field.strip_prefix("late=") {
+                    late = Tolerance::parse(t).ok_or(TimelineError::BadTolerance { line })?;
+                    continue;
+                }
                 let index = field.parse::<u8>().map_err(|_| TimelineError::BadArgument { line })?;
                 args.push(index).map_err(|_| TimelineError::LimitReached(Limit::Arity))?;
             }
             if mapping.find(action).is_some() {
                 return Err(TimelineError::Duplicate { line });
             }
-            let entry = Entry { action, timeline, state, args, line };
+            let entry = Entry { action, timeline, state, args, late, line };
             mapping.entries.push(entry).map_err(|_| TimelineError::LimitReached(Limit::TimelineEntries))?;
         }
         Ok(mapping)
+    }
+
+    /// How much longer than planned `step` may run on board (its action's `late=`).
+    pub fn late(&self, domain: &Domain<'_>, step: &Step) -> Duration {
+        let entry = domain.actions.name(usize::from(step.action)).and_then(|name| self.find(name));
+        entry.map_or(Duration::ZERO, |e| e.late.of(step.duration))
     }
 
     /// The mapping of an action, by name.
@@ -206,6 +258,7 @@ pub fn tokens(
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
 
     const ROVER: &str = "# action  timeline  state  args\n\
@@ -213,6 +266,21 @@ mod tests {
         \n\
         camera_takingpicture Camera TakingPicture 1 # the file\n\
         idle Base Idle\n";
+
+    #[test]
+    fn a_tolerance_is_a_share_of_the_planned_duration_plus_seconds() {
+        let m = Mapping::parse("go Base GoingTo 2 late=50%+10s\nlook PTU At late=15s\nshot Camera Shot 1 late=20%\n")
+            .unwrap();
+        let s = |n: i64| Duration(n * UNITS_PER_SECOND);
+        let late: std::vec::Vec<Duration> = m.entries.iter().map(|e| e.late.of(s(70))).collect();
+        assert_eq!(late, [s(45), s(15), s(14)]);
+        assert_eq!(m.entries[0].args.as_slice(), [2], "the argument indices around it stay");
+        assert_eq!(Mapping::parse(ROVER).unwrap().entries[0].late, Tolerance::default());
+        for bad in ["late=", "late=10", "late=%", "late=5%+", "late=+5s", "late=1.5s", "late=-5s", "late=5s+5%"] {
+            let text = std::format!("go Base GoingTo {bad}\n");
+            assert_eq!(Mapping::parse(&text), Err(TimelineError::BadTolerance { line: 1 }), "{bad}");
+        }
+    }
 
     #[test]
     fn a_mapping_borrows_its_names_and_keeps_its_lines() {

@@ -156,7 +156,9 @@ impl PlanningReactor<'_> {
         let deadline = mem.book.iter().filter_map(|g| g.deadline).max().map(|d| d.since(self.origin));
         let makespan = Duration(mem.solution.makespan.0);
         let horizon = Time(deadline.unwrap_or(Duration::ZERO).0.max(makespan.plus(self.config.slack).0));
-        match flex::build(&mem.task, &mem.solution, horizon, &mut mem.stn, &mut mem.scratch) {
+        let (mapping, domain, plan) = (self.mapping, self.domain, &mem.plan);
+        let late = |i: usize| plan.steps.get(i).map_or(Duration::ZERO, |s| mapping.late(domain, s));
+        match flex::build_tolerant(&mem.task, &mem.solution, horizon, late, &mut mem.stn, &mut mem.scratch) {
             Ok(f) => mem.flexible = f,
             Err(_) => {
                 cx.event(Event::ProblemError);
