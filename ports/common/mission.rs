@@ -440,7 +440,7 @@ pub unsafe fn run<const VALIDATE: bool>(
     };
     mark(Mark::Ready);
     writeln!(out, "stack after setup {}", stack())?;
-    if let Err(limit) = mailbox.borrow_mut().submit(E4_GOALS) {
+    if let Err(limit) = mailbox.borrow_mut().submit(E4_GOALS.as_bytes()) {
         writeln!(out, "the E4 file does not fit the mailbox: {limit}")?;
         return Ok(false);
     }
