@@ -257,3 +257,18 @@ fn a_step_late_within_its_tolerance_is_awaited_on_every_timeline() {
         assert_eq!(count(&out, |e| matches!(e, Event::PlanReady { .. })), 1, "device {device}: one plan");
     }
 }
+
+#[test]
+fn a_step_late_past_its_tolerance_is_awaited_and_the_new_plan_starts_where_it_ended() {
+    // The first drive (70 s, tolerating 45 s more) takes 60 s more: its bound passes while it still runs.
+    // The reactor re-plans once it has ended, from where it ended, instead of from half a drive.
+    let mut s = Scenario::seed();
+    s.faults = vec![Fault::Delay { device: 0, nth: 1, seconds: 60 }];
+    let out = run(&s);
+    both_achieved(&out);
+    assert_eq!(count(&out, |e| matches!(e, Event::Replanning { reason: Replan::MissedBound })), 1);
+    assert_eq!(count(&out, |e| matches!(e, Event::PlanReady { .. })), 2);
+    assert_eq!(count(&out, |e| *e == Event::NoPlan), 0);
+    // The second plan drives on from w5-2, where the late drive ended: no drive back to w5-2.
+    assert_eq!(drives(&out), ["GoingTo(w5-2)", "GoingTo(w4-5)"]);
+}

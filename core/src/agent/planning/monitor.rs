@@ -339,7 +339,12 @@ impl PlanningReactor<'_> {
                 }
                 Exec::Running if at > w.end.1 => {
                     reason = Some(Replan::MissedBound);
+                    // Late past its bound, the step still runs on its timeline: the new plan starts from
+                    // where it ends (its end is observed as any other), unless it overruns by as long
+                    // again as it was allowed, when it is given up and planned around.
+                    let allowed = w.end.1.0.saturating_sub(w.start.0.0);
                     if self.phase == Phase::Waiting
+                        && at.0 > w.end.1.0.saturating_add(allowed)
                         && let Some(s) = self.mem.steps.get_mut(i)
                     {
                         s.exec = Exec::Abandoned;
