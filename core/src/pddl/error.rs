@@ -117,7 +117,7 @@ pub enum ErrorKind {
     Capacity(Limit),
     /// Text after the closing parenthesis of the definition.
     TrailingInput,
-    /// A section or action keyword that may appear once appears again.
+    /// A section or action keyword that may appear once appears again, or a fluent's initial value.
     Repeated,
     /// Something required is absent (`:duration` of a durative action, `:goal` of a problem).
     Missing(&'static str),

@@ -876,6 +876,13 @@ impl<'s> Parser<'s> {
                     let fluent = self.fluent_after_head(&mut scope, f, fspan)?;
                     let (value, _) = self.number()?;
                     self.close()?;
+                    // Two values for one fluent contradict each other, and the grounder and the validator
+                    // read them differently (tests/fuzz found a plan the validator rejected).
+                    let (values, terms) = (&scope.problem.values, &scope.problem.terms);
+                    let args = fluent.args.of(terms);
+                    if values.iter().any(|v| v.fluent.function == fluent.function && v.fluent.args.of(terms) == args) {
+                        return error(ErrorKind::Repeated, fspan);
+                    }
                     push(&mut scope.problem.values, InitValue { fluent, value }, Limit::InitValues, span)?;
                 }
                 Key::Not => return error(ErrorKind::Unsupported(Unsupported::NegativeInit), span),
@@ -1290,5 +1297,43 @@ impl<'s> Problem<'s> {
         self.metric = None;
         self.terms.clear();
         self.exprs.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pddl::line_col;
+
+    const DOMAIN: &str = "(define (domain sat) (:requirements :typing :fluents) (:types direction)
+        (:predicates (pointing ?d - direction)) (:functions (slew_time ?a ?b - direction)))";
+
+    /// Found by tests/fuzz (target `pddl`): a satellite problem that gave `(slew_time Planet4
+    /// GroundStation2)` two values; the planner timed the turn with one, the validator with the other and
+    /// rejected the plan. A second initial value is now an error at its function name.
+    #[test]
+    fn a_fluent_given_two_initial_values_is_an_error_at_the_second() {
+        let mut d = Domain::new();
+        d.parse(DOMAIN).unwrap();
+        let init = "(= (slew_time Planet4 GroundStation2) 17.26)\n(= (slew_time GroundStation2 Planet4) 58.98)\n";
+        let twice = "(= (slew_time Planet4 GroundStation2) 58.98)\n";
+        let problem = |init: &[&str]| {
+            let mut text: heapless::String<512> = heapless::String::new();
+            text.push_str("(define (problem p) (:domain sat) (:objects Planet4 GroundStation2 - direction)\n(:init\n")
+                .unwrap();
+            init.iter().for_each(|l| text.push_str(l).unwrap());
+            text.push_str(") (:goal (pointing Planet4)))").unwrap();
+            text
+        };
+        let once = problem(&[init]);
+        let mut p = Problem::new();
+        assert_eq!(p.parse(&once, &d), Ok(()), "one value per fluent (the arguments in either order)");
+        assert_eq!(p.values.len(), 2);
+        let text = problem(&[init, twice]);
+        let mut p = Problem::new();
+        let e = p.parse(&text, &d).unwrap_err();
+        assert_eq!(e.kind, ErrorKind::Repeated);
+        assert_eq!(line_col(&text, e.span.start), (5, 5));
+        assert_eq!(text.get(e.span.start as usize..e.span.end as usize), Some("slew_time"));
     }
 }
