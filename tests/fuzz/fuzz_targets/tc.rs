@@ -1,0 +1,72 @@
+//! Telecommand files from outside (the uplink), decoded at every autonomy level. A rejected file leaves
+//! the staging area as it was; an accepted one fills it with what `decode` returned, and those
+//! telecommands encoded again decode to the same.
+//!
+//! Input: one control byte, then the file. Control bits 0-1: the controller's level (E1 .. E4); bit 2:
+//! reseal (drop a last `CRC32` line and append the right trailer, so that mutations get past the CRC
+//! check); bit 3: a file was accepted before, with the sequence number in bits 4-7.
+#![no_main]
+
+use gotcha_core::agent::commanding::Mailbox;
+use gotcha_core::limits::{Limit, MAX_TC_FILE};
+use gotcha_core::tc::{Kind, Level, Staging, decode, encode, trailer};
+use libfuzzer_sys::fuzz_target;
+
+/// A file accepted before the fuzzed one: the staging area is not empty when a file is rejected.
+const BEFORE: &str = include_str!("../../../domains/rover/tc/e1-drive.tc");
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&control, file)) = data.split_first() else { return };
+    let level = [Level::E1, Level::E2, Level::E3, Level::E4][usize::from(control & 3)];
+    let last_accepted = (control & 8 != 0).then_some(u32::from(control >> 4));
+
+    // The mailbox takes any bytes, one file per tick.
+    let mut mailbox = Mailbox::new();
+    assert_eq!(mailbox.submit(file), Ok(()));
+    assert_eq!(mailbox.submit(file), Err(Limit::TcFile));
+
+    let Ok(text) = std::str::from_utf8(file) else { return };
+    let text = if control & 4 != 0 { reseal(text) } else { text.to_string() };
+
+    let mut staging = Staging::new();
+    decode(BEFORE, Level::E1, None, &mut staging).unwrap();
+    let before = staging.clone();
+    let accepted = match decode(&text, level, last_accepted, &mut staging) {
+        Ok(accepted) => (accepted.sequence, accepted.kind, accepted.commands.to_vec()),
+        Err(_) => {
+            assert_eq!(staging, before, "a rejected file changed the staging area");
+            return;
+        }
+    };
+    let (sequence, kind, commands) = accepted;
+    assert!(last_accepted.is_none_or(|last| sequence > last), "sequence {sequence} after {last_accepted:?}");
+    assert_eq!((staging.sequence(), staging.kind(), staging.commands()), (Some(sequence), Some(kind), &commands[..]));
+    if let Kind::Commands(of) = kind {
+        assert_eq!(of, level, "a command file accepted at another level");
+    }
+
+    let mut again = heapless::String::<{ 4 * MAX_TC_FILE }>::new();
+    if encode(sequence, kind, &commands, &mut again).is_ok() {
+        let mut staging = Staging::new();
+        let decoded = decode(&again, level, last_accepted, &mut staging)
+            .unwrap_or_else(|r| panic!("the encoded file is rejected: {r}\n{again}"));
+        assert_eq!((decoded.sequence, decoded.kind, decoded.commands), (sequence, kind, &commands[..]), "{again}");
+    }
+});
+
+/// `text` without a last `CRC32` line, with the trailer of what is left.
+fn reseal(text: &str) -> String {
+    let body = text.trim_end_matches(['\r', '\n']);
+    let body = match body.rfind('\n') {
+        Some(end) if body[end + 1..].starts_with("CRC32") => &body[..=end],
+        None if body.starts_with("CRC32") => "",
+        _ => text,
+    };
+    let mut sealed = body.to_string();
+    if !sealed.is_empty() && !sealed.ends_with('\n') {
+        sealed.push('\n');
+    }
+    let trailer = trailer(sealed.as_bytes());
+    sealed.push_str(&format!("{trailer}\n"));
+    sealed
+}
