@@ -325,7 +325,8 @@ impl Sim {
         })
     }
 
-    /// Applies the battery drops due at `now`.
+    /// Applies the battery drops due at `now`: a drop empties the battery at worst (a charge is not
+    /// negative; a drop larger than what is left showed `Level(-7)`, fault campaign seed 4).
     fn advance(&mut self, now: Time) {
         for (f, dropped) in self.faults.iter().zip(self.dropped.iter_mut()) {
             if let Fault::BatteryDrop { second, units } = *f
@@ -333,7 +334,7 @@ impl Sim {
                 && !*dropped
             {
                 *dropped = true;
-                self.battery = self.battery.saturating_sub(units);
+                self.battery = self.battery.saturating_sub(units).max(0);
             }
         }
     }
@@ -589,6 +590,8 @@ mod tests {
         assert_eq!(level(&mut sim, 0), "Level(50)");
         assert_eq!(level(&mut sim, 5), "Level(30)");
         assert_eq!(level(&mut sim, 6), "Level(30)", "a drop happens once");
+        sim.add_fault(Fault::BatteryDrop { second: 7, units: 45 }).unwrap();
+        assert_eq!(level(&mut sim, 7), "Level(0)", "a drop beyond what is left empties the battery");
         let refused = sim.command(POWER, &Value::new("Level", &["1"]).unwrap(), Time(0));
         assert_eq!(refused, Err(DeviceError::Unknown));
         assert_eq!(sim.pop_record(), None, "a command to Power is not recorded");
