@@ -39,6 +39,9 @@ pub enum Command {
     /// Plan and validate every benchmark problem, run Kairos too if installed, and print the table and the
     /// summary against PEERS.md
     Bench(bench::Args),
+    /// Run one generated mission per seed (map, goals, windows, telecommand files, faults) and check
+    /// invariants on each; one JSON line per mission and a summary by fault class
+    Campaign(Campaign),
     /// Print the shell completion script of gotcha for SHELL
     Completions {
         /// The shell the script is for
@@ -84,6 +87,45 @@ pub struct Run {
     /// Print only the outcome, not the progress and the plans
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// `gotcha campaign`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct Campaign {
+    /// The seeds, inclusive: `0..199` runs 200 missions, `7..7` (or `7`) replays seed 7
+    #[arg(long, value_name = "A..B", value_parser = seed_range, required_unless_present_any = ["merge", "worker"])]
+    pub seeds: Option<(u64, u64)>,
+    /// Missions run at once, each worker a child process of this binary
+    #[arg(long, value_name = "N", default_value = "1")]
+    pub jobs: usize,
+    /// Write one JSON line per mission to FILE
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<std::path::PathBuf>,
+    /// Print each mission's line to stderr as it ends
+    #[arg(long)]
+    pub verbose: bool,
+    /// Print the combined summary of these --out files instead of running missions
+    #[arg(long, value_name = "FILES", num_args = 1.., conflicts_with = "seeds")]
+    pub merge: Vec<std::path::PathBuf>,
+    /// Internal: run the seeds read from stdin, one JSON line each to stdout
+    #[arg(long, hide = true)]
+    pub worker: bool,
+}
+
+/// `A..B` (inclusive, A <= B) or `N` (`N..N`).
+///
+/// # Errors
+/// Why `text` is not one.
+pub fn seed_range(text: &str) -> Result<(u64, u64), String> {
+    let number = |t: &str| t.trim().parse::<u64>().map_err(|e| format!("'{t}' is not a seed: {e}"));
+    let (first, last) = match text.split_once("..") {
+        Some((a, b)) => (number(a)?, number(b)?),
+        None => (number(text)?, number(text)?),
+    };
+    if first > last {
+        return Err(format!("'{text}': the first seed is after the last"));
+    }
+    Ok((first, last))
 }
 
 /// A number above zero (and finite).

@@ -1,6 +1,7 @@
 //! gotcha on Linux: what the `gotcha` command does, as a library the tests drive directly.
 
 pub mod bench;
+pub mod campaign;
 pub mod check;
 pub mod cli;
 pub mod diagnostic;

@@ -16,6 +16,7 @@ fn main() -> ExitCode {
         Command::Validate { domain, problem, plan } => run_validate(&domain, &problem, &plan),
         Command::Run(args) => run_mission(&args),
         Command::Bench(args) => gotcha_hosted::bench::run(&args),
+        Command::Campaign(args) => gotcha_hosted::campaign::run(&args),
         Command::Completions { shell } => {
             // Into a buffer first: clap_complete panics when its writer fails (`| head` closes the pipe).
             let mut script = Vec::new();
