@@ -343,7 +343,8 @@ impl Sim {
     ///
     /// # Errors
     /// [`DeviceError::Busy`] while an activity runs there; [`DeviceError::Unknown`] for a value the device
-    /// does not take (and any command to `Power`); [`DeviceError::Fault`] for a drive with no path.
+    /// does not take (and any command to `Power`); [`DeviceError::Fault`] for a drive with no path or more
+    /// steps than the battery powers.
     pub fn command(&mut self, device: usize, value: &Value, now: Time) -> Result<(), DeviceError> {
         self.advance(now);
         if device >= ACTIVE {
@@ -370,6 +371,11 @@ impl Sim {
             (ROBOT_BASE, "GoingTo") => {
                 let to = cell(arg.as_str()).ok_or(DeviceError::Unknown)?;
                 let steps = self.steps(self.at, to).ok_or(DeviceError::Fault)?;
+                if steps.saturating_mul(p.step_energy) > self.battery {
+                    // The battery cannot power the drive (it fell since the plan was made): refused, not
+                    // driven below zero (fault campaign seed 734 read Level(-5)).
+                    return Err(DeviceError::Fault);
+                }
                 let at = self.faults.iter().find_map(|f| match f {
                     Fault::Divert { nth: n, at } if *n == nth => Some(*at),
                     _ => None,
@@ -595,6 +601,8 @@ mod tests {
         let refused = sim.command(POWER, &Value::new("Level", &["1"]).unwrap(), Time(0));
         assert_eq!(refused, Err(DeviceError::Unknown));
         assert_eq!(sim.pop_record(), None, "a command to Power is not recorded");
+        let drive = sim.command(ROBOT_BASE, &Value::new("GoingTo", &["w1-0"]).unwrap(), Time(8_000_000));
+        assert_eq!((drive, sim.battery, sim.at), (Err(DeviceError::Fault), 0, (0, 0)), "no drive on an empty battery");
     }
 
     fn v(text: &str) -> Value {
