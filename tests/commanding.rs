@@ -146,7 +146,7 @@ fn an_impossible_hard_goal_lowers_the_autonomy_and_ground_can_raise_it_again() {
     let no_plans = out.log.iter().filter(|e| e.event == Event::NoPlan).count();
     assert_eq!(no_plans, 2);
     let failed = out.log.iter().filter(|e| matches!(e.event, Event::GoalFeedback { feedback: Feedback::Failed, .. }));
-    assert_eq!(failed.count(), 2, "Failed each time it is tried");
+    assert_eq!(failed.count(), 1, "Failed once: a goal has one final feedback, the retry says NoPlan again");
     assert_eq!(out.level, Some(Level::E3));
     assert_eq!(out.phase, Some(Phase::Suspended));
     // Stopped safely each time, and nothing else commanded.

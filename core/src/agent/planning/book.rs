@@ -22,6 +22,9 @@ pub struct BookGoal {
     /// A hard goal no plan could achieve: kept, but left out of planning until the autonomy level is
     /// raised to E4 again.
     pub failed: bool,
+    /// Its poster was told `Failed` once: a goal has one final feedback, so trying it again after a
+    /// return to E4 and failing again says so by `NoPlan` and the autonomy change only.
+    pub told_failed: bool,
 }
 
 /// The goals the reactor works for, in the order they arrived.
@@ -60,7 +63,14 @@ impl PlanningReactor<'_> {
             syms.push(s).map_err(|_| Limit::Arity)?;
         }
         let fact = Ground::new(rule.predicate.0, &syms)?;
-        let entry = BookGoal { id: goal.id, fact, priority: goal.priority, deadline: goal.deadline(), failed: false };
+        let entry = BookGoal {
+            id: goal.id,
+            fact,
+            priority: goal.priority,
+            deadline: goal.deadline(),
+            failed: false,
+            told_failed: false,
+        };
         self.mem.book.push(entry).map_err(|_| Limit::BookGoals)?;
         self.replan(cx, Replan::Goals);
         Ok(())

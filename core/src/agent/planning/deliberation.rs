@@ -76,7 +76,9 @@ impl PlanningReactor<'_> {
         cx.event(Event::NoPlan);
         for g in self.mem.book.iter_mut().filter(|g| is_hard(g.priority) && !g.failed) {
             g.failed = true;
-            cx.feedback(g.id, Feedback::Failed);
+            if !core::mem::replace(&mut g.told_failed, true) {
+                cx.feedback(g.id, Feedback::Failed);
+            }
         }
         self.mem.steps.clear();
         self.phase = Phase::NoPlan;
