@@ -11,7 +11,7 @@
 #define GOTCHA_MEM_SIZE 236960u
 #define GOTCHA_MEM_ALIGN 16u
 #else
-#define GOTCHA_MEM_SIZE 228256u
+#define GOTCHA_MEM_SIZE 228384u
 #define GOTCHA_MEM_ALIGN 16u
 #endif
 
