@@ -272,3 +272,27 @@ fn a_step_late_past_its_tolerance_is_awaited_and_the_new_plan_starts_where_it_en
     // The second plan drives on from w5-2, where the late drive ended: no drive back to w5-2.
     assert_eq!(drives(&out), ["GoingTo(w5-2)", "GoingTo(w4-5)"]);
 }
+
+#[test]
+fn a_problem_too_large_to_write_names_the_capacity_it_ran_out_of() {
+    // Twelve goals at distinct waypoints and headings: the problem text (the `ptu_time` table grows with
+    // the square of the headings) outgrows MAX_PROBLEM_TEXT, and ground is told which capacity.
+    let mut s = Scenario::seed();
+    s.map = gotcha_core::sim::Map::open(20, 20).unwrap();
+    let first = s.goals[0].clone();
+    s.goals = (0..12)
+        .map(|i| mission::GoalAt {
+            file: format!("f{}", i + 1),
+            waypoint: format!("w{}-{}", i + 1, 19 - i),
+            heading: format!("h{}-{}", 10 * i, 5 * i),
+            priority: 5,
+            ..first.clone()
+        })
+        .collect();
+    s.ticks = 20;
+    let out = run(&s);
+    let errors = ticks(&out, |e| *e == Event::ProblemError);
+    assert!(!errors.is_empty(), "the problem fits: make it larger");
+    let limit = gotcha_core::limits::Limit::ProblemText;
+    assert_eq!(ticks(&out, |e| *e == Event::CapacityExceeded { limit }), errors);
+}

@@ -141,7 +141,8 @@ pub enum Event {
         goal: GoalId,
     } = 17,
     /// A capacity of the Planning Reactor ran out on board (a dispatch the agent's queue had no room for,
-    /// the world's facts): what it cut is what the events around it say (a re-plan, a failed reactor).
+    /// the world's facts, the problem's text): what it cut is what the events around it say (a re-plan,
+    /// a failed reactor, `ProblemError`).
     CapacityExceeded {
         limit: Limit,
     } = 18,

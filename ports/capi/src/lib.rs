@@ -61,7 +61,7 @@ use text::{BadText, JsonLine};
 pub use controller::{GOTCHA_MEM_ALIGN, GOTCHA_MEM_SIZE, GOTCHA_MEM_WORDS, gotcha_mem};
 pub use platform::{
     GOTCHA_COMMAND_ACCEPTED, GOTCHA_COMMAND_BUSY, GOTCHA_COMMAND_FAULT, GOTCHA_COMMAND_UNKNOWN, MAX_EXECUTIVES,
-    gotcha_platform_command, gotcha_platform_evaluate, gotcha_platform_panic, gotcha_platform_telemetry,
+    command_code, gotcha_platform_command, gotcha_platform_evaluate, gotcha_platform_panic, gotcha_platform_telemetry,
 };
 pub use telemetry::{GOTCHA_EVENT_LOAD_ERROR, GOTCHA_TELEMETRY_LINE};
 

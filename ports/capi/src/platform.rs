@@ -20,6 +20,17 @@ pub const GOTCHA_COMMAND_UNKNOWN: u32 = 2;
 /// A hardware fault; nothing started. Any other return value is read as a fault too.
 pub const GOTCHA_COMMAND_FAULT: u32 = 3;
 
+/// The `GOTCHA_COMMAND_` code of what a [`Device`] answered: for integrators (and tests) whose
+/// functional layer behind `gotcha_platform_command` is a Rust `Device`.
+pub fn command_code(answer: Result<(), DeviceError>) -> u32 {
+    match answer {
+        Ok(()) => GOTCHA_COMMAND_ACCEPTED,
+        Err(DeviceError::Busy) => GOTCHA_COMMAND_BUSY,
+        Err(DeviceError::Unknown) => GOTCHA_COMMAND_UNKNOWN,
+        Err(DeviceError::Fault) => GOTCHA_COMMAND_FAULT,
+    }
+}
+
 // cbindgen emits these declarations into the header: they are the contract the C side implements.
 unsafe extern "C" {
     /// REQUIRED. Starts activity `value` (`GoingTo(w4-5)`, `PointingTo(h35-45)`, or `Stop`: stop safely

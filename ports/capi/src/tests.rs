@@ -6,7 +6,7 @@ extern crate std;
 use super::*;
 use core::cell::RefCell;
 use core::ffi::CStr;
-use gotcha_core::port::{Device, DeviceError, ExternalFunctions};
+use gotcha_core::port::{Device, ExternalFunctions};
 use gotcha_core::sim::{DEVICES, Map, PathPlanner, Sim, SimDevice, device};
 use std::alloc::{Layout, alloc_zeroed, dealloc};
 use std::boxed::Box;
@@ -77,12 +77,7 @@ extern "C" fn gotcha_platform_command(timeline: *const c_char, value: *const c_c
             return GOTCHA_COMMAND_FAULT;
         }
         let Ok(value) = Value::parse(value) else { return GOTCHA_COMMAND_UNKNOWN };
-        match l.devices[d].command(&value, now) {
-            Ok(()) => GOTCHA_COMMAND_ACCEPTED,
-            Err(DeviceError::Busy) => GOTCHA_COMMAND_BUSY,
-            Err(DeviceError::Unknown) => GOTCHA_COMMAND_UNKNOWN,
-            Err(DeviceError::Fault) => GOTCHA_COMMAND_FAULT,
-        }
+        command_code(l.devices[d].command(&value, now))
     })
 }
 

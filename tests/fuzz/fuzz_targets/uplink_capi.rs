@@ -11,7 +11,7 @@
 
 use core::ffi::{CStr, c_char};
 use gotcha_capi::*;
-use gotcha_core::port::{Device, DeviceError, ExternalFunctions};
+use gotcha_core::port::{Device, ExternalFunctions};
 use gotcha_core::sim::{Map, PathPlanner, Sim, SimDevice, device};
 use gotcha_core::time::Time;
 use gotcha_core::value::Value;
@@ -46,12 +46,7 @@ extern "C" fn gotcha_platform_command(timeline: *const c_char, value: *const c_c
         return GOTCHA_COMMAND_ACCEPTED;
     }
     let Ok(value) = Value::parse(value) else { return GOTCHA_COMMAND_UNKNOWN };
-    match d.command(&value, now) {
-        Ok(()) => GOTCHA_COMMAND_ACCEPTED,
-        Err(DeviceError::Busy) => GOTCHA_COMMAND_BUSY,
-        Err(DeviceError::Unknown) => GOTCHA_COMMAND_UNKNOWN,
-        Err(DeviceError::Fault) => GOTCHA_COMMAND_FAULT,
-    }
+    command_code(d.command(&value, now))
 }
 
 #[unsafe(no_mangle)]

@@ -7,9 +7,10 @@ use crate::agent::world::{Ground, Sym, Written};
 use crate::agent::{Context, is_hard};
 use crate::dispatch::Dispatcher;
 use crate::flex;
-use crate::ground::Grounder;
-use crate::pddl::Problem;
+use crate::ground::{GroundError, Grounder};
+use crate::limits::Limit;
 use crate::pddl::ast::{ObjectId, PredicateId};
+use crate::pddl::{ErrorKind, Problem};
 use crate::plan::Plan;
 use crate::plan::search::Progress;
 use crate::plan::validate::validate;
@@ -35,18 +36,33 @@ impl PlanningReactor<'_> {
             self.phase = Phase::Idle;
             return;
         }
-        let grounded = {
+        // Err: the problem could not be built, and the capacity that ran out if one did.
+        let grounded: Result<(), Option<Limit>> = {
             let mem = &mut *self.mem;
             let out = Written { text: &mut mem.text, objects: &mut mem.objects };
             let written = mem.world.write_problem(self.domain, self.model, &goals, self.functions, now, out);
             // The problem lives on the stack only while it is grounded: the task keeps no reference to it.
             let mut problem = Problem::default();
-            written.is_ok()
-                && problem.parse(&mem.text, self.domain).is_ok()
-                && Grounder::default().ground(self.domain, &problem, &mut mem.task).is_ok()
-                && mem.planner.start(&mem.task).is_ok()
+            written
+                .map_err(Some)
+                .and_then(|()| {
+                    problem.parse(&mem.text, self.domain).map_err(|e| match e.kind {
+                        ErrorKind::Capacity(limit) => Some(limit),
+                        _ => None,
+                    })
+                })
+                .and_then(|()| {
+                    Grounder::default().ground(self.domain, &problem, &mut mem.task).map_err(|e| match e {
+                        GroundError::LimitReached(limit) => Some(limit),
+                        _ => None,
+                    })
+                })
+                .and_then(|()| mem.planner.start(&mem.task).map_err(Some))
         };
-        if !grounded {
+        if let Err(limit) = grounded {
+            if let Some(limit) = limit {
+                cx.event(Event::CapacityExceeded { limit });
+            }
             cx.event(Event::ProblemError);
             self.no_plan(cx);
             return;
