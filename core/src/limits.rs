@@ -308,6 +308,12 @@ pub const MAX_PROBLEM_TEXT: usize = CAPACITIES.problem_text;
 /// Telecommands of one telecommand file (`crate::tc`): each command, time-tagged command, command of an
 /// event procedure, goal or level line takes one.
 pub const MAX_TELECOMMANDS: usize = 32;
+/// Bytes of each of the two slots of the non-volatile memory that holds the checkpoint
+/// (`crate::agent::checkpoint`): room for its header and the largest payload, every kept container full
+/// (a world of `MAX_WORLD_OBJECTS` objects, `MAX_WORLD_FACTS` facts, ..., `MAX_BOOK_GOALS` goals,
+/// `MAX_PROGRAM` armed procedures with the longest names); a test builds that checkpoint. The same in
+/// every profile: what is kept has one size.
+pub const MAX_CHECKPOINT: usize = 8192;
 /// Cells along each side of the simulated rover's grid map (`crate::sim`): one row is a `u32` bitset.
 pub const MAX_MAP_SIDE: usize = 32;
 /// Communication visibility windows of the simulated rover (two timed facts each in the world).

@@ -15,7 +15,7 @@ use core::fmt;
 /// assert_eq!(format!("{x}"), "2.098");
 /// # Ok::<(), gotcha_core::num::NumError>(())
 /// ```
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Fixed(i64);
 
 /// Why a number could not be read or computed.

@@ -39,3 +39,61 @@ pub trait ExternalFunctions {
     /// false; a traverse the path planner finds no way for). It MUST be deterministic.
     fn evaluate(&mut self, name: &str, args: &[&str]) -> Option<Fixed>;
 }
+
+/// Non-volatile memory for the checkpoint (`agent::checkpoint`): two slots of the same size that keep
+/// their bytes across a processor reset (MRAM, EEPROM, a flash sector pair, a file on the host). Slot
+/// size [`MAX_CHECKPOINT`](crate::limits::MAX_CHECKPOINT) holds the largest checkpoint of the profile.
+pub trait Nvm {
+    /// The bytes of slot `slot` (0 or 1) as they are now; empty for another slot.
+    fn slot(&self, slot: usize) -> &[u8];
+    /// Writes `bytes` at `offset` in slot `slot`. Once it returns they survive a reset; a reset during
+    /// the call may leave any of them written or not.
+    ///
+    /// # Errors
+    /// The memory failed, or the bytes do not fit the slot: the slot's content is then unknown.
+    fn write(&mut self, slot: usize, offset: usize, bytes: &[u8]) -> Result<(), NvmError>;
+}
+
+/// Why the non-volatile memory refused a write.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum NvmError {
+    /// Past the end of the slot.
+    OutOfRange,
+    Fault,
+}
+
+/// [`Nvm`] over memory the caller keeps across resets (a buffer in a non-volatile or uninitialised
+/// RAM region, the C ABI's caller-owned NVM buffer, a test's array): its two halves are the slots.
+pub struct NvmMemory<'a> {
+    bytes: &'a mut [u8],
+}
+
+impl<'a> NvmMemory<'a> {
+    /// Slots of `bytes.len() / 2` bytes each.
+    pub fn new(bytes: &'a mut [u8]) -> Self {
+        NvmMemory { bytes }
+    }
+
+    fn range(&self, slot: usize) -> core::ops::Range<usize> {
+        let half = self.bytes.len() / 2;
+        match slot {
+            0 => 0..half,
+            1 => half..half.saturating_mul(2),
+            _ => 0..0,
+        }
+    }
+}
+
+impl Nvm for NvmMemory<'_> {
+    fn slot(&self, slot: usize) -> &[u8] {
+        self.bytes.get(self.range(slot)).unwrap_or_default()
+    }
+
+    fn write(&mut self, slot: usize, offset: usize, bytes: &[u8]) -> Result<(), NvmError> {
+        let range = self.range(slot);
+        let start = range.start.checked_add(offset).ok_or(NvmError::OutOfRange)?;
+        let end = start.checked_add(bytes.len()).filter(|&e| e <= range.end).ok_or(NvmError::OutOfRange)?;
+        self.bytes.get_mut(start..end).ok_or(NvmError::OutOfRange)?.copy_from_slice(bytes);
+        Ok(())
+    }
+}

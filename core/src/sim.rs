@@ -219,6 +219,7 @@ pub enum Record {
 #[derive(Clone, Copy, Debug)]
 struct Activity {
     value: Value,
+    start: Time,
     end: Time,
     target: Cell,
     failed: bool,
@@ -410,7 +411,7 @@ impl Sim {
         let unseen = device == COMMUNICATION && !self.visible(seconds(now), seconds(end.plus(Duration(999_999))));
         let failed = unseen || self.faults.contains(&Fault::Fail { device, nth });
         if let Some(slot) = self.running.get_mut(device) {
-            *slot = Some(Activity { value: *value, end, target, failed, shown: false });
+            *slot = Some(Activity { value: *value, start: now, end, target, failed, shown: false });
         }
         match device {
             CAMERA => self.record(Record::Picture(arg, self.at, self.ptu)),
@@ -420,12 +421,48 @@ impl Sim {
         Ok(())
     }
 
-    /// Stops what runs on `device`, at once.
+    /// Stops what runs on `device`, at once: a drive ends where it has got to along its path (its
+    /// battery stays spent), the other activities end where they began.
     pub fn stop(&mut self, device: usize, now: Time) {
         let Some(running) = self.running.get_mut(device) else { return };
-        *running = None;
+        if let (ROBOT_BASE, Some(a)) = (device, running.take())
+            && !a.failed
+        {
+            // The share of the drive's grid steps its time so far covers (a delayed drive is slower).
+            let (from, to) = (self.at, a.target);
+            let total = self.steps(from, to).unwrap_or(0);
+            let (elapsed, length) = (now.since(a.start).0.max(0), a.end.since(a.start).0.max(1));
+            let done = i64::try_from(i128::from(total) * i128::from(elapsed) / i128::from(length)).unwrap_or(0);
+            self.at = self.toward(from, to, done.min(total));
+        }
         // The executive's `Stop`, as the C ABI's functional layer receives it.
         self.record(Record::Command(now, Value::new("Stop", &[]).unwrap_or_default()));
+    }
+
+    /// Every device stopped at once, as a processor reset leaves them (the rover's motors stop with the
+    /// processor that drives them).
+    pub fn reset(&mut self, now: Time) {
+        for device in 0..ACTIVE {
+            if self.running.get(device).is_some_and(Option::is_some) {
+                self.stop(device, now);
+            }
+        }
+    }
+
+    /// The cell `steps` grid steps from `from` along a shortest path to `to` (the first neighbour, in
+    /// the order east, west, south, north, that is one step nearer).
+    fn toward(&mut self, from: Cell, to: Cell, steps: i64) -> Cell {
+        let mut at = from;
+        for _ in 0..steps {
+            let Some(left) = self.steps(at, to).filter(|&d| d > 0) else { break };
+            let next = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                .into_iter()
+                .map(|(dx, dy)| (at.0.saturating_add(dx), at.1.saturating_add(dy)))
+                .find(|&n| self.steps(n, to) == Some(left - 1));
+            let Some(next) = next else { break };
+            at = next;
+        }
+        at
     }
 
     /// What `device` reports at `now` (the port's [`Device::state`]).

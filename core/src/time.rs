@@ -11,7 +11,7 @@ use core::fmt;
 pub const UNITS_PER_SECOND: i64 = Fixed::SCALE;
 
 /// An instant, in microseconds from the origin of the timeline it belongs to (plan start or mission start).
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Time(pub i64);
 
 /// A signed span of time, in microseconds.

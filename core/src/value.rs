@@ -2,6 +2,7 @@
 
 use crate::limits::{Limit, MAX_NAME, MAX_VALUE_ARGS};
 use core::fmt;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// A name of at most [`MAX_NAME`] bytes, stored inline (`Copy`, no borrow, no allocator).
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -138,6 +139,36 @@ impl fmt::Display for Value {
             f.write_str(")")?;
         }
         Ok(())
+    }
+}
+
+/// A name as its text, a value as its state and arguments (the checkpoint's encoding).
+impl Serialize for Name {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for Name {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Name, D::Error> {
+        Name::new(<&str>::deserialize(d)?).map_err(serde::de::Error::custom)
+    }
+}
+
+impl Serialize for Value {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (self.state, self.args()).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Value {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Value, D::Error> {
+        let (state, args) = <(Name, heapless::Vec<Name, MAX_VALUE_ARGS>)>::deserialize(d)?;
+        let mut value = Value { state, ..Value::default() };
+        for a in args {
+            value.push(a).map_err(serde::de::Error::custom)?;
+        }
+        Ok(value)
     }
 }
 

@@ -42,6 +42,7 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("agent::executive::Executive", size_of::<agent::executive::Executive>()),
     ("agent::controller::Reactors", size_of::<agent::controller::Reactors>()),
     ("sim::Sim", size_of::<gotcha_core::sim::Sim>()),
+    ("limits::MAX_CHECKPOINT", 2 * gotcha_core::limits::MAX_CHECKPOINT),
 ];
 
 /// A row of the table: the structure's type, its budget, and where it lives.
@@ -106,7 +107,8 @@ fn parts_fit_in_their_container() {
         );
     }
     for r in &rows {
-        let known = ["static", "stack", "host"].contains(&r.place.as_str()) || rows.iter().any(|c| c.name == r.place);
+        let known =
+            ["static", "stack", "host", "nvm"].contains(&r.place.as_str()) || rows.iter().any(|c| c.name == r.place);
         assert!(known, "{} is in {}, which is neither a place nor a row", r.name, r.place);
     }
 }

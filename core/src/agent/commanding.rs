@@ -19,6 +19,7 @@
 //! ([`Event::AutonomyChanged`] with `automatic`). Ground raises it again with a `LEVEL E4` file, and the
 //! Planning Reactor then tries its goals again.
 
+use super::checkpoint::{Cold, Reader, SaveError, Writer};
 use super::log::{Event, Feedback};
 use super::{Context, Goal, GoalId, HARD_PRIORITY, Reactor, ReactorError, TimelineId};
 use crate::grid::CellName;
@@ -80,8 +81,8 @@ impl Mailbox {
 }
 
 /// A telecommand waiting to run.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-enum Item {
+#[derive(Clone, Copy, PartialEq, Eq, Debug, serde::Serialize, serde::Deserialize)]
+pub(super) enum Item {
     /// Next in the E1 sequence.
     Sequence(Command),
     /// At a mission time (E2).
@@ -298,6 +299,28 @@ impl Reactor for Commanding<'_> {
     fn handle_request(&mut self, _cx: &mut Context<'_>, _goal: &Goal) -> Result<(), ReactorError> {
         // The level is set by ground files, not by goals.
         Err(ReactorError::BadValue)
+    }
+
+    fn save(&self, out: &mut Writer<'_>) -> Result<(), SaveError> {
+        out.put(&(self.level, self.last_sequence))?;
+        // E2 and armed E3 telecommands; not the rest of a sequence the reset interrupts.
+        let kept = |i: &&Item| !matches!(i, Item::Sequence(_));
+        out.put(&(self.program.iter().filter(kept).count() as u8))?;
+        self.program.iter().filter(kept).try_for_each(|item| out.put(item))
+    }
+
+    fn restore(&mut self, cx: &mut Context<'_>, input: &mut Reader<'_>) -> Result<(), Cold> {
+        let (level, last_sequence): (Level, Option<u32>) = input.take()?;
+        let mut program: Vec<Item, MAX_PROGRAM> = Vec::new();
+        for _ in 0..input.take::<u8>()? {
+            program.push(input.take()?).map_err(|_| Cold::Undecodable)?;
+        }
+        if !input.commit() {
+            return Ok(());
+        }
+        (self.level, self.last_sequence, self.program, self.current) = (level, last_sequence, program, None);
+        let level = Value::new(level.as_str(), &[]).map_err(|_| Cold::Undecodable)?;
+        cx.observe(self.autonomy, level).map_err(|_| Cold::Undecodable)
     }
 
     fn handle_feedback(&mut self, cx: &mut Context<'_>, goal: GoalId, feedback: Feedback) {

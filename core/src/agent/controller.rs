@@ -49,6 +49,17 @@ pub struct Texts<'t> {
     pub initial: &'t str,
 }
 
+impl Texts<'_> {
+    /// What a checkpoint is valid for ([`Agent::recover`]): the CRC-32 of the four texts, each followed by
+    /// a NUL. A checkpoint of other texts names other objects and atoms, and is not restored.
+    pub fn fingerprint(&self) -> u32 {
+        [self.domain, self.timelines, self.model, self.initial]
+            .iter()
+            .fold(crate::tc::Crc32::new(), |crc, text| crc.update(text.as_bytes()).update(&[0]))
+            .value()
+    }
+}
+
 /// Why a controller could not be built.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub enum LoadError {
@@ -229,13 +240,14 @@ impl<'r> Reactors<'r> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     extern crate std;
     use super::*;
     use crate::sim::{DEVICES, Map, PathPlanner, Sim, SimDevice};
     use std::boxed::Box;
 
-    const TEXTS: Texts<'static> = Texts {
+    /// The rover's texts (the agent's tests share them).
+    pub(crate) const TEXTS: Texts<'static> = Texts {
         domain: include_str!("../../../domains/rover/domain.pddl"),
         timelines: include_str!("../../../domains/rover/timelines.txt"),
         model: include_str!("../../../domains/rover/reactor.txt"),
@@ -251,7 +263,7 @@ mod tests {
         assert_eq!(executive_timelines(&mapping, &model).unwrap().as_slice(), DEVICES);
     }
 
-    fn zeroed<T: crate::Zeroable>() -> Box<T> {
+    pub(crate) fn zeroed<T: crate::Zeroable>() -> Box<T> {
         // SAFETY: `Zeroable`: all-zero memory is a valid `T`.
         unsafe { Box::<T>::new_zeroed().assume_init() }
     }

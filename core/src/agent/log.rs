@@ -3,6 +3,7 @@
 //! stable name and named fields ([`Event::name`], [`Event::fields`]): the one schema that telemetry
 //! ([`super::telemetry`]) writes as JSON lines and as text.
 
+use super::checkpoint::{Cold, SaveError};
 use super::{GoalId, Tick, TimelineId};
 use crate::limits::{Limit, MAX_LOG};
 use crate::num::Fixed;
@@ -146,6 +147,22 @@ pub enum Event {
     CapacityExceeded {
         limit: Limit,
     } = 18,
+    /// The controller started from the checkpoint of generation `generation`, written after tick `saved`
+    /// (its last tick before the reset).
+    Restored {
+        generation: u32,
+        saved: Tick,
+    } = 19,
+    /// The controller started from its initial state, without a checkpoint.
+    ColdStart {
+        reason: Cold,
+    } = 20,
+    /// No checkpoint could be written after this tick (the previous one stays the newest); `slot` is the
+    /// size of the memory's slots in bytes.
+    CheckpointFailed {
+        reason: SaveError,
+        slot: u32,
+    } = 21,
 }
 
 /// The value of one field of an event, as telemetry writes it.
@@ -195,6 +212,9 @@ impl Event {
             Event::CommandFailed { .. } => "CommandFailed",
             Event::DeadlineMissed { .. } => "DeadlineMissed",
             Event::CapacityExceeded { .. } => "CapacityExceeded",
+            Event::Restored { .. } => "Restored",
+            Event::ColdStart { .. } => "ColdStart",
+            Event::CheckpointFailed { .. } => "CheckpointFailed",
         }
     }
 
@@ -257,6 +277,15 @@ impl Event {
                 visit("limit", Name(limit.name()))?;
                 visit("capacity", Unsigned(u32::try_from(limit.capacity()).unwrap_or(u32::MAX)))
             }
+            Event::Restored { generation, saved } => {
+                visit("generation", Unsigned(*generation))?;
+                visit("saved", Unsigned(*saved))
+            }
+            Event::ColdStart { reason } => visit("reason", Name(reason.name())),
+            Event::CheckpointFailed { reason, slot } => {
+                visit("reason", Name(reason.name()))?;
+                visit("slot", Unsigned(*slot))
+            }
         }
     }
 }
@@ -273,11 +302,14 @@ pub struct Entry {
 pub struct Log {
     entries: Deque<Entry, MAX_LOG>,
     lost: u16,
+    /// Entries pushed since the start (wrapping): a tick that pushed none changed nothing.
+    pushed: u32,
 }
 
 impl Log {
     /// Appends, dropping the oldest entry when full (counted, and reported by the next drain).
     pub fn push(&mut self, tick: Tick, event: Event) {
+        self.pushed = self.pushed.wrapping_add(1);
         if self.entries.is_full() {
             let _ = self.entries.pop_front();
             self.lost = self.lost.saturating_add(1);
@@ -293,6 +325,11 @@ impl Log {
             return Some(Entry { tick, event: Event::Lost { entries } });
         }
         self.entries.pop_front()
+    }
+
+    /// Entries pushed since the start, wrapping.
+    pub fn pushed(&self) -> u32 {
+        self.pushed
     }
 
     pub fn iter(&self) -> impl Iterator<Item = &Entry> {
@@ -335,6 +372,9 @@ mod tests {
             Event::CommandFailed { .. } => 16,
             Event::DeadlineMissed { .. } => 17,
             Event::CapacityExceeded { .. } => 18,
+            Event::Restored { .. } => 19,
+            Event::ColdStart { .. } => 20,
+            Event::CheckpointFailed { .. } => 21,
         }
     }
 
@@ -361,6 +401,9 @@ mod tests {
             (Event::CommandFailed { goal: g }, 16),
             (Event::DeadlineMissed { goal: g }, 17),
             (Event::CapacityExceeded { limit: crate::limits::Limit::Messages }, 18),
+            (Event::Restored { generation: 1, saved: 0 }, 19),
+            (Event::ColdStart { reason: Cold::Empty }, 20),
+            (Event::CheckpointFailed { reason: SaveError::Nvm, slot: 0 }, 21),
         ];
         // `id` reads the discriminant through a pointer: check it against the declaration, and the
         // declaration against the ids ground was given.

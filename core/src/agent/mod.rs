@@ -16,6 +16,7 @@
 //! Everything is logged in [`log::Log`]. Capacities are [`crate::limits`] constants; running out is an
 //! [`AgentError`].
 
+pub mod checkpoint;
 pub mod commanding;
 pub mod controller;
 pub mod executive;
@@ -27,6 +28,7 @@ pub mod telemetry;
 pub mod world;
 
 use crate::limits::{Limit, MAX_MESSAGES, MAX_REACTORS, MAX_SUBSCRIPTIONS, MAX_TIMELINES};
+use crate::port::Nvm;
 use crate::time::{Duration, Time};
 use crate::value::{Name, Value};
 use core::fmt;
@@ -41,7 +43,7 @@ pub type Tick = u32;
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, Default)]
 pub struct TimelineId(pub u8);
 
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, Default)]
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct GoalId(pub u16);
 
 /// The lowest priority of a hard goal (paper section 4.3): a goal of this priority or more must be in the
@@ -177,6 +179,12 @@ pub struct Agent<'r> {
     tick: Tick,
     tick_length: Duration,
     started: bool,
+    /// Where checkpoints go ([`Agent::recover`]), for the texts of this fingerprint.
+    nvm: Option<&'r mut dyn Nvm>,
+    fingerprint: u32,
+    /// The newest checkpoint's generation, and the slot the next one goes to.
+    generation: u32,
+    slot: usize,
 }
 
 /// What one tick did.
@@ -203,6 +211,10 @@ impl<'r> Agent<'r> {
             tick: 0,
             tick_length,
             started: false,
+            nvm: None,
+            fingerprint: 0,
+            generation: 0,
+            slot: 0,
         }
     }
 
@@ -416,8 +428,74 @@ impl<'r> Agent<'r> {
         }
     }
 
+    /// Keeps the controller's state across processor resets in `nvm` ([`checkpoint`]): restores its
+    /// newest valid checkpoint for the texts of `fingerprint` (logging `Restored`), or starts from the
+    /// initial state (logging `ColdStart` and why); from then on a checkpoint is written after every tick
+    /// that logged anything. `now` is the tick the platform's clock is at (0 on the first start): a
+    /// restored agent resumes there, or right after the checkpoint's tick if the clock says earlier. Call
+    /// it once, after [`Agent::init`], before the first tick. Returns whether a checkpoint was restored.
+    pub fn recover(&mut self, nvm: &'r mut dyn Nvm, fingerprint: u32, now: Tick) -> bool {
+        self.fingerprint = fingerprint;
+        self.tick = now;
+        let (generation, slot, restored) = match checkpoint::newest(nvm, fingerprint) {
+            Ok((slot, generation, payload)) => (generation, slot ^ 1, self.restore(payload)),
+            Err(cold) => (0, 0, Err(cold)),
+        };
+        (self.generation, self.slot, self.nvm) = (generation, slot, Some(nvm));
+        let event = match restored {
+            Ok(saved) => {
+                self.tick = self.tick.max(saved.saturating_add(1));
+                Event::Restored { generation, saved }
+            }
+            Err(reason) => Event::ColdStart { reason },
+        };
+        self.log.push(self.tick, event);
+        restored.is_ok()
+    }
+
+    /// Restores the checkpoint `payload` (decoded once to check it, then for real); the tick it was
+    /// written after.
+    fn restore(&mut self, payload: &[u8]) -> Result<Tick, checkpoint::Cold> {
+        let mut saved = 0;
+        for commit in [false, true] {
+            let mut input = checkpoint::Reader::new(payload, commit);
+            let (tick, next_goal): (Tick, u16) = input.take()?;
+            for r in 0..self.slots.len() as u8 {
+                let (mut cx, slot) = self.context(r);
+                if let Some(slot) = slot {
+                    slot.reactor.restore(&mut cx, &mut input)?;
+                }
+            }
+            if !input.finished() {
+                return Err(checkpoint::Cold::Undecodable);
+            }
+            (saved, self.next_goal) = (tick, next_goal);
+        }
+        Ok(saved)
+    }
+
+    /// Writes a checkpoint after the tick just run into the slot that does not hold the newest.
+    fn save(&mut self) {
+        let Agent { slots, nvm, fingerprint, generation, slot, next_goal, tick, log, .. } = self;
+        let Some(nvm) = nvm.as_deref_mut() else { return };
+        let written = tick.saturating_sub(1);
+        let next = generation.wrapping_add(1);
+        let result = checkpoint::write(nvm, *slot, next, *fingerprint, |out| {
+            out.put(&(written, *next_goal))?;
+            slots.iter().try_for_each(|s| s.reactor.save(out))
+        });
+        match result {
+            Ok(()) => (*generation, *slot) = (next, *slot ^ 1),
+            Err(reason) => {
+                let size = u32::try_from(nvm.slot(0).len()).unwrap_or(u32::MAX);
+                log.push(written, Event::CheckpointFailed { reason, slot: size });
+            }
+        }
+    }
+
     /// Runs one tick with at most `budget` deliberation steps.
     pub fn tick(&mut self, budget: u32) -> TickReport {
+        let pushed = self.log.pushed();
         let mut report = TickReport { tick: self.tick, steps: 0 };
         self.observations.clear();
         self.deliver();
@@ -443,6 +521,9 @@ impl<'r> Agent<'r> {
             report.steps += 1;
         }
         self.tick = self.tick.saturating_add(1);
+        if self.log.pushed() != pushed {
+            self.save();
+        }
         report
     }
 

@@ -1,6 +1,7 @@
 //! The reactor's side of the agent: the [`Reactor`] trait every control loop implements, and the
 //! [`Context`] it sees the timelines through and posts to during a callback.
 
+use super::checkpoint::{Cold, Reader, SaveError, Writer};
 use super::log::{Event, Feedback, Log};
 use super::{AgentError, Goal, GoalId, Tick, Timeline, TimelineId, Timelines};
 use crate::limits::{Limit, MAX_MESSAGES, MAX_SUBSCRIPTIONS};
@@ -75,6 +76,22 @@ pub trait Reactor {
     /// What became of a goal it posted (every post gets `Accepted` or `Rejected`, then at most one of
     /// `Achieved`, `Dropped`, `Failed`).
     fn handle_feedback(&mut self, _cx: &mut Context<'_>, _goal: GoalId, _feedback: Feedback) {}
+    /// Puts what must survive a processor reset into the checkpoint ([`super::checkpoint`]); most
+    /// reactors keep nothing (an executive learns its device's state from the device).
+    ///
+    /// # Errors
+    /// The checkpoint could not take it: no checkpoint is written this tick.
+    fn save(&self, _out: &mut Writer<'_>) -> Result<(), SaveError> {
+        Ok(())
+    }
+    /// Takes back what [`Reactor::save`] put, in the same order, after `handle_init`, and changes itself
+    /// only when [`Reader::commit`] says so (a first pass only decodes).
+    ///
+    /// # Errors
+    /// What it reads does not decode: the agent cold-starts.
+    fn restore(&mut self, _cx: &mut Context<'_>, _input: &mut Reader<'_>) -> Result<(), Cold> {
+        Ok(())
+    }
 }
 
 /// What reactors hand the agent during a callback.

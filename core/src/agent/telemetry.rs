@@ -33,6 +33,9 @@
 //! | 16 | `CommandFailed` | `goal` (number) |
 //! | 17 | `DeadlineMissed` | `goal` (number) |
 //! | 18 | `CapacityExceeded` | `limit` (string: the constant, `"MAX_MESSAGES"` ...), `capacity` (number: its value on board) |
+//! | 19 | `Restored` | `generation` (number: the checkpoint's), `saved` (number: the tick after which it was written) |
+//! | 20 | `ColdStart` | `reason` (`"Empty"`, `"Corrupt"`, `"OtherTexts"`, `"OtherVersion"`, `"Undecodable"`) |
+//! | 21 | `CheckpointFailed` | `reason` (`"Nvm"`, `"TooLarge"`, `"Encode"`), `slot` (number: bytes of a memory slot) |
 //!
 //! # Text
 //! `   71  RobotBase      At(w5-2)`, `    0  goal 1 posted by ground on Mission: Communicating(...)`:
@@ -187,6 +190,16 @@ impl<N: TimelineNames + ?Sized> fmt::Display for Text<'_, N> {
             Event::CapacityExceeded { limit } => {
                 write!(f, "capacity exceeded on board: {} = {}", limit.name(), limit.capacity())
             }
+            Event::Restored { generation, saved } => {
+                write!(f, "restarted from checkpoint {generation}, written after tick {saved}")
+            }
+            Event::ColdStart { reason } => write!(f, "cold start, no checkpoint restored: {}", reason.name()),
+            Event::CheckpointFailed { reason, slot } => write!(
+                f,
+                "checkpoint not written: {} (slots of {slot} bytes; MAX_CHECKPOINT = {} holds every checkpoint)",
+                reason.name(),
+                crate::limits::MAX_CHECKPOINT
+            ),
         }
     }
 }
@@ -195,6 +208,7 @@ impl<N: TimelineNames + ?Sized> fmt::Display for Text<'_, N> {
 mod tests {
     extern crate std;
     use super::*;
+    use crate::agent::checkpoint::{Cold, SaveError};
     use crate::agent::{Feedback, GoalId, Replan};
     use crate::num::Fixed;
     use crate::tc::{Kind, Level, Reason, Rejection};
@@ -216,7 +230,7 @@ mod tests {
         let rejection = |sequence| Rejection { line: 4, reason: Reason::BadCrc, sequence };
         let limit = crate::limits::MAX_TELECOMMANDS;
         let too_many = format!("line 35: too many telecommands (capacity exceeded: MAX_TELECOMMANDS = {limit})");
-        let all: [(Event, &str, &str); 22] = [
+        let all: [(Event, &str, &str); 25] = [
             (
                 Event::GoalPosted { goal: g, timeline: mission, value: goal, from: None },
                 r#""event":"GoalPosted","goal":1,"timeline":"Mission","value":"Communicating(f1, w4-5, h35-45)","from":"ground","reactor":null"#,
@@ -310,6 +324,21 @@ mod tests {
                 Event::CapacityExceeded { limit: crate::limits::Limit::Messages },
                 r#""event":"CapacityExceeded","limit":"MAX_MESSAGES","capacity":32"#,
                 "capacity exceeded on board: MAX_MESSAGES = 32",
+            ),
+            (
+                Event::Restored { generation: 12, saved: 80 },
+                r#""event":"Restored","generation":12,"saved":80"#,
+                "restarted from checkpoint 12, written after tick 80",
+            ),
+            (
+                Event::ColdStart { reason: Cold::OtherTexts },
+                r#""event":"ColdStart","reason":"OtherTexts""#,
+                "cold start, no checkpoint restored: OtherTexts",
+            ),
+            (
+                Event::CheckpointFailed { reason: SaveError::TooLarge, slot: 4096 },
+                r#""event":"CheckpointFailed","reason":"TooLarge","slot":4096"#,
+                "checkpoint not written: TooLarge (slots of 4096 bytes; MAX_CHECKPOINT = 8192 holds every checkpoint)",
             ),
         ];
         let fill = |s: &str| s.replace("TOO_MANY", &too_many);

@@ -16,12 +16,13 @@ use crate::time::Time;
 use crate::value::Name;
 use core::fmt::Write;
 use heapless::{String, Vec};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// An object of the world, by index.
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, Default)]
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, Default, Serialize, Deserialize)]
 pub struct Sym(pub u8);
 
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Serialize, Deserialize)]
 pub struct Object {
     pub name: Name,
     pub ty: TypeId,
@@ -49,8 +50,22 @@ impl Ground {
     }
 }
 
+/// As its head and used arguments (the checkpoint's encoding).
+impl Serialize for Ground {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (self.head, self.args()).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Ground {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Ground, D::Error> {
+        let (head, args) = <(u8, Vec<Sym, MAX_ARITY>)>::deserialize(d)?;
+        Ground::new(head, &args).map_err(serde::de::Error::custom)
+    }
+}
+
 /// A timed fact of the world (a communication window opening or closing), at an absolute time.
-#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default, Serialize, Deserialize)]
 pub struct Timed {
     pub at: Time,
     pub fact: Ground,
@@ -68,7 +83,7 @@ pub struct ProblemGoal {
 }
 
 /// What the Planning Reactor believes holds now.
-#[derive(Clone, PartialEq, Debug, Default)]
+#[derive(Clone, PartialEq, Debug, Default, Serialize, Deserialize)]
 pub struct World {
     pub objects: Vec<Object, MAX_WORLD_OBJECTS>,
     pub facts: Vec<Ground, MAX_WORLD_FACTS>,

@@ -12,7 +12,7 @@ use crate::time::Time;
 use heapless::Vec;
 
 /// A type; [`TypeId::OBJECT`] is the root of the hierarchy.
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, serde::Serialize, serde::Deserialize)]
 pub struct TypeId(pub u8);
 
 impl TypeId {

@@ -113,7 +113,7 @@ mod encode;
 #[cfg(test)]
 mod examples;
 
-pub use crc::{Trailer, crc32, trailer};
+pub use crc::{Crc32, Trailer, crc32, trailer};
 pub use decode::decode;
 pub use encode::{encode, seal};
 
@@ -124,7 +124,7 @@ use core::fmt;
 use heapless::Vec;
 
 /// An ECSS-E-70-11 mission-execution autonomy level.
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, serde::Serialize, serde::Deserialize)]
 #[repr(u8)]
 pub enum Level {
     /// Execution under ground control: direct commands.
@@ -191,7 +191,7 @@ impl fmt::Display for Kind {
 }
 
 /// A direct (E1) command, paper Fig. 5; the name in the file is in brackets.
-#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug, serde::Serialize, serde::Deserialize)]
 pub enum Command {
     /// Initialise the robot (`CINIT`).
     Init,

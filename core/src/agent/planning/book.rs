@@ -13,7 +13,7 @@ use crate::time::{Duration, Time};
 use heapless::Vec;
 
 /// A goal in the book.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug, serde::Serialize, serde::Deserialize)]
 pub struct BookGoal {
     pub id: GoalId,
     pub fact: Ground,

@@ -15,6 +15,7 @@ mod monitor;
 pub use book::{BookGoal, GoalBook};
 use monitor::StepExec;
 
+use super::checkpoint::{Cold, Reader, SaveError, Writer};
 use super::log::{Event, Feedback, Replan};
 use super::model::Model;
 use super::world::{Sym, World};
@@ -29,7 +30,7 @@ use crate::plan::search::{Planner, Solution};
 use crate::plan::validate::Validator;
 use crate::port::ExternalFunctions;
 use crate::stn::Stn;
-use crate::task::Task;
+use crate::task::{AT_START, Task};
 use crate::time::{Duration, Time};
 use crate::timeline::Mapping;
 use crate::value::Value;
@@ -294,5 +295,45 @@ impl Reactor for PlanningReactor<'_> {
 
     fn handle_recall(&mut self, cx: &mut Context<'_>, goal: GoalId) {
         self.recall(cx, goal);
+    }
+
+    fn save(&self, out: &mut Writer<'_>) -> Result<(), SaveError> {
+        out.put(&(self.phase == Phase::Suspended))?;
+        out.put(&self.mem.book)?;
+        let running = (0..self.mem.steps.len()).filter(|&i| self.is_running(i));
+        if running.clone().next().is_none() {
+            return out.put(&self.mem.world);
+        }
+        // A step a reset interrupts has not happened: the world is kept without its start effects, as
+        // for a step that failed (a copy: the plan in force goes on from the real world).
+        let mut world = self.mem.world.clone();
+        for i in running {
+            let (changes, _) = self.changes(i, AT_START, true).map_err(|_| SaveError::Encode)?;
+            for (g, v) in changes {
+                world.set(g, v).map_err(|_| SaveError::Encode)?;
+            }
+        }
+        out.put(&world)
+    }
+
+    fn restore(&mut self, cx: &mut Context<'_>, input: &mut Reader<'_>) -> Result<(), Cold> {
+        let suspended: bool = input.take()?;
+        let book: GoalBook = input.take()?;
+        let world: World = input.take()?;
+        if !input.commit() {
+            return Ok(());
+        }
+        let pending = book.iter().any(|g| !g.failed);
+        (self.mem.book, self.mem.world) = (book, world);
+        self.mem.steps.clear();
+        self.mem.heard.clear();
+        // Plans again from what the executives report in the first tick.
+        self.phase = match (suspended, pending) {
+            (true, _) => Phase::Suspended,
+            (false, true) => Phase::Waiting,
+            (false, false) => Phase::Idle,
+        };
+        let phase = Value::new(self.phase.state(), &[]).map_err(|_| Cold::Undecodable)?;
+        cx.observe(self.mission, phase).map_err(|_| Cold::Undecodable)
     }
 }

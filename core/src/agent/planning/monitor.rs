@@ -14,6 +14,9 @@ use crate::time::{Duration, Time};
 use crate::value::Value;
 use heapless::Vec;
 
+/// A step's effects on the world: facts made true or false, fluents' new values.
+pub(super) type Changes = (Vec<(Ground, bool), 32>, Vec<(Ground, Fixed), 16>);
+
 /// Where a plan step is in its execution.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
 enum Exec {
@@ -151,9 +154,22 @@ impl PlanningReactor<'_> {
     /// that failed is assumed to have left (the resources it spent stay spent; observations then say
     /// where things really are).
     fn effects(&mut self, i: usize, which: usize, undo: bool) -> Result<(), Limit> {
+        let (changes, updates) = self.changes(i, which, undo)?;
+        for (g, v) in changes {
+            self.mem.world.set(g, v)?;
+        }
+        for (g, v) in updates {
+            self.mem.world.set_value(g, v)?;
+        }
+        Ok(())
+    }
+
+    /// What [`Self::effects`] changes in the world: facts made true or false, fluents' new values.
+    pub(super) fn changes(&self, i: usize, which: usize, undo: bool) -> Result<Changes, Limit> {
+        let (mut changes, mut updates) = (Vec::new(), Vec::new());
         let mem = &*self.mem;
-        let Some(&(a, placement)) = mem.solution.steps.get(i) else { return Ok(()) };
-        let Some(act) = mem.task.action(a).copied() else { return Ok(()) };
+        let Some(&(a, placement)) = mem.solution.steps.get(i) else { return Ok((changes, updates)) };
+        let Some(act) = mem.task.action(a).copied() else { return Ok((changes, updates)) };
         let ([del_start, del_end], [add_start, add_end], [num_start, num_end]) = (act.del, act.add, act.num_eff);
         let (del, add, num) =
             if which == AT_START { (del_start, add_start, num_start) } else { (del_end, add_end, num_end) };
@@ -161,7 +177,6 @@ impl PlanningReactor<'_> {
             let g = mem.task.facts.get(usize::from(f.0))?;
             self.world_ground(g.head.0, g.args.of(&mem.task.args))
         };
-        let mut changes: Vec<(Ground, bool), 32> = Vec::new();
         for (span, value) in [(del, false), (add, true)] {
             for lit in span.of(&mem.task.lits) {
                 if let Some(g) = fact(lit.fact()) {
@@ -173,7 +188,6 @@ impl PlanningReactor<'_> {
             let g = mem.task.vars.get(usize::from(v.0))?;
             self.world_ground(g.head.0, g.args.of(&mem.task.args))
         };
-        let mut updates: Vec<(Ground, Fixed), 16> = Vec::new();
         let duration = placement.duration.seconds();
         for e in num.of(&mem.task.effects).iter().filter(|_| !undo) {
             let Some(g) = var(e.var) else { continue };
@@ -189,13 +203,12 @@ impl PlanningReactor<'_> {
                 updates.push((g, n)).map_err(|_| Limit::WorldValues)?;
             }
         }
-        for (g, v) in changes {
-            self.mem.world.set(g, v)?;
-        }
-        for (g, v) in updates {
-            self.mem.world.set_value(g, v)?;
-        }
-        Ok(())
+        Ok((changes, updates))
+    }
+
+    /// Whether step `i` runs (started, its end not yet observed).
+    pub(super) fn is_running(&self, i: usize) -> bool {
+        self.mem.steps.get(i).is_some_and(|s| s.exec == Exec::Running)
     }
 
     /// Plan time of `now`.

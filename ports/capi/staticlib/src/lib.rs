@@ -2,7 +2,8 @@
 //! handler. Build it on its own so that the core gets its flight capacity profile:
 //!
 //! ```sh
-//! cargo build --release -p gotcha-capi-staticlib     # target/release/libgotcha.a
+//! cargo build --release --manifest-path ports/capi/staticlib/Cargo.toml --target-dir target
+//! # target/release/libgotcha.a
 //! ```
 //!
 //! A panic (a controller bug or a broken invariant: the core's typed errors cover every expected
