@@ -458,3 +458,25 @@ fn a_drive_slower_than_planned_is_awaited_and_both_goals_are_achieved() {
     let arrived = r.ticks("Observed", json!({ "timeline": "RobotBase", "value": "At(w5-2)" }));
     assert_eq!(arrived, [82]);
 }
+
+#[test]
+fn a_reset_in_the_middle_of_a_drive_restarts_from_the_checkpoint_and_achieves_both_goals() {
+    let r = run("reset-drive");
+    assert_eq!(r.out.resets, [(30, 35)]);
+    assert_eq!(r.ticks("ColdStart", json!({ "reason": "Empty" })), [0]);
+    // The checkpoint of the last tick that logged anything before the reset (the PTU arriving at 7).
+    assert_eq!(r.ticks("Restored", json!({ "saved": 7 })), [35]);
+    // The drive stopped where the reset found it, two of its seven steps done; the new plan drives on
+    // from there.
+    assert_eq!(r.ticks("Observed", json!({ "timeline": "RobotBase", "value": "At(w2-0)" })), [35]);
+    let plan = fs::read_to_string(r.downlink.join("plan-2.txt")).unwrap();
+    assert!(plan.starts_with("0.000: (robotbase_goingto r1 w2-0 w5-2) [50.000]"), "{plan}");
+    // The E4 file again after the reset: its sequence number survived, so it is a replay.
+    assert_eq!(r.ticks("TcAccepted", json!({ "sequence": 4 })), [0]);
+    assert_eq!(r.ticks("TcRejected", json!({ "reason": "Replayed", "sequence": 4 })), [40]);
+    // Both goals once, as posted before the reset: no goal lost, none doubled.
+    assert_eq!(r.mission_achieved(), 2);
+    assert_eq!(r.find("GoalPosted", json!({ "timeline": "Mission" })).len(), 2);
+    assert!(r.loaded.expect.met(&r.out));
+    assert_eq!(r.out.at, (4, 5));
+}

@@ -2,7 +2,7 @@
 //! `gotcha_hosted::uplink::Downlink`) and from the C ABI (`gotcha_capi::telemetry::render`, the lines
 //! `gotcha_platform_telemetry` gets) for the same log, and each line is the schema that
 //! `gotcha_core::agent::telemetry` documents: the seed mission, its goals uplinked as an E4 file, the
-//! malformed files and the impossible goal (between them most events, rejections with and without a
+//! malformed files, the impossible goal and a reset (between them most events, rejections with and without a
 //! sequence number). The C ABI's renderer runs here on the hosted mission's log, each entry carried over
 //! to the flight profile's types (the C ABI is flight code: its core is another crate than the hosted
 //! tools' ground profile, with the same sources).
@@ -21,7 +21,7 @@ use std::path::Path;
 type Field = (&'static str, &'static [&'static str]);
 
 /// The documented fields of each event, in order.
-const SCHEMA: [(u16, &str, &[Field]); 18] = [
+const SCHEMA: [(u16, &str, &[Field]); 21] = [
     (1, "GoalPosted", &[("goal", N), ("timeline", S), ("value", S), ("from", S), ("reactor", N_OR_NULL)]),
     (2, "GoalFeedback", &[("goal", N), ("feedback", S)]),
     (3, "Observed", &[("timeline", S), ("value", S)]),
@@ -40,6 +40,9 @@ const SCHEMA: [(u16, &str, &[Field]); 18] = [
     (16, "CommandFailed", &[("goal", N)]),
     (17, "DeadlineMissed", &[("goal", N)]),
     (18, "CapacityExceeded", &[("limit", S), ("capacity", N)]),
+    (19, "Restored", &[("generation", N), ("saved", N)]),
+    (20, "ColdStart", &[("reason", S)]),
+    (21, "CheckpointFailed", &[("reason", S), ("slot", N)]),
 ];
 const N: &[&str] = &["number"];
 const S: &[&str] = &["string"];
@@ -139,6 +142,12 @@ fn flight_entry(entry: &Entry) -> flight::agent::log::Entry {
         }
         G::CommandFailed { goal: g } => F::CommandFailed { goal: goal(g) },
         G::DeadlineMissed { goal: g } => F::DeadlineMissed { goal: goal(g) },
+        G::Restored { generation, saved } => F::Restored { generation, saved },
+        G::ColdStart { reason } => {
+            use flight::agent::checkpoint::Cold;
+            let all = [Cold::Empty, Cold::Corrupt, Cold::OtherTexts, Cold::OtherVersion, Cold::Undecodable];
+            F::ColdStart { reason: all[reason as usize] }
+        }
         other => panic!("no flight counterpart written for {other:?}"),
     };
     flight::agent::log::Entry { tick: entry.tick, event }
@@ -151,7 +160,7 @@ fn the_downlink_and_the_c_abi_write_the_same_documented_lines() {
         scenario::load(&path).unwrap_or_else(|e| panic!("{e}")).scenario
     };
     let mut lines = lines_of("seed", &Scenario::seed());
-    for name in ["e4-goals", "malformed", "impossible"] {
+    for name in ["e4-goals", "malformed", "impossible", "reset-drive"] {
         lines.extend(lines_of(name, &file(name)));
     }
     // What the runs covered: every event but the faults they do not have, both forms of the optional
@@ -168,6 +177,8 @@ fn the_downlink_and_the_c_abi_write_the_same_documented_lines() {
         "TcAccepted",
         "TcRejected",
         "AutonomyChanged",
+        "ColdStart",
+        "Restored",
     ] {
         assert!(seen.contains(event), "no {event} line");
     }

@@ -15,9 +15,10 @@ use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanningMemory};
 use gotcha_core::agent::{
     Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, is_hard, telemetry,
 };
-use gotcha_core::limits::Limit;
+use gotcha_core::limits::{Limit, MAX_CHECKPOINT};
 use gotcha_core::pddl::Domain;
 use gotcha_core::plan::validate::Validator;
+use gotcha_core::port::NvmMemory;
 use gotcha_core::sim::{Cell, CellName, DEVICES, Fault, Map, PathPlanner, Record, Sim, SimDevice};
 use gotcha_core::tc::{self, Kind, Level, Staging, Telecommand};
 use gotcha_core::time::{Duration, Time};
@@ -72,6 +73,8 @@ pub struct Scenario {
     pub level: Level,
     /// Telecommand files uplinked at given ticks (their text, trailer included).
     pub uplinks: Vec<(Tick, String)>,
+    /// Processor resets of the controller.
+    pub resets: Vec<Reset>,
     pub ticks: Tick,
     /// Deliberation steps per tick.
     pub budget: u32,
@@ -100,6 +103,7 @@ impl Scenario {
             faults: Vec::new(),
             level: Level::E4,
             uplinks: Vec::new(),
+            resets: Vec::new(),
             ticks: 300,
             budget: 16,
             config: Config::default(),
@@ -146,6 +150,14 @@ impl Scenario {
         }
         Ok(sim)
     }
+}
+
+/// A processor reset: before tick `tick` the controller loses its RAM, and runs again `down` ticks later
+/// (at least one), from its checkpoint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Reset {
+    pub tick: Tick,
+    pub down: Tick,
 }
 
 /// A plan the Planning Reactor adopted.
@@ -237,6 +249,8 @@ pub struct Outcome {
     pub problem: String,
     /// Every plan it adopted, in order.
     pub plans: Vec<PlanRecord>,
+    /// Each processor reset: the tick it happened before, and the tick the controller ran again.
+    pub resets: Vec<(Tick, Tick)>,
 }
 
 impl Outcome {
@@ -283,42 +297,96 @@ pub fn run(scenario: &Scenario, each_tick: impl FnMut(Tick, &[Entry], &[String])
 }
 
 /// Runs `scenario` with `station` as its ground segment. The scenario's files are uplinked at their
-/// ticks, and the station's when none is waiting: one file per tick, the others wait their turn.
+/// ticks, and the station's when none is waiting: one file per tick, the others wait their turn. At each
+/// of the scenario's resets the controller loses everything but its checkpoint (the rover's devices stop
+/// where they are) and, after its time down, starts again from the checkpoint; what ground sent while it
+/// was down waits for it.
 ///
 /// # Panics
 /// As [`run`].
 pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
     let sim = RefCell::new(scenario.rover().expect("the scenario fits the simulated rover"));
-    let mut paths = PathPlanner { sim: &sim };
+    // The non-volatile memory: what survives the resets.
+    let mut nvm = vec![0u8; 2 * MAX_CHECKPOINT];
+    let mut out = Outcome::default();
+    let mut ground = Ground { waiting: VecDeque::new(), station };
+    let mut resets = scenario.resets.clone();
+    resets.sort_by_key(|r| r.tick);
+    let mut from = 0;
+    loop {
+        let reset = resets.iter().find(|r| r.tick >= from && r.tick < scenario.ticks).copied();
+        let until = reset.map_or(scenario.ticks, |r| r.tick);
+        boot(scenario, &sim, &mut nvm, &mut ground, &mut out, from..until);
+        let Some(reset) = reset else { break };
+        sim.borrow_mut().reset(Time(i64::from(until) * TICK.0));
+        collect(&mut sim.borrow_mut(), &mut out);
+        from = until.saturating_add(reset.down.max(1)).min(scenario.ticks);
+        out.resets.push((until, from));
+        // Down: no tick runs (the ticks' costs stay indexed by tick).
+        out.ticks.resize(from as usize, (std::time::Duration::ZERO, 0));
+    }
+    let s = sim.borrow();
+    out.at = s.at;
+    out.battery = s.battery;
+    out
+}
+
+/// The ground side of a run: the scenario's files not yet uplinked, and the station.
+struct Ground<'s> {
+    waiting: VecDeque<Vec<u8>>,
+    station: &'s mut dyn Station,
+}
+
+/// One life of the controller, from its start (a checkpoint restored, or the initial state) to a reset
+/// or the end: builds it over `sim` and `nvm`, runs `ticks`, and leaves in `out` what happened.
+fn boot(
+    scenario: &Scenario,
+    sim: &RefCell<Sim>,
+    nvm: &mut [u8],
+    ground: &mut Ground<'_>,
+    out: &mut Outcome,
+    ticks: std::ops::Range<Tick>,
+) {
+    let mut paths = PathPlanner { sim };
     let (mut parsed, mut mem, mut validator) = (boxed::<Parsed>(), boxed::<PlanningMemory>(), boxed::<Validator>());
     let adopted = RefCell::new(Vec::new());
     let mut recorder = Recorder(&adopted);
     let initial = scenario.initial_problem();
-    let planning = controller::planning(&texts(&initial), &mut parsed, &mut paths, &mut mem, scenario.config)
+    let texts = texts(&initial);
+    let planning = controller::planning(&texts, &mut parsed, &mut paths, &mut mem, scenario.config)
         .expect("the rover's texts load");
     let mut planning = planning.reactor.with_validator(&mut validator).with_observer(&mut recorder);
-    let mut devices: Vec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim: &sim, device }).collect();
+    let mut devices: Vec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim, device }).collect();
     let mailbox = RefCell::new(Mailbox::new());
     let mut reactors = Reactors::new(&mailbox, scenario.level);
     for (d, name) in devices.iter_mut().zip(DEVICES) {
         reactors.executive(name, d).expect("room for the executives");
     }
     let mut agent = Agent::new(TICK);
+    agent.start_at(ticks.start);
     let mission = reactors.attach(&mut planning, &mut agent).expect("the rover's reactors initialise");
     let mission = mission.expect("the model declares the Mission timeline");
-    let timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
-    let mut out = Outcome { timelines, ..Outcome::default() };
-    let mut waiting: VecDeque<&[u8]> = VecDeque::new();
-    for t in 0..scenario.ticks {
-        for g in scenario.goals.iter().filter(|g| g.tick == t) {
+    let mut nvm = NvmMemory::new(nvm);
+    agent.recover(&mut nvm, texts.fingerprint());
+    out.timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
+    let plans_before = out.plans.len();
+    for t in ticks {
+        // Goals posted while the controller was down arrive once it is up.
+        let due = |g: &&GoalAt| {
+            g.tick == t || (g.tick < t && out.resets.iter().any(|&(a, b)| a <= g.tick && g.tick < b && b == t))
+        };
+        for g in scenario.goals.iter().filter(due) {
             let id = agent.post_goal(goal_of(mission, g)).expect("room for the goal");
             out.goals.push(id);
             out.mission.push(MissionGoal { id, value: goal_of(mission, g).value, priority: g.priority });
         }
-        waiting.extend(scenario.uplinks.iter().filter(|(at, _)| *at == t).map(|(_, text)| text.as_bytes()));
+        let sent = |at: Tick| at == t || (at < t && out.resets.iter().any(|&(a, b)| a <= at && at < b && b == t));
+        ground
+            .waiting
+            .extend(scenario.uplinks.iter().filter(|(at, _)| sent(*at)).map(|(_, text)| text.as_bytes().to_vec()));
         let mut uplinked = None;
         if !mailbox.borrow().is_full() {
-            uplinked = waiting.pop_front().map(<[u8]>::to_vec).or_else(|| station.uplink(t));
+            uplinked = ground.waiting.pop_front().or_else(|| ground.station.uplink(t));
             if let Some(file) = &uplinked {
                 // The mailbox is free (checked above): the file goes in, readable or not.
                 let _ = mailbox.borrow_mut().submit(file);
@@ -331,24 +399,24 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
         while let Some(e) = agent.log.pop() {
             out.log.push(e);
         }
-        collect(&mut sim.borrow_mut(), &mut out);
+        collect(&mut sim.borrow_mut(), out);
         let entries = &out.log[first..];
         let text = uplinked.as_deref().and_then(|f| std::str::from_utf8(f).ok());
         out.mission.extend(uplinked_goals(text, mission, entries));
-        station.downlink(t, entries, &out.timelines);
-        for plan in adopted.borrow().iter().skip(out.plans.len()) {
+        ground.station.downlink(t, entries, &out.timelines);
+        for plan in adopted.borrow().iter().skip(out.plans.len() - plans_before) {
             out.plans.push(plan.clone());
-            station.plan(out.plans.len(), plan);
+            ground.station.plan(out.plans.len(), plan);
         }
+    }
+    // What the recovery logged when no tick followed it.
+    while let Some(e) = agent.log.pop() {
+        out.log.push(e);
     }
     drop(agent);
     out.phase = Some(planning.phase());
     out.level = Some(reactors.commanding.level());
     out.problem = planning.mem.text.to_string();
-    let s = sim.borrow();
-    out.at = s.at;
-    out.battery = s.battery;
-    out
 }
 
 /// Moves what the rover did during a tick into `out`.

@@ -46,7 +46,7 @@
 //! LEVEL E4
 //! """
 //!
-//! [[fault]]              # kind: divert, lose, delay, fail, lose-window, battery-drop
+//! [[fault]]              # kind: divert, lose, delay, fail, lose-window, battery-drop, reset
 //! kind = "divert"        # the nth drive ends at `at`
 //! nth = 1
 //! at = "w4-2"
@@ -55,12 +55,14 @@
 //! # kind = "fail",  device = "Camera", nth = 1               it ends in Failed
 //! # kind = "lose-window", nth = 1                            the radio fails during the nth window
 //! # kind = "battery-drop", tick = 50, units = 30             the battery falls at a tick
+//! # kind = "reset", tick = 30, seconds = 5                   a processor reset before tick 30: the
+//! #   devices stop, the controller is down 5 s (at least 1) and starts again from its checkpoint
 //! ```
 //!
 //! `expect = "goals"` (the default) is met when every hard goal on the Mission timeline was achieved;
 //! `"autonomy-lowered"` when the autonomy level was lowered on board (no plan reaches a hard goal).
 
-use crate::mission::{GoalAt, Outcome, Scenario};
+use crate::mission::{GoalAt, Outcome, Reset, Scenario};
 use crate::uplink::sealed;
 use gotcha_core::limits::Limit;
 use gotcha_core::sim::{Cell, Fault, Map, cell, device};
@@ -158,6 +160,7 @@ enum FaultFile {
     Fail { device: String, nth: usize },
     LoseWindow { nth: usize },
     BatteryDrop { tick: u32, units: i64 },
+    Reset { tick: u32, seconds: u32 },
 }
 
 /// What a run of the scenario should end with, for `gotcha run`'s exit status.
@@ -288,6 +291,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Loaded, String> {
                 return Err(format!("[[fault]] {}: no communication window {nth} in [comm] windows", i + 1));
             }
             FaultFile::BatteryDrop { tick, units } => Fault::BatteryDrop { second: i64::from(*tick), units: *units },
+            FaultFile::Reset { tick, seconds } => {
+                s.resets.push(Reset { tick: *tick, down: (*seconds).max(1) });
+                continue;
+            }
         };
         s.faults.push(fault);
     }

@@ -357,9 +357,10 @@ mod tests {
             reactors.executive(name, d).unwrap();
         }
         let mut agent = Box::new(Agent::new(Duration(1_000_000)));
+        agent.start_at(now);
         reactors.attach(&mut planning.reactor, &mut agent).unwrap();
         let mut nvm = NvmMemory::new(nvm);
-        let restored = agent.recover(&mut nvm, 7, now);
+        let restored = agent.recover(&mut nvm, 7);
         if let Some(f) = file {
             mailbox.borrow_mut().submit(f.as_bytes()).unwrap();
         }

@@ -8,8 +8,10 @@
 //! 2. every reactor's `handle_tick_start` (the Planning Reactor dispatches there), then delivery again, so
 //!    that a dispatched token reaches its owner in the same tick;
 //! 3. synchronisation in dependency order, owners before their subscribers: each reactor is first
-//!    `notify`-ed of this tick's observations on its external timelines, then `synchronize`s and posts
-//!    its own. A reactor that fails is isolated and `Failed` is posted on its timelines;
+//!    `notify`-ed of this tick's observations on its external timelines (in the first tick after
+//!    [`Agent::init`], of every external timeline's value: a restarted reactor learns the state it
+//!    restarts in), then `synchronize`s and posts its own. A reactor that fails is isolated and `Failed`
+//!    is posted on its timelines;
 //! 4. deliberation: up to `budget` bounded `resume` steps, each given to the reactor with work whose
 //!    latency is shortest (earliest deadline first).
 //!
@@ -179,6 +181,8 @@ pub struct Agent<'r> {
     tick: Tick,
     tick_length: Duration,
     started: bool,
+    /// Whether the next synchronisation tells every reactor the values of all its external timelines.
+    announce: bool,
     /// Where checkpoints go ([`Agent::recover`]), for the texts of this fingerprint.
     nvm: Option<&'r mut dyn Nvm>,
     fingerprint: u32,
@@ -211,6 +215,7 @@ impl<'r> Agent<'r> {
             tick: 0,
             tick_length,
             started: false,
+            announce: false,
             nvm: None,
             fingerprint: 0,
             generation: 0,
@@ -285,6 +290,7 @@ impl<'r> Agent<'r> {
         self.order_reactors()?;
         self.observations.clear();
         self.started = true;
+        self.announce = true;
         Ok(())
     }
 
@@ -428,15 +434,20 @@ impl<'r> Agent<'r> {
         }
     }
 
+    /// Sets the clock before [`Agent::init`]: the first tick is `tick` (the platform's clock when the
+    /// controller restarts after a reset; 0 by default).
+    pub fn start_at(&mut self, tick: Tick) {
+        self.tick = tick;
+    }
+
     /// Keeps the controller's state across processor resets in `nvm` ([`checkpoint`]): restores its
     /// newest valid checkpoint for the texts of `fingerprint` (logging `Restored`), or starts from the
     /// initial state (logging `ColdStart` and why); from then on a checkpoint is written after every tick
-    /// that logged anything. `now` is the tick the platform's clock is at (0 on the first start): a
-    /// restored agent resumes there, or right after the checkpoint's tick if the clock says earlier. Call
-    /// it once, after [`Agent::init`], before the first tick. Returns whether a checkpoint was restored.
-    pub fn recover(&mut self, nvm: &'r mut dyn Nvm, fingerprint: u32, now: Tick) -> bool {
+    /// that logged anything. A restored agent resumes at its clock ([`Agent::start_at`]), or right after
+    /// the checkpoint's tick if the clock says earlier. Call it once, after [`Agent::init`], before the
+    /// first tick. Returns whether a checkpoint was restored.
+    pub fn recover(&mut self, nvm: &'r mut dyn Nvm, fingerprint: u32) -> bool {
         self.fingerprint = fingerprint;
-        self.tick = now;
         let (generation, slot, restored) = match checkpoint::newest(nvm, fingerprint) {
             Ok((slot, generation, payload)) => (generation, slot ^ 1, self.restore(payload)),
             Err(cold) => (0, 0, Err(cold)),
@@ -535,8 +546,14 @@ impl<'r> Agent<'r> {
             if self.slots.get(usize::from(r)).is_none_or(|s| s.failed) {
                 continue;
             }
-            let heard: Vec<(TimelineId, Value), MAX_MESSAGES> =
-                self.observations.iter().filter(|(t, _)| self.subscriptions.contains(&(r, *t))).copied().collect();
+            let heard: Vec<(TimelineId, Value), MAX_MESSAGES> = if self.announce {
+                // The first tick: what every external timeline holds, whoever observed it when (the
+                // owners' first observations were made at init, or before a reset).
+                let holds = |&(s, t): &(u8, TimelineId)| (s == r).then(|| self.timelines.value(t).map(|v| (t, *v)))?;
+                self.subscriptions.iter().filter_map(holds).take(MAX_MESSAGES).collect()
+            } else {
+                self.observations.iter().filter(|(t, _)| self.subscriptions.contains(&(r, *t))).copied().collect()
+            };
             let (mut cx, slot) = self.context(r);
             let Some(slot) = slot else { continue };
             for (t, v) in &heard {
@@ -548,6 +565,7 @@ impl<'r> Agent<'r> {
             }
             self.route();
         }
+        self.announce = false;
     }
 
     /// Marks reactor `r`'s timelines `Failed`, telling its subscribers.
