@@ -3,7 +3,7 @@
 
 use gotcha_hosted::campaign::{Line, check, generate, read_lines, summary};
 
-/// Seeds 0 to 19 (twenty generated missions) violate none of invariants 1 to 7.
+/// Seeds 0 to 19 (twenty generated missions) violate none of invariants 1 to 8.
 #[test]
 fn a_small_campaign_holds_every_invariant() {
     let lines: Vec<Line> = (0..20).map(check::mission).collect();
@@ -14,6 +14,7 @@ fn a_small_campaign_holds_every_invariant() {
     assert!(lines.iter().any(|l| !l.faults.is_empty()), "no mission with a fault");
     assert!(lines.iter().any(|l| l.rejected > 0), "no rejected file");
     assert!(lines.iter().any(|l| l.hard_achieved.0 > 0), "no hard goal achieved");
+    assert!(lines.iter().any(|l| l.restored > 0), "no mission restarted from its checkpoint");
 }
 
 /// The same seed twice gives the same line, timings aside.

@@ -2,8 +2,8 @@
 //! ([`Nvm`]), and restored on start.
 //!
 //! # What is kept
-//! After every tick that logged anything (a quiet tick changes nothing that is kept), the agent writes a
-//! checkpoint: its clock (the next tick) and the last goal id given, then each reactor's part, in the
+//! After every tick when anything was logged since the last checkpoint (a quiet tick changes nothing that
+//! is kept; the first tick after the start always writes one), the agent writes a checkpoint: its clock (the next tick) and the last goal id given, then each reactor's part, in the
 //! agent's order ([`Reactor::save`](super::Reactor::save)):
 //! - the Planning Reactor: its goal book (each goal's id, atom, priority, deadline and whether no plan
 //!   reached it), whether it is suspended below E4, and its world, the state it believes holds, with the
@@ -524,12 +524,11 @@ mod tests {
         assert_eq!(newest_of(&nvm).unwrap(), (1, b"fits".to_vec()));
         // The agent logs it and runs on.
         let sim = rover();
-        let run = boot(&sim, &mut [0u8; 2 * 64], 0, Some(E4), 3);
-        assert!(
-            run.events.contains(&Event::CheckpointFailed { reason: SaveError::TooLarge, slot: 64 }),
-            "{:?}",
-            run.events
-        );
+        let run = boot(&sim, &mut [0u8; 2 * 64], 0, Some(E4), 30);
+        let failed = Event::CheckpointFailed { reason: SaveError::TooLarge, slot: 64 };
+        // Told once per change, not every tick: the quiet ticks of the first drive tell nothing.
+        let told = run.events.iter().filter(|e| **e == failed).count();
+        assert!((1..=5).contains(&told), "{:?}", run.events);
         assert_eq!(run.book.len(), 2);
     }
 

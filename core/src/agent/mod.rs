@@ -186,9 +186,11 @@ pub struct Agent<'r> {
     /// Where checkpoints go ([`Agent::recover`]), for the texts of this fingerprint.
     nvm: Option<&'r mut dyn Nvm>,
     fingerprint: u32,
-    /// The newest checkpoint's generation, and the slot the next one goes to.
+    /// The newest checkpoint's generation, the slot the next one goes to, and the log's count of
+    /// entries when it was written.
     generation: u32,
     slot: usize,
+    saved: u32,
 }
 
 /// What one tick did.
@@ -220,6 +222,7 @@ impl<'r> Agent<'r> {
             fingerprint: 0,
             generation: 0,
             slot: 0,
+            saved: 0,
         }
     }
 
@@ -443,7 +446,7 @@ impl<'r> Agent<'r> {
     /// Keeps the controller's state across processor resets in `nvm` ([`checkpoint`]): restores its
     /// newest valid checkpoint for the texts of `fingerprint` (logging `Restored`), or starts from the
     /// initial state (logging `ColdStart` and why); from then on a checkpoint is written after every tick
-    /// that logged anything. A restored agent resumes at its clock ([`Agent::start_at`]), or right after
+    /// when anything was logged since the last one (the first tick, then, always writes one). A restored agent resumes at its clock ([`Agent::start_at`]), or right after
     /// the checkpoint's tick if the clock says earlier. Call it once, after [`Agent::init`], before the
     /// first tick. Returns whether a checkpoint was restored.
     pub fn recover(&mut self, nvm: &'r mut dyn Nvm, fingerprint: u32) -> bool {
@@ -487,7 +490,7 @@ impl<'r> Agent<'r> {
 
     /// Writes a checkpoint after the tick just run into the slot that does not hold the newest.
     fn save(&mut self) {
-        let Agent { slots, nvm, fingerprint, generation, slot, next_goal, tick, log, .. } = self;
+        let Agent { slots, nvm, fingerprint, generation, slot, saved, next_goal, tick, log, .. } = self;
         let Some(nvm) = nvm.as_deref_mut() else { return };
         let written = tick.saturating_sub(1);
         let next = generation.wrapping_add(1);
@@ -502,11 +505,12 @@ impl<'r> Agent<'r> {
                 log.push(written, Event::CheckpointFailed { reason, slot: size });
             }
         }
+        // Its own failure is no change to keep: a memory that fails is told once per change, not every tick.
+        *saved = log.pushed();
     }
 
     /// Runs one tick with at most `budget` deliberation steps.
     pub fn tick(&mut self, budget: u32) -> TickReport {
-        let pushed = self.log.pushed();
         let mut report = TickReport { tick: self.tick, steps: 0 };
         self.observations.clear();
         self.deliver();
@@ -532,7 +536,7 @@ impl<'r> Agent<'r> {
             report.steps += 1;
         }
         self.tick = self.tick.saturating_add(1);
-        if self.log.pushed() != pushed {
+        if self.log.pushed() != self.saved {
             self.save();
         }
         report

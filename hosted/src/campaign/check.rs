@@ -7,7 +7,9 @@
 //! 5. an Achieved goal's picture was taken at its waypoint and heading and its file sent (the
 //!    simulator's ground truth);
 //! 6. the battery never goes below zero;
-//! 7. the accepted sequence numbers only rise.
+//! 7. the accepted sequence numbers only rise, across resets too;
+//! 8. after each processor reset the controller restarts from its checkpoint (`Restored`: one is
+//!    written after the first tick, which logs the cold start), not from its initial state.
 //!
 //! Separately: a recoverable mission achieves its hard goals.
 
@@ -91,7 +93,12 @@ pub fn mission(seed: u64) -> Line {
         goals: generated.targets.len(),
         hard: generated.targets.iter().filter(|t| gotcha_core::agent::is_hard(t.priority)).count(),
         files: generated.files.len(),
-        faults: scenario.faults.iter().map(|f| generate::class(f).to_string()).collect(),
+        faults: scenario
+            .faults
+            .iter()
+            .map(|f| generate::class(f).to_string())
+            .chain(scenario.resets.iter().map(|_| "Reset".to_string()))
+            .collect(),
         recoverable: generated.recoverable,
         ..Line::default()
     };
@@ -130,6 +137,7 @@ pub fn mission(seed: u64) -> Line {
         )
         .collect();
     line.problem_errors = outcome.log.iter().filter(|e| matches!(e.event, Event::ProblemError)).count();
+    line.restored = outcome.log.iter().filter(|e| matches!(e.event, Event::Restored { .. })).count();
     line.worst_tick_ms = outcome.ticks.iter().map(|t| t.0.as_secs_f64() * 1e3).fold(0.0, f64::max);
     line.violations = ground.violations.clone();
     line.violations.extend(violations(&generated, &outcome, &ground.verdicts));
@@ -196,6 +204,20 @@ fn violations(generated: &Mission, out: &Outcome, verdicts: &[Option<bool>]) -> 
     }
     if out.battery < 0 {
         found.push(format!("6: battery {} at the end", out.battery));
+    }
+    // 8: a restart after each reset, from the checkpoint.
+    for &(_, back) in &out.resets {
+        let restored = out.log.iter().any(|e| e.tick == back && matches!(e.event, Event::Restored { .. }));
+        if !restored {
+            let why = out.log.iter().find_map(|e| match e.event {
+                Event::ColdStart { reason } if e.tick == back => Some(reason.name()),
+                _ => None,
+            });
+            found.push(format!(
+                "8: the restart at {back} did not restore the checkpoint ({})",
+                why.unwrap_or("no event")
+            ));
+        }
     }
     found
 }
@@ -273,6 +295,17 @@ mod tests {
         // 6: a negative battery.
         let out = Outcome { battery: -1, ..Outcome::default() };
         assert_eq!(violations(&generated, &out, &[]), ["6: battery -1 at the end"]);
+
+        // 8: a restart from the initial state.
+        let cold = Event::ColdStart { reason: gotcha_core::agent::checkpoint::Cold::Corrupt };
+        let out = Outcome { resets: vec![(30, 35)], log: vec![Entry { tick: 35, event: cold }], ..Outcome::default() };
+        assert_eq!(
+            violations(&generated, &out, &[]),
+            ["8: the restart at 35 did not restore the checkpoint (Corrupt)"]
+        );
+        let restored = Event::Restored { generation: 3, saved: 29 };
+        let out = Outcome { log: vec![Entry { tick: 35, event: restored }], ..out };
+        assert!(violations(&generated, &out, &[]).is_empty());
     }
 
     /// 6 and 7, checked by the ground on each tick's entries; a verdict goes to the oldest file waiting.

@@ -1,6 +1,6 @@
 //! One random mission per seed, the same on every machine: a SplitMix64 stream drives every draw.
 
-use crate::mission::{GoalAt, Scenario};
+use crate::mission::{GoalAt, Reset, Scenario};
 use crate::uplink::sealed;
 use gotcha_core::agent::{Tick, is_hard};
 use gotcha_core::sim::{CAMERA, COMMUNICATION, Cell, CellName, Fault, Map, PTU, Params, ROBOT_BASE, Reach};
@@ -101,7 +101,7 @@ pub fn mission(seed: u64) -> Mission {
     // recovers from, no level change; the others draw from everything.
     let benign = rng.chance(35);
     let battery = if benign { rng.range(300, 600) } else { rng.range(20, 250) };
-    let ticks = 900;
+    let ticks: Tick = 900;
 
     // Goals: 1 to 12, about 40 % hard, some with a deadline; posted directly or grouped into E4 files.
     let mut targets = Vec::new();
@@ -228,19 +228,38 @@ pub fn mission(seed: u64) -> Mission {
         }
         files.push(File { tick, text, kind, shape, marks });
     }
+    // A processor reset in most missions, at a tick of the busy first half, down 1 to 20 s (drawn last:
+    // the draws before it name the same missions as before resets were drawn).
+    let mut resets = Vec::new();
+    if rng.chance(60) {
+        let tick = Tick::try_from(rng.range(1, 450)).unwrap_or(1);
+        resets.push(Reset { tick, down: Tick::try_from(rng.range(1, 20)).unwrap_or(1) });
+    }
+    let down: Tick = resets.iter().map(|r| r.down).sum();
     let recoverable = !lowers
         && windows.is_empty()
         && faults.iter().all(|f| matches!(f, Fault::Delay { .. } | Fault::Divert { .. } | Fault::Lose { .. }))
         && targets.iter().all(|t| !(is_hard(t.priority) && t.deadline))
-        && enough(&map, start, battery, ticks, &targets, &faults);
-    let scenario =
-        Scenario { map, start, battery, windows, goals, faults, uplinks: Vec::new(), ticks, ..Scenario::seed() };
+        && enough(&map, start, battery, ticks.saturating_sub(down), &targets, &faults);
+    let scenario = Scenario {
+        map,
+        start,
+        battery,
+        windows,
+        goals,
+        faults,
+        uplinks: Vec::new(),
+        resets,
+        ticks,
+        ..Scenario::seed()
+    };
     Mission { scenario, files, targets, recoverable }
 }
 
 /// Whether the battery and the mission's ticks cover every goal visited in order from the start twice
 /// over (the path steps times the step energy or seconds, plus a picture and a transmission per goal),
-/// plus a map's perimeter per diversion: a simple, generous bound.
+/// plus a map's perimeter per diversion: a simple, generous bound (a reset wastes at most the rest of the
+/// drive it stops, one leg, which the factor two covers; its time down is taken from `ticks`).
 fn enough(map: &Map, start: Cell, battery: i64, ticks: Tick, targets: &[Target], faults: &[Fault]) -> bool {
     let mut reach = Box::new(Reach::default());
     let (mut at, mut steps) = (start, 0);

@@ -26,7 +26,7 @@ pub struct Line {
     /// Telecommand files uplinked, of which rejected on board.
     pub files: usize,
     pub rejected: usize,
-    /// The faults' classes, in the scenario's order.
+    /// The faults' classes, in the scenario's order, then `Reset` for each processor reset.
     pub faults: Vec<String>,
     /// The generator's simple bound says the hard goals can be achieved.
     pub recoverable: bool,
@@ -41,7 +41,10 @@ pub struct Line {
     pub capacity: Vec<String>,
     /// `ProblemError` events: the Planning Reactor could not write or ground a problem (a capacity).
     pub problem_errors: usize,
-    /// Violations of invariants 1 to 7, each `N: what`.
+    /// Restarts from a checkpoint after a reset (`Restored` events).
+    #[serde(default)]
+    pub restored: usize,
+    /// Violations of invariants 1 to 8, each `N: what`.
     pub violations: Vec<String>,
     /// Recoverable, yet a hard goal was not achieved.
     pub hard_missed_recoverable: bool,
