@@ -3,8 +3,9 @@
  * hosted/src/sim.rs on an open 7x7 grid: 10 s and 1 battery unit per grid step, PTU (|dpan|+|dtilt|)/20 s,
  * picture 2 s, communication 5 s) and the rover's external functions, the E4 goals file
  * domains/rover/tc/e4-goals.tc uplinked at tick 0, one-second ticks until telemetry says both goals
- * (G1 f1 at w4-5, hard; G2 f2 at w5-2, soft) are achieved, or MAX_TICKS. Also checks the caller errors
- * of the ABI. Exits 0 only if everything held.
+ * (G1 f1 at w4-5, hard; G2 f2 at w5-2, soft) are achieved, or MAX_TICKS, with an NVM buffer for reset
+ * recovery (a first start: a cold start, then a checkpoint after the ticks). Also checks the caller
+ * errors of the ABI. Exits 0 only if everything held.
  *
  * C99, built with -Wall -Wextra -Werror under AddressSanitizer and UBSan by tests/c/run:
  *   seed_mission DOMAINS_DIR       (DOMAINS_DIR = domains/rover)
@@ -172,6 +173,8 @@ static struct {
     int g1, g2; /* goal ids, once posted */
     int g1_achieved, g2_achieved;
     int tc_accepted, load_errors, lines;
+    int cold_starts, restored; /* reset recovery, told during gotcha_load */
+    char cold_reason[16];
 } seen;
 
 /* The integer after `"key":` in json, or -1. */
@@ -197,6 +200,12 @@ void gotcha_platform_telemetry(uint32_t tick, uint16_t id, const char *json) {
         if (goal == seen.g2 && goal > 0) seen.g2_achieved = 1;
     }
     if (strstr(json, "\"event\":\"TcAccepted\"")) seen.tc_accepted++;
+    if (strstr(json, "\"event\":\"Restored\"")) seen.restored++;
+    if (strstr(json, "\"event\":\"ColdStart\"")) {
+        const char *reason = strstr(json, "\"reason\":\"");
+        seen.cold_starts++;
+        if (reason) sscanf(reason + 10, "%15[^\"]", seen.cold_reason);
+    }
     if (id == GOTCHA_EVENT_LOAD_ERROR) seen.load_errors++;
 }
 
@@ -242,6 +251,15 @@ static struct gotcha_text text_of(const char *text, size_t len) {
 /* The controller: in .bss, never moved, used by this thread only. */
 static struct gotcha_mem mem;
 static struct gotcha_mem never_initialised;
+/* The checkpoint's memory: on board, memory kept across processor resets (here .bss, zero: a first start). */
+static uint8_t nvm[GOTCHA_CHECKPOINT_SIZE];
+
+static int all_zero(const uint8_t *bytes, size_t len) {
+    size_t i;
+    for (i = 0; i < len; i++)
+        if (bytes[i]) return 0;
+    return 1;
+}
 
 int main(int argc, char **argv) {
     const char *dir = argc > 1 ? argv[1] : "domains/rover";
@@ -252,7 +270,8 @@ int main(int argc, char **argv) {
     char *initial = read_file(dir, "initial.pddl", &len[3]);
     char *goals = read_file(dir, "tc/e4-goals.tc", &len[4]);
     struct gotcha_domain domain;
-    struct gotcha_config config;
+    struct gotcha_config config = {
+        .tick_us = TICK_US, .level = 4, .validate = true, .nvm = nvm, .nvm_len = sizeof nvm, .now_tick = 0};
     int tick, d;
     uint16_t id = 0;
 
@@ -260,9 +279,6 @@ int main(int argc, char **argv) {
     domain.timelines = text_of(mapping, len[1]);
     domain.reactor = text_of(model, len[2]);
     domain.initial = text_of(initial, len[3]);
-    config.tick_us = TICK_US;
-    config.level = 4;
-    config.validate = true;
 
     /* The library and the header agree on the memory. */
     CHECK(gotcha_mem_size() == GOTCHA_MEM_SIZE);
@@ -289,6 +305,10 @@ int main(int argc, char **argv) {
         config.level = 4;
     }
     CHECK_RESULT(gotcha_load(&mem, &domain, &config), GOTCHA_RESULT_OK);
+    /* The recovery's line came during the load: nothing to restore on a first start. */
+    printf("reset recovery: %s%s\n", seen.restored ? "restored" : seen.cold_starts ? "cold start, " : "not told",
+           seen.cold_reason);
+    CHECK(seen.cold_starts == 1 && seen.restored == 0 && strcmp(seen.cold_reason, "Empty") == 0);
     CHECK_RESULT(gotcha_load(&mem, &domain, &config), GOTCHA_RESULT_ALREADY_LOADED);
     CHECK_RESULT(gotcha_observe(&mem, "Nowhere", "Idle"), GOTCHA_RESULT_UNKNOWN_TIMELINE);
     CHECK_RESULT(gotcha_observe(&mem, "RobotBase", "At(w0-0"), GOTCHA_RESULT_BAD_VALUE);
@@ -324,6 +344,7 @@ int main(int argc, char **argv) {
     CHECK(seen.g1_achieved && seen.g2_achieved);
     CHECK(rover.nsent == 2);
     CHECK(rover.battery < 100);
+    CHECK(!all_zero(nvm, sizeof nvm)); /* checkpoints were written */
 
     free(pddl);
     free(mapping);

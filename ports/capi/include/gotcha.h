@@ -5,7 +5,8 @@
  * Call sequence:
  *   static struct gotcha_mem mem;                      (GOTCHA_MEM_SIZE bytes, GOTCHA_MEM_ALIGN aligned)
  *   gotcha_init(&mem, sizeof mem);
- *   gotcha_load(&mem, &domain_texts, &config);         (the texts must outlive the controller)
+ *   gotcha_load(&mem, &domain_texts, &config);         (the texts must outlive the controller; config.nvm:
+ *                                                       GOTCHA_CHECKPOINT_SIZE bytes kept across resets)
  *   gotcha_observe(&mem, "RobotBase", "At(w0-0)");     (each executive timeline's state, then each change)
  *   every tick: gotcha_uplink(...) / gotcha_post_goal(...) as they come, then gotcha_tick(&mem, budget);
  *
@@ -31,6 +32,9 @@
 #include <stdint.h>
 #include "gotcha_layout.h"
 #define GOTCHA_ALIGNED(n) __attribute__((aligned(n)))
+
+// Bytes of `gotcha_config.nvm` that hold every checkpoint: two slots of the core's `MAX_CHECKPOINT`.
+#define GOTCHA_CHECKPOINT_SIZE 16384
 
 // `u64` words of [`gotcha_mem`].
 #define GOTCHA_MEM_WORDS (GOTCHA_MEM_SIZE / 8)
@@ -124,7 +128,8 @@ enum gotcha_result
   GOTCHA_RESULT_BAD_VALUE = 311,
   // 3xx. No such timeline (for `gotcha_observe`: no executive timeline of that name).
   GOTCHA_RESULT_UNKNOWN_TIMELINE = 312,
-  // 3xx. A configuration field out of range (tick length <= 0, level not 1..4).
+  // 3xx. A configuration field out of range (tick length <= 0, level not 1..4, `nvm` null with an
+  // `nvm_len`).
   GOTCHA_RESULT_BAD_CONFIG = 313,
   // 3xx. A provided function was called from a required one (or from another thread).
   GOTCHA_RESULT_REENTERED = 314,
@@ -176,6 +181,24 @@ struct gotcha_config {
   uint32_t level;
   // Whether every plan is checked by the independent validator before it runs (recommended).
   bool validate;
+  // Memory that survives a processor reset, for reset recovery: MRAM, a non-volatile or no-init RAM
+  // region, or RAM the platform copies to non-volatile memory and back. It holds two checkpoint
+  // slots of `nvm_len / 2` bytes; `GOTCHA_CHECKPOINT_SIZE` bytes hold every checkpoint (in smaller
+  // slots a checkpoint that does not fit is not written: telemetry `CheckpointFailed`, `TooLarge`).
+  // `gotcha_load` restores its newest checkpoint (telemetry `Restored`) or starts from the initial
+  // state (`ColdStart` and why), and a checkpoint is written there after every tick that logged
+  // anything. Apart from the controller's buffer, it MUST NOT be moved, freed or written by the
+  // caller while the controller is loaded; zeroing it before `gotcha_load` forgets the checkpoint.
+  // `nvm_len` 0 (`nvm` may then be NULL): nothing is kept or restored, and no recovery telemetry is
+  // sent.
+  uint8_t *nvm;
+  // Bytes at `nvm`: `GOTCHA_CHECKPOINT_SIZE`, or 0 for none (with NULL `nvm`, anything else is
+  // `BAD_CONFIG`).
+  size_t nvm_len;
+  // The tick the platform's clock is at when loading: 0 on the first start; after a reset, the tick
+  // the mission's clock has reached. A restored controller resumes there (or right after the tick of
+  // its checkpoint, if that is later). Unused without `nvm`.
+  uint32_t now_tick;
 };
 
 #ifdef __cplusplus
@@ -209,6 +232,15 @@ gotcha_result gotcha_init(void *mem, size_t len);
 // texts are borrowed, not copied. A failed load emits a `LoadError` telemetry line and may be tried
 // again.
 //
+// With `config->nvm`, the controller then restores the newest checkpoint there that these texts wrote
+// (their world, goals, autonomy level, last telecommand sequence number and waiting commands) and
+// resumes at `config->now_tick`, or starts from the initial state: one telemetry line, sent before this
+// returns, says which (`Restored`, or `ColdStart` with the reason: `Empty`, `Corrupt`, `OtherTexts`,
+// ...). The result is `OK` either way. After a processor reset: `gotcha_init` the controller's buffer,
+// then `gotcha_load` the same texts with the same NVM buffer, then report every executive timeline's
+// state with `gotcha_observe` (a drive the reset stopped ended part of the way): the Planning Reactor
+// plans again from there.
+//
 // # Errors
 // `NULL_POINTER`, `NOT_INITIALISED`, `ALREADY_LOADED`, `BAD_CONFIG`, `BAD_TEXT` (not UTF-8),
 // `BAD_DOMAIN`, `BAD_INITIAL_STATE`, `BAD_TIMELINES`, `BAD_MODEL`, `DOMAIN_TOO_LARGE`,
@@ -216,7 +248,9 @@ gotcha_result gotcha_init(void *mem, size_t len);
 //
 // # Safety
 // `ctl` is null or a buffer given to `gotcha_init`; `domain` and `config` are null or valid; each text
-// is `len` readable bytes that stay alive and unchanged as long as the controller is used.
+// is `len` readable bytes that stay alive and unchanged as long as the controller is used; `config->nvm`
+// is null or `config->nvm_len` writable bytes outside the controller's buffer, which stay there and
+// which nothing else writes as long as the controller is used.
 gotcha_result gotcha_load(struct gotcha_mem *ctl,
                           const struct gotcha_domain *domain,
                           const struct gotcha_config *config);

@@ -2,16 +2,17 @@
 //!
 //! [`Controller`] holds everything the agent needs: the parsed domain, mapping and model (which borrow
 //! the caller's texts), the Planning Reactor's memory and validator, the executives and their devices,
-//! the Commanding reactor and its mailbox, and the agent, whose reactors borrow the rest; the core's
-//! builder (`gotcha_core::agent::controller`) assembles them in place, as on the host and the images. It never
-//! moves: the caller promises (`gotcha.h`) that the buffer stays where it is, unfreed, and that the
-//! texts outlive it, which is what makes the `'static` borrows below sound.
+//! the Commanding reactor and its mailbox, the checkpoint's memory over the caller's NVM buffer, and
+//! the agent, whose reactors borrow the rest; the core's builder (`gotcha_core::agent::controller`)
+//! assembles them in place, as on the host and the images. It never moves: the caller promises
+//! (`gotcha.h`) that the buffer stays where it is, unfreed, and that the texts and the NVM buffer
+//! outlive it, which is what makes the `'static` borrows below sound.
 //!
-//! Aliasing discipline. Once loaded, the agent holds the only `&mut` to the reactors, the reactors the
-//! only `&mut` to what they own; nothing else ever makes a reference to those fields (nor to the
-//! whole controller). The fields the C calls reach from outside (`board`, `mailbox`) are `RefCell`s
-//! shared by reference with the devices and the Commanding reactor; the header words (`magic`, `state`,
-//! `busy`) are read and written through the raw pointer only.
+//! Aliasing discipline. Once loaded, the agent holds the only `&mut` to the reactors and to the NVM
+//! memory, the reactors the only `&mut` to what they own; nothing else ever makes a reference to those
+//! fields (nor to the whole controller). The fields the C calls reach from outside (`board`, `mailbox`)
+//! are `RefCell`s shared by reference with the devices and the Commanding reactor; the header words
+//! (`magic`, `state`, `busy`) are read and written through the raw pointer only.
 
 use crate::platform::{Board, CDevice, CFunctions, MAX_EXECUTIVES};
 use core::cell::RefCell;
@@ -21,8 +22,9 @@ use core::ptr::{addr_of, addr_of_mut};
 use gotcha_core::agent::commanding::Mailbox;
 use gotcha_core::agent::controller::{self, LoadError, Parsed, Reactors, Texts};
 use gotcha_core::agent::planning::{Config, PlanningMemory, PlanningReactor};
-use gotcha_core::agent::{Agent, AgentError};
+use gotcha_core::agent::{Agent, AgentError, Tick};
 use gotcha_core::plan::validate::Validator;
+use gotcha_core::port::NvmMemory;
 use gotcha_core::tc::Level;
 use gotcha_core::time::Duration;
 use heapless::Vec;
@@ -61,6 +63,8 @@ pub struct Controller {
     planning: MaybeUninit<PlanningReactor<'static>>,
     /// The executives and the Commanding reactor.
     reactors: MaybeUninit<Reactors<'static>>,
+    /// The checkpoint's memory over the caller's NVM buffer, when one was given.
+    nvm: MaybeUninit<NvmMemory<'static>>,
     agent: MaybeUninit<Agent<'static>>,
 }
 
@@ -109,6 +113,10 @@ pub struct Setup {
     pub tick: Duration,
     pub level: Level,
     pub validate: bool,
+    /// The caller's memory that survives a processor reset (two checkpoint slots), if any.
+    pub nvm: Option<&'static mut [u8]>,
+    /// The tick the platform's clock is at: where a restored agent resumes.
+    pub now: Tick,
 }
 
 /// Zeroes `len` bytes at `mem` and makes them an initialised, not yet loaded controller.
@@ -224,11 +232,12 @@ impl Handle {
 
     /// Parses the texts and builds the agent in place with the core's builder: the Planning Reactor, one
     /// executive per executive timeline of the domain (`controller::executive_timelines`, over
-    /// [`CDevice`]s), the Commanding reactor.
+    /// [`CDevice`]s), the Commanding reactor; then, with an NVM buffer, restores the newest checkpoint
+    /// or cold-starts (`Agent::recover`, which logs `Restored` or `ColdStart`).
     ///
     /// # Errors
     /// [`LoadError`]; the controller stays initialised and another load may be tried.
-    pub fn load(&mut self, texts: &Texts<'static>, setup: &Setup) -> Result<(), LoadError> {
+    pub fn load(&mut self, texts: &Texts<'static>, setup: Setup) -> Result<(), LoadError> {
         if self.state() != State::Initialised {
             return Err(LoadError::Agent(AgentError::InitFailed { reactor: 0 }));
         }
@@ -237,10 +246,11 @@ impl Handle {
         // controller in memory that, by the caller's promise (gotcha.h), never moves and is not freed
         // while in use, holding texts that outlive it: so its fields may be borrowed for `'static`.
         // Each field below is borrowed once here, mutably only by the one that owns it from then on
-        // (the agent its reactors, a reactor its parts), and nothing else makes a reference to it
-        // (see the module's aliasing discipline). A field is written before it is borrowed; a failed
-        // load returns with the state still `Initialised`, so no borrow made here outlives it: the
-        // next load writes every field again (none needs dropping: no heap, no resources).
+        // (the agent its reactors and the NVM memory, a reactor its parts), and nothing else makes a
+        // reference to it (see the module's aliasing discipline). A field is written before it is
+        // borrowed; a failed load returns with the state still `Initialised`, so no borrow made here
+        // outlives it: the next load writes every field again (none needs dropping: no heap, no
+        // resources).
         unsafe {
             let parsed: &'static mut Parsed<'static> = &mut *addr_of_mut!((*p).parsed);
             let functions: &'static mut CFunctions = &mut *addr_of_mut!((*p).functions);
@@ -267,6 +277,10 @@ impl Handle {
             }
             let agent = (*addr_of_mut!((*p).agent)).write(Agent::new(setup.tick));
             reactors.attach(planning, agent)?;
+            if let Some(bytes) = setup.nvm {
+                let nvm = (*addr_of_mut!((*p).nvm)).write(NvmMemory::new(bytes));
+                agent.recover(nvm, texts.fingerprint(), setup.now);
+            }
             addr_of_mut!((*p).state).write(State::Loaded);
         }
         Ok(())

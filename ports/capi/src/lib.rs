@@ -12,6 +12,16 @@
 //! - **The domain texts are the caller's.** `gotcha_load` parses the PDDL domain, the timeline mapping,
 //!   the Planning Reactor's model and the initial state in place, without copying: the texts MUST
 //!   stay alive and unchanged as long as the controller is used (for flight software, `const` data).
+//! - **Reset recovery.** `config->nvm` is caller-owned memory that survives a processor reset: the two
+//!   slots of the core's checkpoint (`gotcha_core::agent::checkpoint`), written after every tick that
+//!   logged anything. After a reset the caller `gotcha_init`s the controller's buffer again and loads the
+//!   same texts with the same NVM buffer: `gotcha_load` restores the newest checkpoint (telemetry
+//!   `Restored`) or starts from the initial state (`ColdStart` and why). That line, sent during
+//!   `gotcha_load`, is the only answer (the result is `OK` either way, and there is no query function):
+//!   ground needs it anyway, and the integrator goes on the same way (reports every executive
+//!   timeline's state). Without NVM (`nvm_len` 0) nothing is kept and nothing of it is told: recovering
+//!   from an empty memory would log a `ColdStart` at every load and a `CheckpointFailed` after every
+//!   tick, alarms for a memory the platform chose not to have.
 //! - **Provided functions** (`gotcha_init`, `gotcha_load`, `gotcha_uplink`, `gotcha_observe`,
 //!   `gotcha_post_goal`, `gotcha_tick`) each null-check, convert, call the core and map the result to a
 //!   [`gotcha_result`]. They are not thread-safe: one controller, one thread (a TASTE function).
@@ -31,9 +41,10 @@
 //!   at least. After an accepted command the timeline holds the activity until the next report, and
 //!   the activity is always shown to the executive once, even if its end is reported before the next
 //!   tick (the port contract of `gotcha_core::port::Device::state`).
-//! - **Telemetry.** After each tick every transaction-log entry of the tick goes to
+//! - **Telemetry.** After each tick (and each load with NVM) every new transaction-log entry goes to
 //!   `gotcha_platform_telemetry` as one JSON line with its event id; a telecommand file's verdict
-//!   (`TcAccepted`, `TcRejected`) and a goal's fate (`GoalFeedback`) come that way.
+//!   (`TcAccepted`, `TcRejected`), a goal's fate (`GoalFeedback`) and the checkpoint's (`Restored`,
+//!   `ColdStart`, `CheckpointFailed`) come that way.
 //!
 //! # Result codes
 //! In bands: `0` ok; `1xx` what planning and execution came to during a tick (not a failure of the
@@ -50,8 +61,8 @@ pub mod text;
 use controller::{Access, Handle, Setup, State};
 use core::ffi::{c_char, c_void};
 use gotcha_core::agent::controller::{LoadError, Texts};
-use gotcha_core::agent::{AgentError, Event, Goal};
-use gotcha_core::limits::{Limit, MAX_TC_FILE};
+use gotcha_core::agent::{Agent, AgentError, Event, Goal};
+use gotcha_core::limits::{Limit, MAX_CHECKPOINT, MAX_TC_FILE};
 use gotcha_core::pddl::ErrorKind;
 use gotcha_core::tc::Level;
 use gotcha_core::time::{Duration, Time};
@@ -136,7 +147,8 @@ pub enum gotcha_result {
     BadValue = 311,
     /// 3xx. No such timeline (for `gotcha_observe`: no executive timeline of that name).
     UnknownTimeline = 312,
-    /// 3xx. A configuration field out of range (tick length <= 0, level not 1..4).
+    /// 3xx. A configuration field out of range (tick length <= 0, level not 1..4, `nvm` null with an
+    /// `nvm_len`).
     BadConfig = 313,
     /// 3xx. A provided function was called from a required one (or from another thread).
     Reentered = 314,
@@ -314,7 +326,29 @@ pub struct gotcha_config {
     pub level: u32,
     /// Whether every plan is checked by the independent validator before it runs (recommended).
     pub validate: bool,
+    /// Memory that survives a processor reset, for reset recovery: MRAM, a non-volatile or no-init RAM
+    /// region, or RAM the platform copies to non-volatile memory and back. It holds two checkpoint
+    /// slots of `nvm_len / 2` bytes; `GOTCHA_CHECKPOINT_SIZE` bytes hold every checkpoint (in smaller
+    /// slots a checkpoint that does not fit is not written: telemetry `CheckpointFailed`, `TooLarge`).
+    /// `gotcha_load` restores its newest checkpoint (telemetry `Restored`) or starts from the initial
+    /// state (`ColdStart` and why), and a checkpoint is written there after every tick that logged
+    /// anything. Apart from the controller's buffer, it MUST NOT be moved, freed or written by the
+    /// caller while the controller is loaded; zeroing it before `gotcha_load` forgets the checkpoint.
+    /// `nvm_len` 0 (`nvm` may then be NULL): nothing is kept or restored, and no recovery telemetry is
+    /// sent.
+    pub nvm: *mut u8,
+    /// Bytes at `nvm`: `GOTCHA_CHECKPOINT_SIZE`, or 0 for none (with NULL `nvm`, anything else is
+    /// `BAD_CONFIG`).
+    pub nvm_len: usize,
+    /// The tick the platform's clock is at when loading: 0 on the first start; after a reset, the tick
+    /// the mission's clock has reached. A restored controller resumes there (or right after the tick of
+    /// its checkpoint, if that is later). Unused without `nvm`.
+    pub now_tick: u32,
 }
+
+/// Bytes of `gotcha_config.nvm` that hold every checkpoint: two slots of the core's `MAX_CHECKPOINT`.
+pub const GOTCHA_CHECKPOINT_SIZE: usize = 16384;
+const _: () = assert!(GOTCHA_CHECKPOINT_SIZE == 2 * MAX_CHECKPOINT);
 
 fn result(r: Result<(), gotcha_result>) -> gotcha_result {
     r.err().unwrap_or(gotcha_result::Ok)
@@ -360,6 +394,15 @@ pub unsafe extern "C" fn gotcha_init(mem: *mut c_void, len: usize) -> gotcha_res
 /// texts are borrowed, not copied. A failed load emits a `LoadError` telemetry line and may be tried
 /// again.
 ///
+/// With `config->nvm`, the controller then restores the newest checkpoint there that these texts wrote
+/// (their world, goals, autonomy level, last telecommand sequence number and waiting commands) and
+/// resumes at `config->now_tick`, or starts from the initial state: one telemetry line, sent before this
+/// returns, says which (`Restored`, or `ColdStart` with the reason: `Empty`, `Corrupt`, `OtherTexts`,
+/// ...). The result is `OK` either way. After a processor reset: `gotcha_init` the controller's buffer,
+/// then `gotcha_load` the same texts with the same NVM buffer, then report every executive timeline's
+/// state with `gotcha_observe` (a drive the reset stopped ended part of the way): the Planning Reactor
+/// plans again from there.
+///
 /// # Errors
 /// `NULL_POINTER`, `NOT_INITIALISED`, `ALREADY_LOADED`, `BAD_CONFIG`, `BAD_TEXT` (not UTF-8),
 /// `BAD_DOMAIN`, `BAD_INITIAL_STATE`, `BAD_TIMELINES`, `BAD_MODEL`, `DOMAIN_TOO_LARGE`,
@@ -367,7 +410,9 @@ pub unsafe extern "C" fn gotcha_init(mem: *mut c_void, len: usize) -> gotcha_res
 ///
 /// # Safety
 /// `ctl` is null or a buffer given to `gotcha_init`; `domain` and `config` are null or valid; each text
-/// is `len` readable bytes that stay alive and unchanged as long as the controller is used.
+/// is `len` readable bytes that stay alive and unchanged as long as the controller is used; `config->nvm`
+/// is null or `config->nvm_len` writable bytes outside the controller's buffer, which stay there and
+/// which nothing else writes as long as the controller is used.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn gotcha_load(
     ctl: *mut gotcha_mem,
@@ -398,6 +443,13 @@ unsafe fn load(
     if c.tick_us <= 0 {
         return Err(gotcha_result::BadConfig);
     }
+    let nvm = match (c.nvm.is_null(), c.nvm_len) {
+        (_, 0) => None,
+        (true, _) => return Err(gotcha_result::BadConfig),
+        // SAFETY: `nvm_len` writable bytes that stay where they are and that nothing else writes while
+        // the controller is loaded (the caller's promise), hence `'static` and the controller's alone.
+        (false, len) => Some(unsafe { core::slice::from_raw_parts_mut(c.nvm, len) }),
+    };
     // SAFETY: each text is `len` readable bytes alive and unchanged while the controller is used
     // (the caller's promise), hence `'static` for the controller.
     let texts = unsafe {
@@ -408,8 +460,8 @@ unsafe fn load(
             initial: text::bytes_str(d.initial.ptr, d.initial.len)?,
         }
     };
-    let setup = Setup { tick: Duration(c.tick_us), level, validate: c.validate };
-    h.load(&texts, &setup).map_err(|e| {
+    let setup = Setup { tick: Duration(c.tick_us), level, validate: c.validate, nvm, now: c.now_tick };
+    h.load(&texts, setup).map_err(|e| {
         load_error(&texts, &e);
         match e {
             LoadError::Domain(p) | LoadError::Initial(p) if matches!(p.kind, ErrorKind::Capacity(_)) => {
@@ -428,7 +480,10 @@ unsafe fn load(
             LoadError::Agent(AgentError::LimitReached(_)) => gotcha_result::DomainTooLarge,
             LoadError::Agent(_) => gotcha_result::AgentInit,
         }
-    })
+    })?;
+    // The recovery's `Restored` or `ColdStart`, now rather than with the first tick's lines.
+    emit(h.agent().ok_or(gotcha_result::Internal)?);
+    Ok(())
 }
 
 /// Says why a load failed, as a `LoadError` telemetry line.
@@ -637,6 +692,12 @@ pub unsafe extern "C" fn gotcha_tick(ctl: *mut gotcha_mem, budget: u32) -> gotch
     };
     let Some(agent) = h.agent() else { return gotcha_result::Internal };
     let report = agent.tick(budget);
+    debug_assert!(report.steps <= budget);
+    emit(agent)
+}
+
+/// Sends every entry of the agent's log to `gotcha_platform_telemetry`; the most severe outcome among them.
+fn emit(agent: &mut Agent<'static>) -> gotcha_result {
     let mut worst = gotcha_result::Ok;
     while let Some(entry) = agent.log.pop() {
         let code = outcome(&entry.event);
@@ -647,7 +708,6 @@ pub unsafe extern "C" fn gotcha_tick(ctl: *mut gotcha_mem, budget: u32) -> gotch
         // SAFETY: a NUL-terminated buffer of this frame; the integrator's function follows its contract.
         unsafe { gotcha_platform_telemetry(entry.tick, id, line.as_ptr()) };
     }
-    debug_assert!(report.steps <= budget);
     worst
 }
 

@@ -1,6 +1,6 @@
 //! The C ABI driven as C drives it, with the required functions defined here (per test thread) over the
 //! core's simulated rover (`gotcha_core::sim`, an open 7x7 grid): the seed mission, the caller errors,
-//! re-entry, load errors.
+//! re-entry, load errors, reset recovery.
 
 extern crate std;
 use super::*;
@@ -134,16 +134,28 @@ fn rover() -> gotcha_domain {
     gotcha_domain { pddl: text(DOMAIN), timelines: text(MAPPING), reactor: text(MODEL), initial: text(INITIAL) }
 }
 
-const CONFIG: gotcha_config = gotcha_config { tick_us: 1_000_000, level: 4, validate: true };
+const CONFIG: gotcha_config =
+    gotcha_config { tick_us: 1_000_000, level: 4, validate: true, nvm: core::ptr::null_mut(), nvm_len: 0, now_tick: 0 };
 
 fn loaded() -> Mem {
     let m = Mem::new();
-    // SAFETY: a buffer of the right size and alignment; the texts are `'static`.
+    load_into(&m, &CONFIG);
+    m
+}
+
+/// Initialises `m` (again, as after a processor reset) and loads the rover with `config`.
+fn load_into(m: &Mem, config: &gotcha_config) {
+    // SAFETY: a buffer of the right size and alignment; the texts are `'static`; the NVM buffer, if
+    // any, outlives the controller.
     unsafe {
         assert_eq!(gotcha_init(m.0.cast(), GOTCHA_MEM_SIZE), gotcha_result::Ok);
-        assert_eq!(gotcha_load(m.0, &rover(), &CONFIG), gotcha_result::Ok);
+        assert_eq!(gotcha_load(m.0, &rover(), config), gotcha_result::Ok);
     }
-    m
+}
+
+/// [`CONFIG`] with `nvm` as the NVM buffer, loaded at tick `now`.
+fn with_nvm(nvm: &mut [u8], now: i64) -> gotcha_config {
+    gotcha_config { nvm: nvm.as_mut_ptr(), nvm_len: nvm.len(), now_tick: u32::try_from(now).unwrap(), ..CONFIG }
 }
 
 /// Reports what every executive timeline's device is doing at `now_us` (its state, `Power` aside: the
@@ -223,6 +235,8 @@ fn the_buffer_is_checked_before_anything_is_written() {
         let bad = gotcha_config { tick_us: 0, ..CONFIG };
         assert_eq!(gotcha_load(m.0, &rover(), &bad), gotcha_result::BadConfig);
         let bad = gotcha_config { level: 5, ..CONFIG };
+        assert_eq!(gotcha_load(m.0, &rover(), &bad), gotcha_result::BadConfig);
+        let bad = gotcha_config { nvm_len: GOTCHA_CHECKPOINT_SIZE, ..CONFIG };
         assert_eq!(gotcha_load(m.0, &rover(), &bad), gotcha_result::BadConfig);
         assert_eq!(gotcha_load(m.0, &rover(), &CONFIG), gotcha_result::Ok);
         assert_eq!(gotcha_load(m.0, &rover(), &CONFIG), gotcha_result::AlreadyLoaded);
@@ -316,11 +330,8 @@ fn a_required_function_that_calls_back_in_is_refused() {
     assert_eq!(r, Some(gotcha_result::Reentered));
 }
 
-/// The seed mission through the C ABI: the E4 goals file uplinked at tick 0, one-second ticks, the
-/// functional layer reporting each activity's end; both goals achieved, as on the host.
-#[test]
-fn the_seed_mission_achieves_both_goals_through_the_c_abi() {
-    let m = loaded();
+/// Reports where everything is at the start of the seed mission and uplinks its E4 goals file.
+fn start_seed_mission(m: &Mem) {
     // SAFETY: a loaded controller; NUL-terminated literals.
     unsafe {
         for (t, v) in
@@ -329,24 +340,57 @@ fn the_seed_mission_achieves_both_goals_through_the_c_abi() {
             let t = std::ffi::CString::new(t).unwrap();
             assert_eq!(gotcha_observe(m.0, t.as_ptr(), v.as_ptr()), gotcha_result::Ok);
         }
-        let file = E4_GOALS.as_bytes();
-        assert_eq!(gotcha_uplink(m.0, file.as_ptr(), file.len()), gotcha_result::Ok);
     }
-    let achieved = |id: &str| !telemetry_with(&std::format!(r#""goal":{id},"feedback":"Achieved""#)).is_empty();
-    let mut ticks = 0;
-    while ticks < 300 && !(achieved("1") && achieved("2")) {
+    assert_eq!(uplink(m, E4_GOALS), gotcha_result::Ok);
+}
+
+fn uplink(m: &Mem, file: &str) -> gotcha_result {
+    // SAFETY: a loaded controller; `len` readable bytes.
+    unsafe { gotcha_uplink(m.0, file.as_ptr(), file.len()) }
+}
+
+/// Whether telemetry from its line `since` on has told goal `id` achieved.
+fn achieved(since: usize, id: u16) -> bool {
+    let feedback = std::format!(r#""goal":{id},"feedback":"Achieved""#);
+    all_telemetry().iter().skip(since).any(|l| l.contains(&feedback))
+}
+
+/// Ticks from tick `from` (the agent's clock) until `done` or tick `until`, the functional layer
+/// reporting each activity's end after each tick; the tick reached.
+fn run(m: &Mem, from: i64, until: i64, done: impl Fn() -> bool) -> i64 {
+    let mut tick = from;
+    while tick < until && !done() {
         // SAFETY: a loaded controller.
         let r = unsafe { gotcha_tick(m.0, 16) };
-        assert!(matches!(r, gotcha_result::Ok | gotcha_result::LatencyExceeded), "tick {ticks}: {r:?}");
-        ticks += 1;
-        report(&m, ticks * 1_000_000);
+        assert!(matches!(r, gotcha_result::Ok | gotcha_result::LatencyExceeded), "tick {tick}: {r:?}");
+        tick += 1;
+        report(m, tick * 1_000_000);
     }
+    tick
+}
+
+/// The goals posted to the Mission timeline (ground's; the Planning Reactor's dispatches aside).
+fn mission_goals() -> Vec<String> {
+    telemetry_with(r#""event":"GoalPosted""#).into_iter().filter(|l| l.contains(r#""timeline":"Mission""#)).collect()
+}
+
+fn all_telemetry() -> Vec<String> {
+    LAYER.with(|l| l.borrow().telemetry.iter().map(|t| t.2.clone()).collect())
+}
+
+/// The seed mission through the C ABI: the E4 goals file uplinked at tick 0, one-second ticks, the
+/// functional layer reporting each activity's end; both goals achieved, as on the host.
+#[test]
+fn the_seed_mission_achieves_both_goals_through_the_c_abi() {
+    let m = loaded();
+    start_seed_mission(&m);
+    let ticks = run(&m, 0, 300, || achieved(0, 1) && achieved(0, 2));
     let posted = telemetry_with("GoalPosted");
     assert!(
         posted[0].contains(r#""goal":1,"timeline":"Mission","value":"Communicating(f1, w4-5, h35-45)""#),
         "{posted:?}"
     );
-    assert!(achieved("1") && achieved("2"), "after {ticks} ticks: {:?}", LAYER.with(|l| l.borrow().telemetry.clone()));
+    assert!(achieved(0, 1) && achieved(0, 2), "after {ticks} ticks: {:?}", all_telemetry());
     let (at, battery, commands) = LAYER.with(|l| {
         let l = l.borrow();
         let sim = l.sim.borrow();
@@ -356,4 +400,119 @@ fn the_seed_mission_achieves_both_goals_through_the_c_abi() {
     assert!(commands.contains(&("Communication".to_string(), "Communicating(f2)".to_string())), "{commands:?}");
     assert!(at == (4, 5) || at == (5, 2), "{at:?}");
     assert!(battery < 100);
+}
+
+/// Stops the rover as a processor reset at tick `tick` does; where its base then is.
+fn reset_rover(tick: i64) -> (i64, i64) {
+    LAYER.with(|l| {
+        let l = l.borrow();
+        let mut sim = l.sim.borrow_mut();
+        sim.reset(Time(tick * 1_000_000));
+        sim.at
+    })
+}
+
+/// Runs the seed mission with `config` into its first drive (to w5-2, 70 s), then resets the rover
+/// there; the tick reached.
+fn seed_mission_until_reset(m: &Mem, config: &gotcha_config) -> i64 {
+    load_into(m, config);
+    start_seed_mission(m);
+    let reached = run(m, 0, 30, || false);
+    let at = reset_rover(reached);
+    assert!(![(0, 0), (5, 2), (4, 5)].contains(&at), "the reset stops the first drive part of the way: {at:?}");
+    reached
+}
+
+/// A processor reset in the middle of the first drive: the controller's buffer initialised and loaded
+/// again with the same NVM buffer, at the tick the clock reached, restores the checkpoint (the goals,
+/// the world, the last sequence number), plans again from where the drive stopped and achieves both
+/// goals; the E4 file uplinked again is a replay.
+#[test]
+fn a_controller_reset_in_the_middle_of_a_drive_restores_its_checkpoint_and_achieves_both_goals() {
+    let (m, mut nvm) = (Mem::new(), std::vec![0u8; GOTCHA_CHECKPOINT_SIZE]);
+    let reached = seed_mission_until_reset(&m, &with_nvm(&mut nvm, 0));
+    assert_eq!(telemetry_with("ColdStart"), [r#"{"tick":0,"id":20,"event":"ColdStart","reason":"Empty"}"#]);
+    let before = all_telemetry().len();
+    let now = reached + 3;
+    load_into(&m, &with_nvm(&mut nvm, now));
+    let restored = telemetry_with(r#""event":"Restored""#);
+    assert_eq!(restored.len(), 1, "{restored:?}");
+    assert!(restored[0].starts_with(&std::format!(r#"{{"tick":{now},"id":19,"#)), "{restored:?}");
+    let saved: i64 = restored[0].split(r#""saved":"#).nth(1).unwrap().trim_end_matches('}').parse().unwrap();
+    assert!(saved < reached, "{restored:?}");
+    report(&m, now * 1_000_000);
+
+    // The sequence number was kept: the same file again is a replay.
+    assert_eq!(uplink(&m, E4_GOALS), gotcha_result::Ok);
+    // SAFETY: a loaded controller.
+    assert_eq!(unsafe { gotcha_tick(m.0, 16) }, gotcha_result::TcRejected);
+    report(&m, (now + 1) * 1_000_000);
+    let rejected = telemetry_with("TcRejected");
+    assert!(rejected.len() == 1 && rejected[0].contains(r#""reason":"Replayed""#), "{rejected:?}");
+
+    let ticks = run(&m, now + 1, 400, || achieved(before, 1) && achieved(before, 2));
+    assert!(achieved(before, 1) && achieved(before, 2), "after {ticks} ticks: {:?}", all_telemetry());
+    // The goals came from the restored goal book, not posted again.
+    assert_eq!(mission_goals().len(), 2);
+    assert!(telemetry_with("CheckpointFailed").is_empty());
+}
+
+/// Without NVM nothing is kept and nothing of recovery is told: after a reset the controller starts
+/// from its initial state at tick 0, and the same E4 file is accepted again and its goals posted anew.
+#[test]
+fn without_nvm_a_reset_starts_over_and_no_recovery_is_told() {
+    let m = Mem::new();
+    seed_mission_until_reset(&m, &CONFIG);
+    load_into(&m, &CONFIG);
+    report(&m, 0);
+    assert_eq!(uplink(&m, E4_GOALS), gotcha_result::Ok);
+    run(&m, 0, 1, || false);
+    assert_eq!(telemetry_with("TcAccepted").len(), 2);
+    let posted = mission_goals();
+    assert_eq!(posted.len(), 4, "{posted:?}");
+    assert!(posted[2].starts_with(r#"{"tick":0,"id":1,"event":"GoalPosted","goal":1,"#), "{posted:?}");
+    for event in ["Restored", "ColdStart", "CheckpointFailed"] {
+        assert!(telemetry_with(event).is_empty(), "{event}");
+    }
+}
+
+/// An NVM buffer whose two checkpoints were both damaged (a payload byte flipped in each slot) restores
+/// nothing: `ColdStart` with reason `Corrupt`, and the mission runs again from the initial state.
+#[test]
+fn a_corrupted_nvm_buffer_is_a_cold_start_and_the_mission_runs_from_the_initial_state() {
+    let (m, mut nvm) = (Mem::new(), std::vec![0u8; GOTCHA_CHECKPOINT_SIZE]);
+    let reached = seed_mission_until_reset(&m, &with_nvm(&mut nvm, 0));
+    let half = nvm.len() / 2;
+    for slot in [0, half] {
+        assert_eq!(&nvm[slot..slot + 4], b"GCKP", "both slots hold a checkpoint");
+        nvm[slot + 24] ^= 0x10;
+    }
+    let (now, before) = (reached + 3, all_telemetry().len());
+    load_into(&m, &with_nvm(&mut nvm, now));
+    let cold = telemetry_with("ColdStart");
+    assert_eq!(cold.len(), 2, "{cold:?}");
+    assert_eq!(cold[1], std::format!(r#"{{"tick":{now},"id":20,"event":"ColdStart","reason":"Corrupt"}}"#));
+    assert!(telemetry_with("Restored").is_empty());
+    report(&m, now * 1_000_000);
+    // Nothing was kept: the file is new to this controller, its goals posted anew (ids from 1 again),
+    // and achieved.
+    assert_eq!(uplink(&m, E4_GOALS), gotcha_result::Ok);
+    let ticks = run(&m, now, 400, || achieved(before, 1) && achieved(before, 2));
+    assert_eq!(telemetry_with("TcAccepted").len(), 2);
+    let posted = mission_goals();
+    assert!(posted.len() == 4 && posted[2].contains(r#""goal":1,"#), "{posted:?}");
+    assert!(achieved(before, 1) && achieved(before, 2), "after {ticks} ticks: {:?}", all_telemetry());
+}
+
+/// Slots smaller than a checkpoint: each checkpoint not written is told, and the controller runs on.
+#[test]
+fn nvm_slots_too_small_are_told_and_the_controller_runs_on() {
+    let (m, mut nvm) = (Mem::new(), std::vec![0u8; 2 * 64]);
+    load_into(&m, &with_nvm(&mut nvm, 0));
+    start_seed_mission(&m);
+    run(&m, 0, 2, || false);
+    let failed = telemetry_with("CheckpointFailed");
+    assert!(!failed.is_empty(), "{:?}", all_telemetry());
+    assert!(failed.iter().all(|l| l.ends_with(r#""event":"CheckpointFailed","reason":"TooLarge","slot":64}"#)));
+    assert_eq!(mission_goals().len(), 2);
 }

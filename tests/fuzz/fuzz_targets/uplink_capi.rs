@@ -94,7 +94,14 @@ fuzz_target!(|data: &[u8]| {
     SIM.with(|s| *s.borrow_mut() = rover());
     let domain =
         gotcha_domain { pddl: text(DOMAIN), timelines: text(MAPPING), reactor: text(MODEL), initial: text(INITIAL) };
-    let config = gotcha_config { tick_us: 1_000_000, level: u32::from(control & 3) + 1, validate: true };
+    let config = gotcha_config {
+        tick_us: 1_000_000,
+        level: u32::from(control & 3) + 1,
+        validate: true,
+        nvm: core::ptr::null_mut(),
+        nvm_len: 0,
+        now_tick: 0,
+    };
     // SAFETY: a zeroed buffer of the controller's size and alignment; `'static` texts; `file` readable.
     unsafe {
         let m: *mut gotcha_mem = alloc_zeroed(layout()).cast();
