@@ -197,7 +197,8 @@ struct gotcha_config {
   size_t nvm_len;
   // The tick the platform's clock is at when loading: 0 on the first start; after a reset, the tick
   // the mission's clock has reached. A restored controller resumes there (or right after the tick of
-  // its checkpoint, if that is later). Unused without `nvm`.
+  // its checkpoint, if that is later); without `nvm` the controller starts from its initial state at
+  // this tick.
   uint32_t now_tick;
 };
 

@@ -276,10 +276,11 @@ impl Handle {
                 reactors.executive(name, d)?;
             }
             let agent = (*addr_of_mut!((*p).agent)).write(Agent::new(setup.tick));
+            agent.start_at(setup.now);
             reactors.attach(planning, agent)?;
             if let Some(bytes) = setup.nvm {
                 let nvm = (*addr_of_mut!((*p).nvm)).write(NvmMemory::new(bytes));
-                agent.recover(nvm, texts.fingerprint(), setup.now);
+                agent.recover(nvm, texts.fingerprint());
             }
             addr_of_mut!((*p).state).write(State::Loaded);
         }

@@ -342,7 +342,8 @@ pub struct gotcha_config {
     pub nvm_len: usize,
     /// The tick the platform's clock is at when loading: 0 on the first start; after a reset, the tick
     /// the mission's clock has reached. A restored controller resumes there (or right after the tick of
-    /// its checkpoint, if that is later). Unused without `nvm`.
+    /// its checkpoint, if that is later); without `nvm` the controller starts from its initial state at
+    /// this tick.
     pub now_tick: u32,
 }
 
