@@ -275,12 +275,13 @@ fn a_step_late_past_its_tolerance_is_awaited_and_the_new_plan_starts_where_it_en
 
 #[test]
 fn a_problem_too_large_to_write_names_the_capacity_it_ran_out_of() {
-    // Twelve goals at distinct waypoints and headings: the problem text (the `ptu_time` table grows with
-    // the square of the headings) outgrows MAX_PROBLEM_TEXT, and ground is told which capacity.
+    // Sixteen goals (as many as the book holds) at distinct waypoints and headings: the problem text (the
+    // path and `ptu_time` tables grow with the square of the places) outgrows MAX_PROBLEM_TEXT, sized for
+    // the campaign's twelve, and ground is told which capacity.
     let mut s = Scenario::seed();
     s.map = gotcha_core::sim::Map::open(20, 20).unwrap();
     let first = s.goals[0].clone();
-    s.goals = (0..12)
+    s.goals = (0..16)
         .map(|i| mission::GoalAt {
             file: format!("f{}", i + 1),
             waypoint: format!("w{}-{}", i + 1, 19 - i),

@@ -186,7 +186,7 @@ const GROUND: Capacities = Capacities {
     log: 64,
     model_rules: 32,
     model_atoms: 64,
-    problem_text: 8192,
+    problem_text: 32768,
 };
 
 const CAPACITIES: Capacities = match PROFILE {
@@ -303,7 +303,8 @@ pub const MAX_MODEL_ATOMS: usize = CAPACITIES.model_atoms;
 pub const MAX_TC_FILE: usize = 4096;
 /// Telecommands waiting to run: E1 sequences, the E2 schedule, armed E3 procedures.
 pub const MAX_PROGRAM: usize = 32;
-/// Bytes of a generated PDDL problem (the seed mission's is about 2 KB).
+/// Bytes of a generated PDDL problem (the seed mission's is about 2 KB; the ground profile's 32 KiB holds
+/// the fault campaign's twelve goals at distinct places, about 24 KB).
 pub const MAX_PROBLEM_TEXT: usize = CAPACITIES.problem_text;
 /// Telecommands of one telecommand file (`crate::tc`): each command, time-tagged command, command of an
 /// event procedure, goal or level line takes one.

@@ -800,9 +800,8 @@ impl<'s> Parser<'s> {
             if operands == 2 && matches!(op, BinaryOp::Sub | BinaryOp::Div) {
                 return self.unexpected("')' after two operands");
             }
-            if operands == MAX_ARITY {
-                return error(ErrorKind::Capacity(Limit::Arity), span);
-            }
+            // Folded into binary nodes as it is read: any number of operands, each a node of the
+            // expression capacity (whose limit the push names).
             let rhs = self.expr(scope, depth + 1)?;
             acc = scope.push_expr(Expr::Binary { op, lhs: acc, rhs }, span)?;
             operands += 1;
@@ -1335,5 +1334,26 @@ mod tests {
         assert_eq!(e.kind, ErrorKind::Repeated);
         assert_eq!(line_col(&text, e.span.start), (5, 5));
         assert_eq!(text.get(e.span.start as usize..e.span.end as usize), Some("slew_time"));
+    }
+
+    /// A sum of more operands than any fixed arity (a metric with a penalty per soft goal: the fault
+    /// campaign's missions with nine soft goals were refused with `MAX_ARITY`) is read as nested binary
+    /// nodes, each one of the expression capacity.
+    #[test]
+    fn a_sum_takes_any_number_of_operands() {
+        let mut d = Domain::new();
+        d.parse(DOMAIN).unwrap();
+        let mut text: heapless::String<1024> = heapless::String::new();
+        text.push_str("(define (problem p) (:domain sat) (:objects a b - direction) (:init (= (slew_time a b) 2))")
+            .unwrap();
+        text.push_str(" (:goal (pointing a)) (:metric minimize (+ (total-time)").unwrap();
+        for _ in 0..20 {
+            text.push_str(" (slew_time a b)").unwrap();
+        }
+        text.push_str(")))").unwrap();
+        let mut p = Problem::new();
+        assert_eq!(p.parse(&text, &d), Ok(()));
+        // 21 leaves and the 20 additions that join them.
+        assert_eq!(p.exprs.len(), 41);
     }
 }
