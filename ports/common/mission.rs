@@ -40,6 +40,8 @@ use gotcha_core::task::Task;
 use gotcha_core::tc::Level;
 use gotcha_core::time::Duration;
 use gotcha_core::timeline::Mapping;
+use gotcha_core::limits::MAX_CHECKPOINT;
+use gotcha_core::port::NvmMemory;
 
 // The images are flight software: the flight capacities, whatever else is built.
 const _: () = assert!(matches!(gotcha_core::limits::PROFILE, gotcha_core::limits::Profile::Flight));
@@ -95,6 +97,13 @@ static MAILBOX: Slot<RefCell<Mailbox>> = Slot::zeroed();
 static REACTORS: Slot<Reactors<'static>> = Slot::zeroed();
 static AGENT: Slot<Agent<'static>> = Slot::zeroed();
 static PLAN_OUT: Slot<RefCell<PlanOut>> = Slot::zeroed();
+static NVM: Slot<NvmMemory<'static>> = Slot::zeroed();
+
+/// The checkpoint's non-volatile memory: two slots in the linker's `.nvm` region, outside the RAM
+/// budget as a rover's MRAM is (`memory.x`, `link.ld`); not loaded or zeroed at boot, so a checkpoint
+/// would survive a reset of the processor (QEMU starts it zeroed: the image cold-starts).
+#[unsafe(link_section = ".nvm")]
+static NVM_BYTES: Slot<[u8; 2 * MAX_CHECKPOINT]> = Slot::zeroed();
 
 /// A zeroed slot as a `T`.
 ///
@@ -416,6 +425,10 @@ unsafe fn setup<const VALIDATE: bool>(out: &mut impl Write) -> Result<Option<Set
             return Ok(None);
         }
     };
+    // SAFETY: as above (the bytes of a `.nvm` that was never written are any bytes: valid `u8`s, which
+    // the checkpoint's CRC tells from a checkpoint).
+    let nvm = unsafe { init_mut(&NVM, NvmMemory::new((*NVM_BYTES.ptr()).assume_init_mut())) };
+    agent.recover(nvm, texts.fingerprint());
     Ok(Some(Setup { agent, mission, plans, sim, mailbox }))
 }
 

@@ -5,7 +5,16 @@ MEMORY
 {
   FLASH : ORIGIN = 0x00000000, LENGTH = 512K
   RAM   : ORIGIN = 0x20000000, LENGTH = 256K
+  /* The checkpoint's non-volatile memory (two 8 KiB slots), a device of its own as a rover's MRAM:
+     outside the RAM budget, in QEMU's SRAM beyond it. */
+  NVM   : ORIGIN = 0x20040000, LENGTH = 16K
 }
+
+SECTIONS
+{
+  .nvm (NOLOAD) : ALIGN(4) { KEEP(*(.nvm .nvm.*)) } > NVM
+}
+INSERT AFTER .bss;
 
 /* The seed mission's measured stack high-water mark is 24.1 KiB (the Planning Reactor grounding its
    problem in tick 0); ports/run-images checks it stays within the reserve. */

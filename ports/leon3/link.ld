@@ -9,6 +9,9 @@ MEMORY
 {
   ROM : ORIGIN = 0x40000000, LENGTH = 512K
   RAM : ORIGIN = 0x40080000, LENGTH = 256K
+  /* The checkpoint's non-volatile memory (two 8 KiB slots), a device of its own as a rover's MRAM:
+     outside the RAM budget. */
+  NVM : ORIGIN = 0x400C0000, LENGTH = 16K
 }
 
 /* The seed mission's measured stack high-water mark is 24.5 KiB, register-window spills included (the
@@ -25,6 +28,7 @@ SECTIONS
   .rodata : ALIGN(8) { *(.rodata .rodata.*) } > ROM
   .data : ALIGN(8) { _sdata = .; *(.data .data.*) . = ALIGN(8); _edata = .; } > RAM
   .bss (NOLOAD) : ALIGN(8) { _sbss = .; *(.bss .bss.* COMMON) . = ALIGN(8); _ebss = .; } > RAM
+  .nvm (NOLOAD) : ALIGN(8) { KEEP(*(.nvm .nvm.*)) } > NVM
   _stack_bottom = _ebss;
   _stack_top = ORIGIN(RAM) + LENGTH(RAM);
   /DISCARD/ : { *(.eh_frame*) *(.comment) }
