@@ -185,8 +185,12 @@ pub(super) fn newest(nvm: &dyn Nvm, fingerprint: u32) -> Result<(usize, u32, &[u
     }
 }
 
-/// Writes a checkpoint into slot `slot` with `generation`: the payload `write` encodes, then the header.
-pub(super) fn write(
+/// Writes a checkpoint into slot `slot` with `generation`: the payload `payload` encodes, then the
+/// header. (How the agent writes; public for the tools that make checkpoints, such as the fuzz target's.)
+///
+/// # Errors
+/// [`SaveError`]: the payload could not be encoded or does not fit, or the memory failed.
+pub fn write(
     nvm: &mut dyn Nvm,
     slot: usize,
     generation: u32,
