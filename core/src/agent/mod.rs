@@ -446,9 +446,10 @@ impl<'r> Agent<'r> {
     /// Keeps the controller's state across processor resets in `nvm` ([`checkpoint`]): restores its
     /// newest valid checkpoint for the texts of `fingerprint` (logging `Restored`), or starts from the
     /// initial state (logging `ColdStart` and why); from then on a checkpoint is written after every tick
-    /// when anything was logged since the last one (the first tick, then, always writes one). A restored agent resumes at its clock ([`Agent::start_at`]), or right after
-    /// the checkpoint's tick if the clock says earlier. Call it once, after [`Agent::init`], before the
-    /// first tick. Returns whether a checkpoint was restored.
+    /// when anything was logged since the last one (the first tick, then, always writes one). A restored
+    /// agent resumes at its clock ([`Agent::start_at`]), or right after the checkpoint's tick if the clock
+    /// says earlier. Call it once, after [`Agent::init`], before the first tick. Returns whether a
+    /// checkpoint was restored.
     pub fn recover(&mut self, nvm: &'r mut dyn Nvm, fingerprint: u32) -> bool {
         self.fingerprint = fingerprint;
         let (generation, slot, restored) = match checkpoint::newest(nvm, fingerprint) {
@@ -483,7 +484,9 @@ impl<'r> Agent<'r> {
             if !input.finished() {
                 return Err(checkpoint::Cold::Undecodable);
             }
-            (saved, self.next_goal) = (tick, next_goal);
+            if commit {
+                (saved, self.next_goal) = (tick, next_goal);
+            }
         }
         Ok(saved)
     }
