@@ -157,9 +157,12 @@ impl Params {
     pub const SEED: Params =
         Params { step_seconds: 10, step_energy: 1, ptu_degrees_per_second: 20, picture_seconds: 2, comm_seconds: 5 };
 
-    /// Seconds the PTU takes from one heading to another; `None` if it does not move at all.
+    /// Seconds the PTU takes from one heading to another, rounded up: a slew of a few degrees takes a
+    /// second (rounded down it took none, a durative action no plan may hold: fault campaign seed 1598,
+    /// `h0-0` to `h-10--5`, 15 degrees, was NO PLAN). `None` for a rate of 0.
     fn ptu_seconds(&self, from: Cell, to: Cell) -> Option<i64> {
-        manhattan(from, to).checked_div(self.ptu_degrees_per_second)
+        let rate = self.ptu_degrees_per_second;
+        manhattan(from, to).checked_add(rate.checked_sub(1)?)?.checked_div(rate)
     }
 }
 
@@ -754,6 +757,9 @@ mod tests {
         assert_eq!(f(&mut paths, "connected", "w0-0", "w3-2"), None, "blocked");
         assert_eq!(f(&mut paths, "connected", "w0-0", "w0-0"), None, "the same waypoint");
         assert_eq!(f(&mut paths, "ptu_time", "h0-0", "h55-45"), Some(5_000_000));
+        // A slew shorter than a second's takes a second, not none (a zero-length action plans nothing).
+        assert_eq!(f(&mut paths, "ptu_time", "h0-0", "h-10--5"), Some(1_000_000));
+        assert_eq!(f(&mut paths, "ptu_time", "h0-0", "h21-0"), Some(2_000_000));
         assert_eq!(f(&mut paths, "teleport", "w0-0", "w5-2"), None);
     }
 

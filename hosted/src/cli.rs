@@ -101,7 +101,7 @@ pub struct Campaign {
     /// Write one JSON line per mission to FILE
     #[arg(long, value_name = "FILE")]
     pub out: Option<std::path::PathBuf>,
-    /// Print each mission's line to stderr as it ends
+    /// Print each mission's line to stderr as it ends; with one seed, first its mission and whole log
     #[arg(long)]
     pub verbose: bool,
     /// Print the combined summary of these --out files instead of running missions

@@ -83,6 +83,51 @@ impl Ground<'_> {
     }
 }
 
+/// The mission of `seed` as generated and its whole log, as text: what `--verbose` prints to replay one
+/// seed.
+pub fn story(seed: u64) -> String {
+    let generated = generate::mission(seed);
+    let s = &generated.scenario;
+    let mut text = format!(
+        "seed {seed}: {}x{} map, start {}, battery {}, recoverable {}\n",
+        s.map.width(),
+        s.map.height(),
+        CellName('w', s.start),
+        s.battery,
+        generated.recoverable
+    );
+    for t in &generated.targets {
+        let goal = goal_value(&t.file, t.at, t.ptu);
+        text.push_str(&format!("  goal {goal} priority {} deadline {}\n", t.priority, t.deadline));
+    }
+    for f in &generated.files {
+        text.push_str(&format!(
+            "  file at {} ({:?}):\n    {}\n",
+            f.tick,
+            f.shape,
+            f.text.trim_end().replace('\n', "\n    ")
+        ));
+    }
+    text.push_str(&format!("  faults {:?}, resets {:?}, windows {:?}\n", s.faults, s.resets, s.windows));
+    let mut ground = Ground {
+        files: &generated.files,
+        next: 0,
+        awaiting: VecDeque::new(),
+        verdicts: vec![None; generated.files.len()],
+        last_sequence: None,
+        violations: Vec::new(),
+    };
+    let out = run_with(s, &mut ground);
+    for e in &out.log {
+        text.push_str(&crate::mission::describe(e, &out.timelines));
+        text.push('\n');
+    }
+    for (n, p) in out.plans.iter().enumerate() {
+        text.push_str(&format!("plan {} (origin {} s):\n{}", n + 1, p.origin.0 / TICK.0, p.text));
+    }
+    text
+}
+
 /// Runs and checks the mission of `seed`. A panic (where panics unwind: tests) is violation 1.
 pub fn mission(seed: u64) -> Line {
     let generated = generate::mission(seed);

@@ -61,6 +61,9 @@ pub fn run(args: &cli::Campaign) -> ExitCode {
             eprintln!("campaign: --seeds A..B or --merge FILES");
             return ExitCode::FAILURE;
         };
+        if args.verbose && first == last {
+            eprint!("{}", check::story(first));
+        }
         let lines = match parent(first, last, args.jobs.max(1), args.verbose) {
             Ok(lines) => lines,
             Err(e) => {
