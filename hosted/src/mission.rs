@@ -331,6 +331,12 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
     out
 }
 
+/// Whether what ground sends at tick `at` reaches the controller at tick `t`: at once, or, sent while it
+/// was down after a reset (`resets`: reset tick, tick it ran again), once it is up.
+fn arrives(at: Tick, t: Tick, resets: &[(Tick, Tick)]) -> bool {
+    at == t || resets.iter().any(|&(down, up)| down <= at && at < up && up == t)
+}
+
 /// The ground side of a run: the scenario's files not yet uplinked, and the station.
 struct Ground<'s> {
     waiting: VecDeque<Vec<u8>>,
@@ -371,19 +377,13 @@ fn boot(
     out.timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
     let plans_before = out.plans.len();
     for t in ticks {
-        // Goals posted while the controller was down arrive once it is up.
-        let due = |g: &&GoalAt| {
-            g.tick == t || (g.tick < t && out.resets.iter().any(|&(a, b)| a <= g.tick && g.tick < b && b == t))
-        };
-        for g in scenario.goals.iter().filter(due) {
+        for g in scenario.goals.iter().filter(|g| arrives(g.tick, t, &out.resets)) {
             let id = agent.post_goal(goal_of(mission, g)).expect("room for the goal");
             out.goals.push(id);
             out.mission.push(MissionGoal { id, value: goal_of(mission, g).value, priority: g.priority });
         }
-        let sent = |at: Tick| at == t || (at < t && out.resets.iter().any(|&(a, b)| a <= at && at < b && b == t));
-        ground
-            .waiting
-            .extend(scenario.uplinks.iter().filter(|(at, _)| sent(*at)).map(|(_, text)| text.as_bytes().to_vec()));
+        let sent = scenario.uplinks.iter().filter(|(at, _)| arrives(*at, t, &out.resets));
+        ground.waiting.extend(sent.map(|(_, text)| text.as_bytes().to_vec()));
         let mut uplinked = None;
         if !mailbox.borrow().is_full() {
             uplinked = ground.waiting.pop_front().or_else(|| ground.station.uplink(t));

@@ -73,7 +73,13 @@ impl Station for Ground<'_> {
     }
 }
 
-impl Ground<'_> {
+impl<'a> Ground<'a> {
+    /// A ground segment that will uplink `files`, none sent yet.
+    fn new(files: &'a [File]) -> Self {
+        let verdicts = vec![None; files.len()];
+        Ground { files, next: 0, awaiting: VecDeque::new(), verdicts, last_sequence: None, violations: Vec::new() }
+    }
+
     fn verdict(&mut self, accepted: bool) {
         if let Some(i) = self.awaiting.pop_front()
             && let Some(v) = self.verdicts.get_mut(i)
@@ -109,14 +115,7 @@ pub fn story(seed: u64) -> String {
         ));
     }
     text.push_str(&format!("  faults {:?}, resets {:?}, windows {:?}\n", s.faults, s.resets, s.windows));
-    let mut ground = Ground {
-        files: &generated.files,
-        next: 0,
-        awaiting: VecDeque::new(),
-        verdicts: vec![None; generated.files.len()],
-        last_sequence: None,
-        violations: Vec::new(),
-    };
+    let mut ground = Ground::new(&generated.files);
     let out = run_with(s, &mut ground);
     for e in &out.log {
         text.push_str(&crate::mission::describe(e, &out.timelines));
@@ -147,14 +146,7 @@ pub fn mission(seed: u64) -> Line {
         recoverable: generated.recoverable,
         ..Line::default()
     };
-    let mut ground = Ground {
-        files: &generated.files,
-        next: 0,
-        awaiting: VecDeque::new(),
-        verdicts: vec![None; generated.files.len()],
-        last_sequence: None,
-        violations: Vec::new(),
-    };
+    let mut ground = Ground::new(&generated.files);
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_with(scenario, &mut ground)));
     let outcome = match outcome {
         Ok(o) => o,
