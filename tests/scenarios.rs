@@ -192,6 +192,23 @@ fn malformed_files_are_each_rejected_whole_with_nothing_executed() {
 }
 
 #[test]
+fn over_an_authenticated_uplink_forged_files_are_rejected_and_the_sealed_goals_achieved() {
+    let r = run("authenticated");
+    let reasons: Vec<(u64, &str)> = r
+        .find("TcRejected", json!({}))
+        .iter()
+        .map(|l| (l["tick"].as_u64().unwrap(), l["reason"].as_str().unwrap()))
+        .collect();
+    assert_eq!(reasons, [(0, "Unauthenticated"), (1, "BadMac"), (2, "UnknownKey"), (3, "RevokedKey"), (5, "Replayed")]);
+    assert_eq!(r.ticks("TcAccepted", json!({ "sequence": 4 })), [4]);
+    // Only the sealed file's two goals were posted on Mission, and both were achieved.
+    let posted: Vec<&str> =
+        r.find("GoalPosted", json!({ "timeline": "Mission" })).iter().map(|l| l["value"].as_str().unwrap()).collect();
+    assert_eq!(posted, ["Communicating(f1, w4-5, h35-45)", "Communicating(f2, w5-2, h55-45)"]);
+    assert_eq!(r.mission_achieved(), 2);
+}
+
+#[test]
 fn a_diverted_drive_replans_and_still_achieves_the_goals() {
     let r = run("divert");
     assert_eq!(r.find("Replanning", json!({ "reason": "Unexpected" })).len(), 1);

@@ -306,6 +306,8 @@ pub const MAX_PROGRAM: usize = 32;
 /// Bytes of a generated PDDL problem (the seed mission's is about 2 KB; the ground profile's 32 KiB holds
 /// the fault campaign's twelve goals at distinct places, about 24 KB).
 pub const MAX_PROBLEM_TEXT: usize = CAPACITIES.problem_text;
+/// Keys provisioned to authenticate telecommand files (`crate::tc::auth`), revoked ones included.
+pub const MAX_KEYS: usize = 4;
 /// Telecommands of one telecommand file (`crate::tc`): each command, time-tagged command, command of an
 /// event procedure, goal or level line takes one.
 pub const MAX_TELECOMMANDS: usize = 32;
@@ -382,6 +384,7 @@ pub enum Limit {
     TcFile,
     Program,
     Telecommands,
+    Keys,
     MapSide,
     SimWindows,
     SimFaults,
@@ -444,6 +447,7 @@ impl Limit {
             Limit::TcFile => "MAX_TC_FILE",
             Limit::Program => "MAX_PROGRAM",
             Limit::Telecommands => "MAX_TELECOMMANDS",
+            Limit::Keys => "MAX_KEYS",
             Limit::MapSide => "MAX_MAP_SIDE",
             Limit::SimWindows => "MAX_SIM_WINDOWS",
             Limit::SimFaults => "MAX_SIM_FAULTS",
@@ -511,6 +515,7 @@ impl Limit {
             Limit::TcFile => MAX_TC_FILE,
             Limit::Program => MAX_PROGRAM,
             Limit::Telecommands => MAX_TELECOMMANDS,
+            Limit::Keys => MAX_KEYS,
             Limit::MapSide => MAX_MAP_SIDE,
             Limit::SimWindows => MAX_SIM_WINDOWS,
             Limit::SimFaults => MAX_SIM_FAULTS,

@@ -42,10 +42,48 @@ pub enum Command {
     /// Run one generated mission per seed (map, goals, windows, telecommand files, faults) and check
     /// invariants on each; one JSON line per mission and a summary by fault class
     Campaign(Campaign),
+    /// Seal and check telecommand files, make keys
+    #[command(subcommand)]
+    Tc(Tc),
     /// Print the shell completion script of gotcha for SHELL
     Completions {
         /// The shell the script is for
         shell: clap_complete::Shell,
+    },
+}
+
+/// `gotcha tc`'s subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Tc {
+    /// Seal FILE for uplink: with --key, its header names the key and its trailer is the HMAC-SHA256
+    /// under it; without, a CRC32 trailer (taken only by a rover without keys: the laboratory)
+    Seal {
+        /// The telecommand file (header and telecommands; a trailer it has is replaced)
+        file: std::path::PathBuf,
+        /// The key file (KEY ID SECRET lines) holding the key to seal with
+        #[arg(long, value_name = "KEYFILE")]
+        key: Option<std::path::PathBuf>,
+        /// The key of KEYFILE to seal with (default: its only key not revoked)
+        #[arg(long, value_name = "ID", requires = "key")]
+        id: Option<u16>,
+        /// Write the sealed file to OUT instead of standard output
+        #[arg(long, short, value_name = "OUT")]
+        out: Option<std::path::PathBuf>,
+    },
+    /// Check FILE as a rover provisioned with the keys of KEYFILE would (without --key: a rover that
+    /// takes CRC files); exits 1 with the line and reason when it would reject it
+    Check {
+        /// The telecommand file
+        file: std::path::PathBuf,
+        /// The key file the rover is provisioned with
+        #[arg(long, value_name = "KEYFILE")]
+        key: Option<std::path::PathBuf>,
+    },
+    /// Print a key file line (KEY ID SECRET) with a fresh random 256-bit secret
+    Keygen {
+        /// The key id
+        #[arg(long)]
+        id: u16,
     },
 }
 
@@ -197,5 +235,11 @@ mod tests {
         assert!(Cli::try_parse_from(["gotcha", "run", "a.toml", "b.toml"]).is_err(), "one scenario at most");
         assert!(Cli::try_parse_from(["gotcha", "run", "--speed", "0"]).is_err());
         assert!(Cli::try_parse_from(["gotcha", "check"]).is_err(), "check needs a domain");
+        match Cli::try_parse_from(["gotcha", "tc", "seal", "f.tc", "--key", "k.keys", "--id", "2", "-o", "s.tc"]) {
+            Ok(Cli { command: Command::Tc(Tc::Seal { id: Some(2), out: Some(_), key: Some(_), .. }) }) => {}
+            other => panic!("tc seal: {other:?}"),
+        }
+        assert!(Cli::try_parse_from(["gotcha", "tc", "seal", "f.tc", "--id", "2"]).is_err(), "--id needs --key");
+        assert!(Cli::try_parse_from(["gotcha", "tc", "keygen"]).is_err(), "keygen needs --id");
     }
 }

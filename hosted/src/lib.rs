@@ -6,6 +6,7 @@ pub mod check;
 pub mod cli;
 pub mod diagnostic;
 pub mod gantt;
+pub mod keys;
 pub mod mission;
 pub mod planning;
 pub mod scenario;

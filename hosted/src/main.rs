@@ -5,7 +5,7 @@ use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, PddlError, Problem};
 use gotcha_core::task::Task;
 use gotcha_hosted::cli::{self, Cli, Command};
-use gotcha_hosted::{check, diagnostic, planning};
+use gotcha_hosted::{check, diagnostic, keys, planning, uplink};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -17,6 +17,10 @@ fn main() -> ExitCode {
         Command::Run(args) => run_mission(&args),
         Command::Bench(args) => gotcha_hosted::bench::run(&args),
         Command::Campaign(args) => gotcha_hosted::campaign::run(&args),
+        Command::Tc(command) => run_tc(command).unwrap_or_else(|e| {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }),
         Command::Completions { shell } => {
             // Into a buffer first: clap_complete panics when its writer fails (`| head` closes the pipe).
             let mut script = Vec::new();
@@ -27,6 +31,46 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+fn run_tc(command: cli::Tc) -> Result<ExitCode, String> {
+    let text = |path: &std::path::Path| std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()));
+    let keys = |path: Option<&std::path::Path>| path.map_or(Ok(Vec::new()), keys::load);
+    match command {
+        cli::Tc::Seal { file, key, id, out } => {
+            let body = text(&file)?;
+            let sealed = match key {
+                Some(path) => uplink::authenticated(&body, &keys::signing_key(&keys(Some(&path))?, id)?),
+                None => uplink::sealed(&uplink::without_trailer(&body)),
+            };
+            match out {
+                Some(out) => std::fs::write(&out, sealed).map_err(|e| format!("{}: {e}", out.display()))?,
+                None => print!("{sealed}"),
+            }
+        }
+        cli::Tc::Check { file, key } => {
+            let keys = keys(key.as_deref())?;
+            let ring =
+                keys::keyring(&keys).map_err(|l| format!("{} keys, more than the rover holds: {l}", keys.len()))?;
+            match uplink::verdict(&text(&file)?, &ring) {
+                Ok(verdict) => println!("{}: {verdict}", file.display()),
+                Err(r) => {
+                    let reason = r.reason;
+                    eprintln!(
+                        "{}:{}: rejected: {} ({}, telemetry id {})",
+                        file.display(),
+                        r.line,
+                        reason.text(),
+                        reason.name(),
+                        reason.code()
+                    );
+                    return Ok(ExitCode::FAILURE);
+                }
+            }
+        }
+        cli::Tc::Keygen { id } => println!("{}", keys::generate(id)?),
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn read(path: &str) -> Result<String, ExitCode> {

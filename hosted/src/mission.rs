@@ -20,7 +20,7 @@ use gotcha_core::pddl::Domain;
 use gotcha_core::plan::validate::Validator;
 use gotcha_core::port::NvmMemory;
 use gotcha_core::sim::{Cell, CellName, DEVICES, Fault, Map, PathPlanner, Record, Sim, SimDevice};
-use gotcha_core::tc::{self, Kind, Level, Staging, Telecommand};
+use gotcha_core::tc::{self, Key, Keyring, Kind, Level, Staging, Telecommand};
 use gotcha_core::time::{Duration, Time};
 use gotcha_core::value::Value;
 use std::cell::RefCell;
@@ -75,6 +75,8 @@ pub struct Scenario {
     pub uplinks: Vec<(Tick, String)>,
     /// Processor resets of the controller.
     pub resets: Vec<Reset>,
+    /// The telecommand keys the rover is provisioned with; none: it takes files sealed with a CRC only.
+    pub keys: Vec<Key>,
     pub ticks: Tick,
     /// Deliberation steps per tick.
     pub budget: u32,
@@ -104,6 +106,7 @@ impl Scenario {
             level: Level::E4,
             uplinks: Vec::new(),
             resets: Vec::new(),
+            keys: Vec::new(),
             ticks: 300,
             budget: 16,
             config: Config::default(),
@@ -133,6 +136,15 @@ impl Scenario {
             text = text.replace(" (comm_visible)\n", &format!("{comm}\n"));
         }
         text
+    }
+
+    /// The rover's keyring: [`Scenario::keys`] and a MAC required, or, without keys, files sealed with
+    /// a CRC only taken.
+    ///
+    /// # Errors
+    /// [`Limit::Keys`]: more keys than the rover holds.
+    pub fn keyring(&self) -> Result<Keyring, Limit> {
+        crate::keys::keyring(&self.keys)
     }
 
     /// The simulated rover of the scenario: its map, start, battery, windows and faults.
@@ -364,7 +376,7 @@ fn boot(
     let mut planning = planning.reactor.with_validator(&mut validator).with_observer(&mut recorder);
     let mut devices: Vec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim, device }).collect();
     let mailbox = RefCell::new(Mailbox::new());
-    let mut reactors = Reactors::new(&mailbox, scenario.level);
+    let mut reactors = Reactors::new(&mailbox, scenario.level, scenario.keyring().expect("the scenario's keys fit"));
     for (d, name) in devices.iter_mut().zip(DEVICES) {
         reactors.executive(name, d).expect("room for the executives");
     }
@@ -402,7 +414,7 @@ fn boot(
         collect(&mut sim.borrow_mut(), out);
         let entries = &out.log[first..];
         let text = uplinked.as_deref().and_then(|f| std::str::from_utf8(f).ok());
-        out.mission.extend(uplinked_goals(text, mission, entries));
+        out.mission.extend(uplinked_goals(scenario, text, mission, entries));
         ground.station.downlink(t, entries, &out.timelines);
         for plan in adopted.borrow().iter().skip(out.plans.len() - plans_before) {
             out.plans.push(plan.clone());
@@ -436,12 +448,13 @@ fn collect(sim: &mut Sim, out: &mut Outcome) {
 }
 
 /// The mission goals an accepted E4 file posted in a tick, with the priorities the file gave them.
-fn uplinked_goals(text: Option<&str>, mission: TimelineId, entries: &[Entry]) -> Vec<MissionGoal> {
+fn uplinked_goals(scenario: &Scenario, text: Option<&str>, mission: TimelineId, entries: &[Entry]) -> Vec<MissionGoal> {
     let e4 = entries.iter().any(|e| matches!(e.event, Event::TcAccepted { kind: Kind::Commands(Level::E4), .. }));
     let Some(text) = text.filter(|_| e4) else { return Vec::new() };
     // The same file, decoded again on the ground side (decoding is a pure function of the text).
     let mut staging = Box::new(Staging::new());
-    let Ok(file) = tc::decode(text, Level::E4, None, &mut staging) else { return Vec::new() };
+    let Ok(keys) = scenario.keyring() else { return Vec::new() };
+    let Ok(file) = tc::decode(text, Level::E4, &keys, &mut staging) else { return Vec::new() };
     let mut specs: Vec<(Value, u8)> = file
         .commands
         .iter()

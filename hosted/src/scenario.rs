@@ -8,6 +8,8 @@
 //! budget = 16            # deliberation steps per tick (default 16)
 //! expect = "goals"       # or "autonomy-lowered": what `gotcha run` exits 0 for (below)
 //! seed = 7               # draws [map] random_obstacles (default 0)
+//! keys = "../keys/lab.keys"  # the rover's telecommand keys (crate::keys): a MAC is then required on
+//!                        # every file; without, files sealed with a CRC only are taken (the laboratory)
 //!
 //! [map]
 //! width = 7
@@ -36,8 +38,8 @@
 //! deadline = 900         # optional, seconds
 //!
 //! [[tc]]                 # a telecommand file uplinked at a tick: a file, or a body sealed on load
-//! tick = 0
-//! file = "../tc/e4-goals.tc"
+//! tick = 0               # (with a MAC under the scenario's only active key, or `key = ID`; with
+//! file = "../tc/e4-goals.tc"  # `key = ID` a file is authenticated on load too; else with a CRC)
 //!
 //! [[tc]]
 //! tick = 5
@@ -63,7 +65,7 @@
 //! `"autonomy-lowered"` when the autonomy level was lowered on board (no plan reaches a hard goal).
 
 use crate::mission::{GoalAt, Outcome, Reset, Scenario};
-use crate::uplink::sealed;
+use crate::uplink::{authenticated, sealed};
 use gotcha_core::limits::Limit;
 use gotcha_core::sim::{Cell, Fault, Map, cell, device};
 use gotcha_core::tc::Level;
@@ -85,6 +87,8 @@ struct File {
     expect: Option<String>,
     #[serde(default)]
     seed: u64,
+    #[serde(default)]
+    keys: Option<String>,
     map: MapFile,
     #[serde(default)]
     rover: RoverFile,
@@ -149,6 +153,7 @@ struct TcFile {
     tick: u32,
     file: Option<String>,
     body: Option<String>,
+    key: Option<u16>,
 }
 
 #[derive(Deserialize)]
@@ -270,9 +275,16 @@ pub fn parse(text: &str, path: &Path) -> Result<Loaded, String> {
             deadline: g.deadline,
         });
     }
+    if let Some(keys) = &file.keys {
+        s.keys = crate::keys::load(&relative(keys))?;
+        s.keyring().map_err(|l| format!("keys: {} keys, more than {l}", s.keys.len()))?;
+    }
     for (i, tc) in file.tc.iter().enumerate() {
+        let signing = || crate::keys::signing_key(&s.keys, tc.key).map_err(|e| format!("[[tc]] {}: {e}", i + 1));
         let text = match (&tc.file, &tc.body) {
+            (Some(p), None) if tc.key.is_some() => authenticated(&read("tc file", p)?, &signing()?),
             (Some(p), None) => read("tc file", p)?,
+            (None, Some(body)) if !s.keys.is_empty() => authenticated(body, &signing()?),
             (None, Some(body)) => sealed(body),
             _ => return Err(format!("[[tc]] {}: give either file or body", i + 1)),
         };

@@ -23,7 +23,8 @@ use crate::mission::{PlanRecord, Station};
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::{Event, Tick, telemetry};
 use gotcha_core::limits::MAX_TC_FILE;
-use gotcha_core::tc::trailer;
+use gotcha_core::tc::auth::MacTrailer;
+use gotcha_core::tc::{self, Key, Keyring, Level, Reason, Rejection, Signer, Staging, trailer};
 use std::collections::BTreeMap;
 use std::fs;
 use std::io::{self, Read, Write};
@@ -38,6 +39,65 @@ pub fn sealed(body: &str) -> String {
     let trailer = trailer(text.as_bytes());
     text.push_str(&format!("{trailer}\n"));
     text
+}
+
+/// `file` without its last line if that is a trailer (`CRC32 ...`, `HMAC-SHA256 ...`).
+pub fn without_trailer(file: &str) -> String {
+    let mut lines: Vec<&str> = file.lines().collect();
+    if lines.last().is_some_and(|l| l.starts_with("CRC32") || l.starts_with("HMAC-SHA256")) {
+        lines.pop();
+    }
+    lines.iter().map(|l| format!("{l}\n")).collect()
+}
+
+/// `file` authenticated with `key`, ready to uplink: its header names the key (`TCFILE SEQUENCE KIND KEY
+/// ID`, replacing a `KEY` it named), and its trailer is the `HMAC-SHA256` under the key (replacing a
+/// `CRC32` or `HMAC-SHA256` trailer it had). A file without a `TCFILE` header is sealed as it is, and the
+/// rover rejects it for its header.
+pub fn authenticated(file: &str, key: &Key) -> String {
+    let mut text = String::new();
+    let mut header_seen = false;
+    for line in without_trailer(file).lines() {
+        let (code, comment) = line.split_once('#').map_or((line, None), |(c, rest)| (c, Some(rest)));
+        let words: Vec<&str> = code.split_whitespace().collect();
+        match words.as_slice() {
+            ["TCFILE", sequence, kind, rest @ ..] if !header_seen && matches!(rest, [] | ["KEY", _]) => {
+                text.push_str(&format!("TCFILE {sequence} {kind} KEY {}", key.id));
+                if let Some(comment) = comment {
+                    text.push_str(&format!("  #{comment}"));
+                }
+            }
+            _ => text.push_str(line),
+        }
+        header_seen |= !words.is_empty();
+        text.push('\n');
+    }
+    let trailer = MacTrailer(key.mac(text.as_bytes()));
+    text.push_str(&format!("{trailer}\n"));
+    text
+}
+
+/// What a rover with `ring` would make of `text` as its first file, at the level the file is written
+/// for: the accepted file's sequence number, kind, signer and telecommand count.
+///
+/// # Errors
+/// The [`Rejection`], as the rover's telemetry would report it.
+pub fn verdict(text: &str, ring: &Keyring) -> Result<String, Rejection> {
+    let mut staging = Box::new(Staging::new());
+    let mut verdict = Err(Rejection { line: 0, reason: Reason::WrongLevel, sequence: None });
+    for level in [Level::E1, Level::E2, Level::E3, Level::E4] {
+        verdict = tc::decode(text, level, ring, &mut staging).map(|a| {
+            let signer = match a.signer {
+                Signer::Key(id) => format!("key {id}"),
+                Signer::Unauthenticated => "no key (CRC only)".into(),
+            };
+            format!("file {} ({}) accepted, {signer}, {} telecommands", a.sequence, a.kind, a.commands.len())
+        });
+        if !matches!(verdict, Err(r) if r.reason == Reason::WrongLevel) {
+            break;
+        }
+    }
+    verdict
 }
 
 /// The uplink folder: `inbox/`, `accepted/`, `rejected/`.
@@ -214,5 +274,35 @@ impl Station for Link {
     fn plan(&mut self, number: usize, plan: &PlanRecord) {
         let written = self.downlink.write(&format!("plan-{number}.txt"), &plan.text).map(|_| ());
         self.keep("plan", written);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const KEY: Key = Key::new(3, [7; 32]);
+
+    #[test]
+    fn authenticating_names_the_key_in_the_header_and_replaces_the_trailer() {
+        let crc = sealed("# goals\nTCFILE 9 E4   # the header\nGOAL Mission Done PRIORITY 3\n");
+        let signed = authenticated(&crc, &KEY);
+        let lines: Vec<&str> = signed.lines().collect();
+        assert_eq!(lines[..3], ["# goals", "TCFILE 9 E4 KEY 3  # the header", "GOAL Mission Done PRIORITY 3"]);
+        assert!(lines[3].starts_with("HMAC-SHA256 ") && lines.len() == 4, "{signed}");
+        // Sealing again, with another key, replaces both.
+        let other = Key::new(4, [8; 32]);
+        let again = authenticated(&signed, &other);
+        assert_eq!(again.lines().nth(1), Some("TCFILE 9 E4 KEY 4  # the header"));
+        let mut ring = Keyring::new();
+        ring.provision(other).unwrap();
+        assert_eq!(verdict(&again, &ring).unwrap(), "file 9 (E4) accepted, key 4, 1 telecommands");
+        assert_eq!(verdict(&signed, &ring).unwrap_err().reason, Reason::UnknownKey);
+        assert_eq!(verdict(&crc, &ring).unwrap_err().reason, Reason::Unauthenticated);
+        assert_eq!(
+            verdict(&crc, &Keyring::unauthenticated()).unwrap(),
+            "file 9 (E4) accepted, no key (CRC only), 1 telecommands"
+        );
+        assert_eq!(without_trailer(&crc), "# goals\nTCFILE 9 E4   # the header\nGOAL Mission Done PRIORITY 3\n");
     }
 }

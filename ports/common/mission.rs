@@ -3,8 +3,10 @@
 //! (`gotcha_core::agent::controller`): the Planning Reactor (the rover domain, initial state, timeline
 //! mapping and reactor model embedded from `domains/rover/`), the five executive reactors over the core's
 //! simulated rover (`gotcha_core::sim`, an open 7x7 grid) and the Commanding reactor, one-second ticks.
-//! Ground's E4 file `domains/rover/tc/e4-goals.tc` is uplinked through the mailbox before tick 0 (as the
-//! C ABI's `tests/c/seed_mission.c` and the host's `e4-goals` scenario do); the Commanding reactor posts
+//! Ground's E4 file `domains/rover/tc/e4-goals-authenticated.tc` (the seed goals with a MAC under key 1
+//! of the laboratory's `domains/rover/keys/lab.keys`, which the Commanding reactor is provisioned with:
+//! authentication on, as in flight) is uplinked through the mailbox before tick 0 (as the C ABI's
+//! `tests/c/seed_mission.c` and the host's `authenticated` scenario do); the Commanding reactor posts
 //! its goals G1 `Communicating(f1, w4-5, h35-45)` priority 10 and G2 `Communicating(f2, w5-2, h55-45)`
 //! priority 8 on the Mission timeline, and the mission runs until both are `Achieved` or [`MAX_TICKS`].
 //! Every plan the reactor adopts is printed in IPC format with its FNV-1a
@@ -37,7 +39,7 @@ use gotcha_core::plan::{Plan, Seconds};
 use gotcha_core::sim::{DEVICES, Map, PathPlanner, Record, Sim, SimDevice};
 use gotcha_core::stn::Stn;
 use gotcha_core::task::Task;
-use gotcha_core::tc::Level;
+use gotcha_core::tc::{Key, Keyring, Level};
 use gotcha_core::time::Duration;
 use gotcha_core::timeline::Mapping;
 use gotcha_core::limits::MAX_CHECKPOINT;
@@ -50,8 +52,10 @@ const DOMAIN_SRC: &str = include_str!("../../domains/rover/domain.pddl");
 const INITIAL_SRC: &str = include_str!("../../domains/rover/initial.pddl");
 const MAPPING_SRC: &str = include_str!("../../domains/rover/timelines.txt");
 const MODEL_SRC: &str = include_str!("../../domains/rover/reactor.txt");
-/// Ground's E4 file with the seed mission's two goals.
-const E4_GOALS: &str = include_str!("../../domains/rover/tc/e4-goals.tc");
+/// Ground's E4 file with the seed mission's two goals, authenticated with key 1 of [`KEYS`].
+const E4_GOALS: &str = include_str!("../../domains/rover/tc/e4-goals-authenticated.tc");
+/// The laboratory's telecommand keys (a flight image is provisioned with its own).
+const KEYS: &str = include_str!("../../domains/rover/keys/lab.keys");
 /// The simulated grid: 7 x 7 cells, no obstacles (the host's seed scenario), and the battery at start.
 const GRID: i64 = 7;
 const BATTERY: i64 = 100;
@@ -404,8 +408,18 @@ unsafe fn setup<const VALIDATE: bool>(out: &mut impl Write) -> Result<Option<Set
     let devices = unsafe { init_mut(&SIM_DEVICES, core::array::from_fn(|device| SimDevice { sim, device })) };
     // SAFETY: as above.
     let mailbox: &'static RefCell<Mailbox> = unsafe { put(&MAILBOX, || RefCell::new(Mailbox::new())) };
+    let mut keys = Keyring::new();
+    for line in KEYS.lines().filter(|l| l.starts_with("KEY")) {
+        match Key::parse(line).map(|key| keys.provision(key)) {
+            Ok(Ok(())) => {}
+            _ => {
+                writeln!(out, "bad key line: {line}")?;
+                return Ok(None);
+            }
+        }
+    }
     // SAFETY: as above.
-    let reactors = unsafe { put(&REACTORS, || Reactors::new(mailbox, Level::E4)) };
+    let reactors = unsafe { put(&REACTORS, || Reactors::new(mailbox, Level::E4, keys)) };
     for (device, name) in devices.iter_mut().zip(DEVICES) {
         if let Err(e) = reactors.executive(name, device) {
             writeln!(out, "agent error {e}")?;

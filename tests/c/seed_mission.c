@@ -1,8 +1,10 @@
 /*
  * The seed mission from C, through libgotcha.a: a small functional layer (the devices of
  * hosted/src/sim.rs on an open 7x7 grid: 10 s and 1 battery unit per grid step, PTU (|dpan|+|dtilt|)/20 s,
- * picture 2 s, communication 5 s) and the rover's external functions, the E4 goals file
- * domains/rover/tc/e4-goals.tc uplinked at tick 0, one-second ticks until telemetry says both goals
+ * picture 2 s, communication 5 s) and the rover's external functions. Authentication is on, as in flight:
+ * the controller is provisioned with key 1 of the laboratory's key file domains/rover/keys/lab.keys, a
+ * file sealed with a CRC only is rejected at tick 0, and the E4 goals file authenticated with key 1,
+ * domains/rover/tc/e4-goals-authenticated.tc, is uplinked at tick 1; one-second ticks until telemetry says both goals
  * (G1 f1 at w4-5, hard; G2 f2 at w5-2, soft) are achieved, or MAX_TICKS, with an NVM buffer for reset
  * recovery (a first start: a cold start, then a checkpoint after the ticks). Also checks the caller
  * errors of the ABI. Exits 0 only if everything held.
@@ -173,6 +175,7 @@ static struct {
     int g1, g2; /* goal ids, once posted */
     int g1_achieved, g2_achieved;
     int tc_accepted, load_errors, lines;
+    int rejected_unauthenticated; /* TcRejected with reason Unauthenticated */
     int cold_starts, restored; /* reset recovery, told during gotcha_load */
     char cold_reason[16];
 } seen;
@@ -200,6 +203,8 @@ void gotcha_platform_telemetry(uint32_t tick, uint16_t id, const char *json) {
         if (goal == seen.g2 && goal > 0) seen.g2_achieved = 1;
     }
     if (strstr(json, "\"event\":\"TcAccepted\"")) seen.tc_accepted++;
+    if (strstr(json, "\"event\":\"TcRejected\"") && strstr(json, "\"reason\":\"Unauthenticated\""))
+        seen.rejected_unauthenticated++;
     if (strstr(json, "\"event\":\"Restored\"")) seen.restored++;
     if (strstr(json, "\"event\":\"ColdStart\"")) {
         const char *reason = strstr(json, "\"reason\":\"");
@@ -241,6 +246,33 @@ static char *read_file(const char *dir, const char *name, size_t *len) {
     return text;
 }
 
+/* Key `id` of a key file's text (`KEY ID SECRET` lines, SECRET 64 hexadecimal digits). */
+static struct gotcha_key key_of(const char *keys, int id) {
+    struct gotcha_key key;
+    char prefix[16];
+    const char *line = keys;
+    unsigned byte;
+    int i, n = snprintf(prefix, sizeof prefix, "KEY %d ", id);
+    memset(&key, 0, sizeof key);
+    while (line && strncmp(line, prefix, (size_t)n) != 0) {
+        line = strchr(line, '\n');
+        if (line) line++;
+    }
+    if (!line) {
+        fprintf(stderr, "no key %d in the key file\n", id);
+        exit(2);
+    }
+    for (i = 0; i < 32; i++) {
+        if (sscanf(line + n + 2 * i, "%2x", &byte) != 1) {
+            fprintf(stderr, "key %d: the secret is not 64 hexadecimal digits\n", id);
+            exit(2);
+        }
+        key.secret[i] = (uint8_t)byte;
+    }
+    key.id = (uint16_t)id;
+    return key;
+}
+
 static struct gotcha_text text_of(const char *text, size_t len) {
     struct gotcha_text t;
     t.ptr = (const uint8_t *)text;
@@ -268,10 +300,21 @@ int main(int argc, char **argv) {
     char *mapping = read_file(dir, "timelines.txt", &len[1]);
     char *model = read_file(dir, "reactor.txt", &len[2]);
     char *initial = read_file(dir, "initial.pddl", &len[3]);
-    char *goals = read_file(dir, "tc/e4-goals.tc", &len[4]);
+    char *goals = read_file(dir, "tc/e4-goals-authenticated.tc", &len[4]);
+    size_t crc_len, keys_len;
+    char *crc_only = read_file(dir, "tc/e4-goals.tc", &crc_len);
+    char *keys = read_file(dir, "keys/lab.keys", &keys_len);
+    struct gotcha_key key = key_of(keys, 1);
     struct gotcha_domain domain;
-    struct gotcha_config config = {
-        .tick_us = TICK_US, .level = 4, .validate = true, .nvm = nvm, .nvm_len = sizeof nvm, .now_tick = 0};
+    struct gotcha_config config = {.tick_us = TICK_US,
+                                   .level = 4,
+                                   .validate = true,
+                                   .nvm = nvm,
+                                   .nvm_len = sizeof nvm,
+                                   .now_tick = 0,
+                                   .keys = &key,
+                                   .keys_len = 1,
+                                   .accept_unauthenticated = false};
     int tick, d;
     uint16_t id = 0;
 
@@ -320,11 +363,19 @@ int main(int argc, char **argv) {
     CHECK_RESULT(gotcha_observe(&mem, "Camera", "Idle"), GOTCHA_RESULT_OK);
     CHECK_RESULT(gotcha_observe(&mem, "Communication", "Idle"), GOTCHA_RESULT_OK);
 
-    /* The seed mission's goals, uplinked as ground would. */
+    /* The key is copied at load: the caller's copy may go. */
+    memset(&key, 0, sizeof key);
+    /* A file anyone could write (a CRC, no MAC) commands nothing. */
+    CHECK_RESULT(gotcha_uplink(&mem, (const uint8_t *)crc_only, crc_len), GOTCHA_RESULT_OK);
+    CHECK_RESULT(gotcha_tick(&mem, BUDGET), GOTCHA_RESULT_TC_REJECTED);
+    report(&mem, TICK_US);
+    CHECK(seen.rejected_unauthenticated == 1);
+    /* The seed mission's goals, authenticated and uplinked as ground would. */
     CHECK_RESULT(gotcha_uplink(&mem, (const uint8_t *)goals, len[4]), GOTCHA_RESULT_OK);
     CHECK_RESULT(gotcha_uplink(&mem, (const uint8_t *)goals, len[4]), GOTCHA_RESULT_MAILBOX_FULL);
 
-    for (tick = 0; tick < MAX_TICKS && !(seen.g1_achieved && seen.g2_achieved); tick++) {
+    /* Tick 0 was the rejected file's. */
+    for (tick = 1; tick < MAX_TICKS && !(seen.g1_achieved && seen.g2_achieved); tick++) {
         gotcha_result r = gotcha_tick(&mem, BUDGET);
         if (r != GOTCHA_RESULT_OK && r != GOTCHA_RESULT_LATENCY_EXCEEDED) {
             fprintf(stderr, "tick %d: %s\n", tick, gotcha_result_name(r));
@@ -351,6 +402,8 @@ int main(int argc, char **argv) {
     free(model);
     free(initial);
     free(goals);
+    free(crc_only);
+    free(keys);
     printf("%s\n", failures == 0 ? "ok" : "FAILED");
     return failures == 0 ? 0 : 1;
 }

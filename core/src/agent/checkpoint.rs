@@ -9,7 +9,8 @@
 //!   reached it), whether it is suspended below E4, and its world, the state it believes holds, with the
 //!   start effects of the steps still running undone (a step a reset interrupts has not happened; the
 //!   resources it spent stay spent, and the first observations after the restart say where things are);
-//! - the Commanding reactor: the autonomy level, the last accepted telecommand sequence number, and the
+//! - the Commanding reactor: the autonomy level, the last accepted telecommand sequence number of each
+//!   signer (each key, and the CRC-sealed files where they are taken: `crate::tc::auth`), and the
 //!   accepted E2 time-tagged commands and armed E3 procedures not yet run. The rest of an E1 sequence, and
 //!   of an E3 procedure that had begun, is not kept: the reset interrupted the command under way, and ground,
 //!   seeing the reset in telemetry, decides what follows.
@@ -51,8 +52,8 @@ use crate::tc::Crc32;
 use postcard::ser_flavors::Flavor;
 use serde::{Deserialize, Serialize};
 
-/// The layout version: a checkpoint of another version is not restored.
-pub const VERSION: u16 = 1;
+/// The layout version: a checkpoint of another version is not restored. 2: sequence numbers per key.
+pub const VERSION: u16 = 2;
 /// Bytes of a slot's header.
 pub const HEADER: usize = 24;
 const MAGIC: [u8; 4] = *b"GCKP";
@@ -331,7 +332,7 @@ mod tests {
     use crate::limits::MAX_CHECKPOINT;
     use crate::port::NvmMemory;
     use crate::sim::{DEVICES, Map, PathPlanner, Sim, SimDevice};
-    use crate::tc::{Level, Reason};
+    use crate::tc::{Keyring, Level, Reason};
     use crate::time::Duration;
     use core::cell::RefCell;
     use std::boxed::Box;
@@ -351,12 +352,17 @@ mod tests {
     /// Boots the whole rover controller over `sim` with `nvm` as its non-volatile memory at tick `now`,
     /// uplinks `file` at its first tick, and runs `ticks` ticks.
     fn boot(sim: &RefCell<Sim>, nvm: &mut [u8], now: u32, file: Option<&str>, ticks: u32) -> Run {
+        boot_with(Keyring::unauthenticated(), sim, nvm, now, file, ticks)
+    }
+
+    /// [`boot`], the Commanding reactor taking the files `keys` authenticate.
+    fn boot_with(keys: Keyring, sim: &RefCell<Sim>, nvm: &mut [u8], now: u32, file: Option<&str>, ticks: u32) -> Run {
         let (mut parsed, mut mem) = (zeroed::<Parsed<'static>>(), zeroed::<PlanningMemory>());
         let mut paths = PathPlanner { sim };
         let mut planning = controller::planning(&TEXTS, &mut parsed, &mut paths, &mut mem, Config::default()).unwrap();
         let mut devices: StdVec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim, device }).collect();
         let mailbox = RefCell::new(Mailbox::new());
-        let mut reactors = Reactors::new(&mailbox, Level::E4);
+        let mut reactors = Reactors::new(&mailbox, Level::E4, keys);
         for (d, name) in devices.iter_mut().zip(DEVICES) {
             reactors.executive(name, d).unwrap();
         }
@@ -414,6 +420,28 @@ mod tests {
         let third = boot(&sim, &mut nvm, 16, Some(E4), 1);
         let replayed = third.events.iter().any(|e| matches!(e, Event::TcRejected(r) if r.reason == Reason::Replayed));
         assert!(replayed, "{:?}", third.events);
+    }
+
+    #[test]
+    fn an_authenticated_file_replayed_after_a_reset_is_rejected() {
+        let key = crate::tc::Key::new(1, [0x5A; 32]);
+        let flight = || {
+            let mut keys = Keyring::new();
+            keys.provision(key).unwrap();
+            keys
+        };
+        let mut file = heapless::String::<{ crate::limits::MAX_TC_FILE }>::new();
+        file.push_str("TCFILE 4 E4 KEY 1\nGOAL Mission Communicating(f1, w4-5, h35-45) PRIORITY 10\n").unwrap();
+        crate::tc::authenticate(&mut file, &key).unwrap();
+        let (sim, mut nvm) = (rover(), vec![0u8; 2 * MAX_CHECKPOINT]);
+        let first = boot_with(flight(), &sim, &mut nvm, 0, Some(&file), 5);
+        assert!(first.events.iter().any(|e| matches!(e, Event::TcAccepted { sequence: 4, .. })), "{:?}", first.events);
+        sim.borrow_mut().reset(crate::time::Time(5_000_000));
+        let second = boot_with(flight(), &sim, &mut nvm, 6, Some(&file), 1);
+        assert!(second.restored);
+        let replayed = second.events.iter().any(|e| matches!(e, Event::TcRejected(r) if r.reason == Reason::Replayed));
+        assert!(replayed, "{:?}", second.events);
+        assert_eq!(second.book, first.book, "the replay posted nothing");
     }
 
     #[test]
@@ -569,7 +597,8 @@ mod tests {
         write(&mut nvm, 0, 1, 7, |out| {
             out.put(&(u32::MAX, u16::MAX))?;
             out.put(&(true, &book, &world))?;
-            out.put(&(Level::E4, Some(u32::MAX)))?;
+            let sequences = [(crate::tc::Signer::Key(u16::MAX), u32::MAX); crate::limits::MAX_KEYS + 1];
+            out.put(&(Level::E4, &sequences[..]))?;
             out.put(&(MAX_PROGRAM as u8))?;
             (0..MAX_PROGRAM).try_for_each(|_| out.put(&item))
         })

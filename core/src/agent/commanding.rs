@@ -23,8 +23,8 @@ use super::checkpoint::{Cold, Reader, SaveError, Writer};
 use super::log::{Event, Feedback};
 use super::{Context, Goal, GoalId, HARD_PRIORITY, Reactor, ReactorError, TimelineId};
 use crate::grid::CellName;
-use crate::limits::{Limit, MAX_PROGRAM, MAX_TC_FILE};
-use crate::tc::{self, Command, Level, Staging, Telecommand};
+use crate::limits::{Limit, MAX_KEYS, MAX_PROGRAM, MAX_TC_FILE};
+use crate::tc::{self, Command, Keyring, Level, Signer, Staging, Telecommand};
 use crate::time::Time;
 use crate::value::{Name, Value};
 use core::cell::RefCell;
@@ -96,7 +96,8 @@ pub struct Commanding<'a> {
     mailbox: &'a RefCell<Mailbox>,
     staging: Staging,
     level: Level,
-    last_sequence: Option<u32>,
+    /// Who may command, and the last sequence number accepted from each.
+    keys: Keyring,
     autonomy: TimelineId,
     program: Vec<Item, MAX_PROGRAM>,
     /// The sequence command under way.
@@ -104,13 +105,13 @@ pub struct Commanding<'a> {
 }
 
 impl<'a> Commanding<'a> {
-    /// A reactor at `level` reading files from `mailbox`.
-    pub fn new(mailbox: &'a RefCell<Mailbox>, level: Level) -> Self {
+    /// A reactor at `level` reading files from `mailbox` that `keys` authenticate.
+    pub fn new(mailbox: &'a RefCell<Mailbox>, level: Level, keys: Keyring) -> Self {
         Commanding {
             mailbox,
             staging: Staging::new(),
             level,
-            last_sequence: None,
+            keys,
             autonomy: TimelineId(0),
             program: Vec::new(),
             current: None,
@@ -143,15 +144,15 @@ impl<'a> Commanding<'a> {
             cx.event(Event::TcRejected(tc::Rejection { line: 0, reason, sequence: None }));
             return Ok(());
         }
-        let accepted = match tc::decode(&mailbox.text, self.level, self.last_sequence, &mut self.staging) {
-            Ok(a) => (a.sequence, a.kind),
+        let accepted = match tc::decode(&mailbox.text, self.level, &self.keys, &mut self.staging) {
+            Ok(a) => (a.signer, a.sequence, a.kind),
             Err(rejection) => {
                 cx.event(Event::TcRejected(rejection));
                 return Ok(());
             }
         };
         drop(mailbox);
-        let (sequence, kind) = accepted;
+        let (signer, sequence, kind) = accepted;
         // What only the agent can check, before anything runs: the file runs whole or not at all.
         let items =
             self.staging.commands().iter().filter(|t| !matches!(t, Telecommand::Goal(_) | Telecommand::Level(_)));
@@ -170,7 +171,7 @@ impl<'a> Commanding<'a> {
             cx.event(Event::TcRejected(tc::Rejection { line: 0, reason, sequence: Some(sequence) }));
             return Ok(());
         }
-        self.last_sequence = Some(sequence);
+        self.keys.accepted(signer, sequence)?;
         cx.event(Event::TcAccepted { sequence, kind });
         for i in 0..self.staging.commands().len() {
             let Some(t) = self.staging.commands().get(i).copied() else { break };
@@ -302,7 +303,7 @@ impl Reactor for Commanding<'_> {
     }
 
     fn save(&self, out: &mut Writer<'_>) -> Result<(), SaveError> {
-        out.put(&(self.level, self.last_sequence))?;
+        out.put(&(self.level, self.keys.sequences()))?;
         // E2 and armed E3 telecommands; not the rest of a sequence the reset interrupts.
         let kept = |i: &&Item| !matches!(i, Item::Sequence(_));
         out.put(&(self.program.iter().filter(kept).count() as u8))?;
@@ -310,7 +311,7 @@ impl Reactor for Commanding<'_> {
     }
 
     fn restore(&mut self, cx: &mut Context<'_>, input: &mut Reader<'_>) -> Result<(), Cold> {
-        let (level, last_sequence): (Level, Option<u32>) = input.take()?;
+        let (level, sequences): (Level, Vec<(Signer, u32), { MAX_KEYS + 1 }>) = input.take()?;
         let mut program: Vec<Item, MAX_PROGRAM> = Vec::new();
         for _ in 0..input.take::<u8>()? {
             program.push(input.take()?).map_err(|_| Cold::Undecodable)?;
@@ -318,7 +319,8 @@ impl Reactor for Commanding<'_> {
         if !input.commit() {
             return Ok(());
         }
-        (self.level, self.last_sequence, self.program, self.current) = (level, last_sequence, program, None);
+        (self.level, self.program, self.current) = (level, program, None);
+        self.keys.restore(&sequences);
         let level = Value::new(level.as_str(), &[]).map_err(|_| Cold::Undecodable)?;
         cx.observe(self.autonomy, level).map_err(|_| Cold::Undecodable)
     }

@@ -29,7 +29,7 @@ use super::{Agent, AgentError, Reactor, TimelineId};
 use crate::limits::{Limit, MAX_REACTORS};
 use crate::pddl::{Domain, PddlError, Problem};
 use crate::port::{Device, ExternalFunctions};
-use crate::tc::Level;
+use crate::tc::{Keyring, Level};
 use crate::timeline::{Mapping, TimelineError};
 use core::cell::RefCell;
 use core::fmt;
@@ -203,9 +203,10 @@ pub fn executive_timelines<'s>(
 }
 
 impl<'r> Reactors<'r> {
-    /// No executive yet, the Commanding reactor at `level` over `mailbox`.
-    pub fn new(mailbox: &'r RefCell<Mailbox>, level: Level) -> Self {
-        Reactors { executives: Vec::new(), commanding: Commanding::new(mailbox, level) }
+    /// No executive yet, the Commanding reactor at `level` over `mailbox`, taking the files `keys`
+    /// authenticate.
+    pub fn new(mailbox: &'r RefCell<Mailbox>, level: Level, keys: Keyring) -> Self {
+        Reactors { executives: Vec::new(), commanding: Commanding::new(mailbox, level, keys) }
     }
 
     /// An executive reactor owning `timeline`, over `device`.
@@ -278,7 +279,7 @@ pub(crate) mod tests {
         let mut devices: std::vec::Vec<SimDevice> =
             (0..DEVICES.len()).map(|device| SimDevice { sim: &sim, device }).collect();
         let mailbox = RefCell::new(Mailbox::new());
-        let mut reactors = Reactors::new(&mailbox, Level::E4);
+        let mut reactors = Reactors::new(&mailbox, Level::E4, Keyring::unauthenticated());
         for (d, name) in devices.iter_mut().zip(DEVICES) {
             reactors.executive(name, d).unwrap();
         }
@@ -311,7 +312,7 @@ pub(crate) mod tests {
         let mailbox = RefCell::new(Mailbox::new());
         let mut devices: std::vec::Vec<SimDevice> =
             (0..=MAX_EXECUTIVES).map(|_| SimDevice { sim: &sim, device: 0 }).collect();
-        let mut reactors = Reactors::new(&mailbox, Level::E4);
+        let mut reactors = Reactors::new(&mailbox, Level::E4, Keyring::unauthenticated());
         let mut added = std::vec::Vec::new();
         for d in &mut devices {
             added.push(reactors.executive("RobotBase", d));

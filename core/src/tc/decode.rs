@@ -1,25 +1,26 @@
 //! Reading telecommand files, all or nothing: integrity and header first, then every line in two passes.
 
+use super::auth::{Keyring, Seal, Signer, hex_tag};
 use super::{Accepted, Command, GoalSpec, Kind, Level, Reason, Rejection, Staging, Telecommand, crc32};
 use crate::limits::{Limit, MAX_TELECOMMANDS};
 use crate::num::Fixed;
 use crate::time::Time;
 use crate::value::{Name, Value, ValueError};
 
-/// Decodes a whole telecommand file for a controller at level `current` whose last accepted file had
-/// sequence number `last_accepted`. On success the staging area holds the file's telecommands, and
-/// nothing else; on failure it is left unchanged.
+/// Decodes a whole telecommand file for a controller at level `current` whose keys, and the last
+/// sequence number accepted under each, are `keys`. On success the staging area holds the file's
+/// telecommands, and nothing else; on failure it is left unchanged.
 ///
 /// # Errors
 /// A [`Rejection`] naming the first fault's line and [`Reason`]: integrity (trailer, CRC) first, then
-/// header, sequence number and level, then the lines in order.
+/// the header, its authentication (key, MAC), sequence number and level, then the lines in order.
 pub fn decode<'s>(
     text: &str,
     current: Level,
-    last_accepted: Option<u32>,
+    keys: &Keyring,
     staging: &'s mut Staging,
 ) -> Result<Accepted<'s>, Rejection> {
-    let file = check(text, current, last_accepted)?;
+    let file = check(text, current, keys)?;
     // First pass: validate everything and count, touching nothing.
     let mut count = 0usize;
     walk(&file, |_| {
@@ -38,15 +39,16 @@ pub fn decode<'s>(
         return Err(rejection);
     }
     staging.file = Some((file.sequence, file.kind));
-    Ok(Accepted { sequence: file.sequence, kind: file.kind, commands: &staging.items })
+    Ok(Accepted { signer: file.signer, sequence: file.sequence, kind: file.kind, commands: &staging.items })
 }
 
-/// A file whose integrity, header, sequence number and level were checked.
+/// A file whose integrity, header, authentication, sequence number and level were checked.
 struct File<'a> {
     /// Everything before the trailer.
     content: &'a str,
     header_line: u32,
     trailer_line: u32,
+    signer: Signer,
     sequence: u32,
     kind: Kind,
 }
@@ -57,7 +59,7 @@ impl File<'_> {
     }
 }
 
-fn check(text: &str, current: Level, last_accepted: Option<u32>) -> Result<File<'_>, Rejection> {
+fn check<'a>(text: &'a str, current: Level, keys: &Keyring) -> Result<File<'a>, Rejection> {
     // The trailer is the last line; only its own line end may follow.
     let body = text.strip_suffix('\n').unwrap_or(text);
     let (content, trailer) = match body.rfind('\n') {
@@ -68,37 +70,59 @@ fn check(text: &str, current: Level, last_accepted: Option<u32>) -> Result<File<
     let reject = |line, reason| Rejection { line, reason, sequence: None };
 
     // Integrity before anything else: the lines of a corrupted file would give misleading faults. The
-    // trailer is exactly `CRC32 XXXXXXXX` (its line end `\n` or `\r\n`): no blank more or less.
+    // trailer is exactly `CRC32 XXXXXXXX` or `HMAC-SHA256 X..` (its line end `\n` or `\r\n`): no blank
+    // more or less. A MAC is checked once the header has named its key.
     let trailer = trailer.strip_suffix('\r').unwrap_or(trailer);
-    let Some(digits) = trailer.strip_prefix("CRC32") else {
+    let seal = if let Some(digits) = trailer.strip_prefix("CRC32") {
+        let crc = digits.strip_prefix(' ').and_then(hex32).ok_or(reject(trailer_line, Reason::BadCrc))?;
+        if crc != crc32(content.as_bytes()) {
+            return Err(reject(trailer_line, Reason::BadCrc));
+        }
+        Seal::Crc
+    } else if let Some(digits) = trailer.strip_prefix("HMAC-SHA256") {
+        Seal::Mac(digits.strip_prefix(' ').and_then(hex_tag).ok_or(reject(trailer_line, Reason::BadMac))?)
+    } else {
         return Err(reject(trailer_line, Reason::MissingTrailer));
     };
-    let crc = digits.strip_prefix(' ').and_then(hex32).ok_or(reject(trailer_line, Reason::BadCrc))?;
-    if crc != crc32(content.as_bytes()) {
-        return Err(reject(trailer_line, Reason::BadCrc));
-    }
 
+    // `TCFILE SEQUENCE KIND [KEY ID]`.
     let mut significant = lines(content).filter_map(|(n, mut words)| words.next().map(|first| (n, first, words)));
     let Some((header_line, first, mut rest)) = significant.next() else {
         return Err(reject(1, Reason::BadHeader));
     };
-    let sequence = rest.next().filter(|s| s.bytes().all(|b| b.is_ascii_digit())).and_then(|s| s.parse().ok());
+    let sequence = rest.next().and_then(decimal);
     let kind = match rest.next() {
         Some("LEVEL") => Some(Kind::SetLevel),
         Some(level) => Level::parse(level).map(Kind::Commands),
         None => None,
     };
-    let (Some(sequence), Some(kind), "TCFILE", None) = (sequence, kind, first, rest.next()) else {
+    let key = match (rest.next(), rest.next()) {
+        (None, _) => Ok(None),
+        (Some("KEY"), Some(id)) => decimal(id).map(Some).ok_or(()),
+        _ => Err(()),
+    };
+    let (Some(sequence), Some(kind), "TCFILE", Ok(key), None) = (sequence, kind, first, key, rest.next()) else {
         return Err(reject(header_line, Reason::BadHeader));
     };
-    let file = File { content, header_line, trailer_line, sequence, kind };
-    if last_accepted.is_some_and(|last| sequence <= last) {
+    let signer = keys.signer(key, content.as_bytes(), seal).map_err(|reason| {
+        // A MAC is the trailer's; the rest is the header's.
+        let line = if reason == Reason::BadMac { trailer_line } else { header_line };
+        reject(line, reason)
+    })?;
+
+    let file = File { content, header_line, trailer_line, signer, sequence, kind };
+    if keys.last(signer).is_some_and(|last| sequence <= last) {
         return Err(file.reject(header_line, Reason::Replayed));
     }
     if matches!(kind, Kind::Commands(level) if level != current) {
         return Err(file.reject(header_line, Reason::WrongLevel));
     }
     Ok(file)
+}
+
+/// A decimal number of digits only (no sign, no blank).
+fn decimal<T: core::str::FromStr>(word: &str) -> Option<T> {
+    word.bytes().all(|b| b.is_ascii_digit()).then(|| word.parse().ok()).flatten()
 }
 
 /// Where a walk over the lines is.
@@ -350,7 +374,7 @@ impl<'a> Iterator for Tokens<'a> {
 mod tests {
     extern crate std;
     use super::super::examples::*;
-    use super::super::seal;
+    use super::super::{Key, seal};
     use super::*;
     use std::format;
     use std::string::String as StdString;
@@ -365,7 +389,7 @@ mod tests {
     /// A staging area holding an accepted file (sequence 10), to show that rejections leave it alone.
     fn primed() -> Staging {
         let mut staging = Staging::new();
-        decode(&sealed("TCFILE 10 LEVEL\nLEVEL E2\n"), Level::E1, None, &mut staging).unwrap();
+        decode(&sealed("TCFILE 10 LEVEL\nLEVEL E2\n"), Level::E1, &open(), &mut staging).unwrap();
         staging
     }
 
@@ -373,7 +397,7 @@ mod tests {
     fn rejected_raw(text: &str, current: Level, line: u32, reason: Reason) {
         let mut staging = primed();
         let before = staging.clone();
-        let got = decode(text, current, Some(10), &mut staging).unwrap_err();
+        let got = decode(text, current, &after(10), &mut staging).unwrap_err();
         assert_eq!((got.line, got.reason), (line, reason), "{text}");
         assert_eq!(staging, before, "a rejected file changed the staging area");
     }
@@ -390,8 +414,8 @@ mod tests {
         let content = file.as_str().strip_suffix(&std::format!("{trailer}\n")).unwrap();
         let with = |t: &str| std::format!("{content}{t}");
         let mut staging = Staging::new();
-        assert!(decode(&with(&std::format!("{trailer}\r\n")), Level::E4, None, &mut staging).is_ok());
-        assert!(decode(&with(trailer), Level::E4, None, &mut staging).is_ok(), "no line end after it");
+        assert!(decode(&with(&std::format!("{trailer}\r\n")), Level::E4, &open(), &mut staging).is_ok());
+        assert!(decode(&with(trailer), Level::E4, &open(), &mut staging).is_ok(), "no line end after it");
         let digits = trailer.strip_prefix("CRC32 ").unwrap();
         for (bad, reason) in [
             (std::format!("{trailer} \n"), Reason::BadCrc),
@@ -417,7 +441,7 @@ mod tests {
         ]
         .map(Telecommand::Direct);
         for text in [E1, DOC_EXAMPLE] {
-            let accepted = decode(text, Level::E1, None, &mut staging).unwrap();
+            let accepted = decode(text, Level::E1, &open(), &mut staging).unwrap();
             assert_eq!(accepted.sequence, 1);
             assert_eq!(accepted.kind, Kind::Commands(Level::E1));
             assert_eq!(accepted.commands, &expected);
@@ -430,7 +454,7 @@ mod tests {
     #[test]
     fn e2_file_decodes_to_its_schedule() {
         let mut staging = Staging::new();
-        let accepted = decode(E2, Level::E2, Some(1), &mut staging).unwrap();
+        let accepted = decode(E2, Level::E2, &after(1), &mut staging).unwrap();
         let at = |s, command| Telecommand::At { time: t(s), command };
         let expected = [
             at("0", Command::Init),
@@ -446,14 +470,14 @@ mod tests {
         assert_eq!((accepted.sequence, accepted.commands), (2, &expected[..]));
         // Times are exact microseconds.
         assert_eq!(t("102.5"), Time(102_500_000));
-        let exact = decode(&sealed("TCFILE 3 E2\nAT 0.000001 CLSTP\n"), Level::E2, None, &mut staging).unwrap();
+        let exact = decode(&sealed("TCFILE 3 E2\nAT 0.000001 CLSTP\n"), Level::E2, &open(), &mut staging).unwrap();
         assert_eq!(exact.commands, &[Telecommand::At { time: Time(1), command: Command::Stop }]);
     }
 
     #[test]
     fn e3_file_decodes_to_triggered_commands() {
         let mut staging = Staging::new();
-        let accepted = decode(E3, Level::E3, Some(2), &mut staging).unwrap();
+        let accepted = decode(E3, Level::E3, &after(2), &mut staging).unwrap();
         let when = |at, command| Telecommand::When { timeline: n("RobotBase"), value: v(at), command };
         let expected = [
             when("At(w0-0)", Command::Move { x: 4, y: 5 }),
@@ -471,7 +495,7 @@ mod tests {
     #[test]
     fn e4_file_decodes_to_the_seed_goals() {
         let mut staging = Staging::new();
-        let accepted = decode(E4, Level::E4, Some(3), &mut staging).unwrap();
+        let accepted = decode(E4, Level::E4, &after(3), &mut staging).unwrap();
         let goal = |value, priority| {
             Telecommand::Goal(GoalSpec { timeline: n("Mission"), value: v(value), priority, deadline: None })
         };
@@ -479,7 +503,7 @@ mod tests {
         assert_eq!((accepted.sequence, accepted.commands), (4, &expected[..]));
 
         let text = sealed("TCFILE 5 E4\nGOAL Mission Communicating(f1,w4-5,h35-45) PRIORITY 9 DEADLINE 900.25\n");
-        let accepted = decode(&text, Level::E4, Some(4), &mut staging).unwrap();
+        let accepted = decode(&text, Level::E4, &after(4), &mut staging).unwrap();
         let spec = GoalSpec {
             timeline: n("Mission"),
             value: v("Communicating(f1, w4-5, h35-45)"),
@@ -493,7 +517,7 @@ mod tests {
     fn level_files_are_accepted_at_every_level() {
         for current in [Level::E1, Level::E2, Level::E3, Level::E4] {
             let mut staging = Staging::new();
-            let accepted = decode(LEVEL_E4, current, Some(4), &mut staging).unwrap();
+            let accepted = decode(LEVEL_E4, current, &after(4), &mut staging).unwrap();
             assert_eq!((accepted.sequence, accepted.kind), (5, Kind::SetLevel));
             assert_eq!(accepted.commands, &[Telecommand::Level(Level::E4)]);
             assert_eq!(accepted.new_level(), Some(Level::E4));
@@ -503,7 +527,7 @@ mod tests {
     #[test]
     fn an_accepted_file_replaces_the_staged_one() {
         let mut staging = primed();
-        let accepted = decode(&sealed("TCFILE 11 E1\nCLSTP\n"), Level::E1, Some(10), &mut staging).unwrap();
+        let accepted = decode(&sealed("TCFILE 11 E1\nCLSTP\n"), Level::E1, &after(10), &mut staging).unwrap();
         assert_eq!(accepted.commands, &[Telecommand::Direct(Command::Stop)]);
         assert_eq!((staging.sequence(), staging.kind()), (Some(11), Some(Kind::Commands(Level::E1))));
         staging.clear();
@@ -525,10 +549,10 @@ mod tests {
         rejected_raw("TCFILE 11 E3\nFOO\nCRC32 00000000\n", Level::E1, 3, Reason::BadCrc);
         // Without its last line end the file is still whole.
         let mut staging = Staging::new();
-        assert!(decode(good.trim_end(), Level::E1, None, &mut staging).is_ok());
+        assert!(decode(good.trim_end(), Level::E1, &open(), &mut staging).is_ok());
         // A file cut anywhere is rejected.
         for cut in 0..good.len() - 1 {
-            let r = decode(good.get(..cut).unwrap(), Level::E1, None, &mut staging).unwrap_err();
+            let r = decode(good.get(..cut).unwrap(), Level::E1, &open(), &mut staging).unwrap_err();
             assert!(matches!(r.reason, Reason::MissingTrailer | Reason::BadCrc), "cut at {cut}: {r}");
         }
     }
@@ -539,7 +563,7 @@ mod tests {
         text.pop();
         text.push_str("\r\n").unwrap();
         let mut staging = Staging::new();
-        let accepted = decode(&text, Level::E1, None, &mut staging).unwrap();
+        let accepted = decode(&text, Level::E1, &open(), &mut staging).unwrap();
         assert_eq!(accepted.commands, &[Command::Init, Command::Move { x: 4, y: 5 }].map(Telecommand::Direct));
         // The CRC covers the line ends as sent.
         rejected_raw(&text.replacen("\r\n", "\n", 1), Level::E1, 4, Reason::BadCrc);
@@ -564,10 +588,134 @@ mod tests {
         rejected("TCFILE 10 E1\nCINIT\n", Level::E1, 1, Reason::Replayed);
         rejected("# old\nTCFILE 3 LEVEL\nLEVEL E1\n", Level::E1, 2, Reason::Replayed);
         let mut staging = primed();
-        let r = decode(&sealed("TCFILE 9 E1\n"), Level::E1, Some(10), &mut staging).unwrap_err();
+        let r = decode(&sealed("TCFILE 9 E1\n"), Level::E1, &after(10), &mut staging).unwrap_err();
         assert_eq!(r.sequence, Some(9));
-        assert!(decode(&sealed("TCFILE 11 E1\n"), Level::E1, Some(10), &mut staging).is_ok());
-        assert!(decode(&sealed("TCFILE 0 E1\n"), Level::E1, None, &mut staging).is_ok());
+        assert!(decode(&sealed("TCFILE 11 E1\n"), Level::E1, &after(10), &mut staging).is_ok());
+        assert!(decode(&sealed("TCFILE 0 E1\n"), Level::E1, &open(), &mut staging).is_ok());
+    }
+
+    /// Ground's key 1 and the flight keyring holding it, a revoked key 2 and the key 3 of a second
+    /// station; no CRC files.
+    fn flight() -> (Keyring, Key) {
+        let key = Key::new(1, [0x5A; 32]);
+        let mut keys = Keyring::new();
+        keys.provision(key).unwrap();
+        keys.provision(Key { revoked: true, ..Key::new(2, [0x33; 32]) }).unwrap();
+        keys.provision(Key::new(3, [0x77; 32])).unwrap();
+        (keys, key)
+    }
+
+    /// `content` with its MAC trailer under `key`.
+    fn signed(content: &str, key: &Key) -> Text {
+        let mut text = Text::new();
+        text.push_str(content).unwrap();
+        super::super::authenticate(&mut text, key).unwrap();
+        text
+    }
+
+    #[track_caller]
+    fn refused(text: &str, keys: &Keyring, line: u32, reason: Reason) {
+        let mut staging = primed();
+        let before = staging.clone();
+        let got = decode(text, Level::E1, keys, &mut staging).unwrap_err();
+        assert_eq!((got.line, got.reason), (line, reason), "{text}");
+        assert_eq!(staging, before, "a rejected file changed the staging area");
+    }
+
+    #[test]
+    fn an_authenticated_file_is_accepted_under_its_key() {
+        let (keys, key) = flight();
+        let file = signed("TCFILE 5 E1 KEY 1\nCMOV 4 5\n", &key);
+        assert!(file.lines().last().unwrap().starts_with("HMAC-SHA256 "), "{file}");
+        let mut staging = Staging::new();
+        let accepted = decode(&file, Level::E1, &keys, &mut staging).unwrap();
+        assert_eq!((accepted.signer, accepted.sequence), (Signer::Key(1), 5));
+        assert_eq!(accepted.commands, &[Telecommand::Direct(Command::Move { x: 4, y: 5 })]);
+        // Lower-case digits only: one form per MAC, so that every flipped bit is seen.
+        let digits = file.lines().last().unwrap().strip_prefix("HMAC-SHA256 ").unwrap().to_uppercase();
+        let upper = format!("TCFILE 5 E1 KEY 1\nCMOV 4 5\nHMAC-SHA256 {digits}\n");
+        assert_eq!(decode(&upper, Level::E1, &keys, &mut staging).unwrap_err().reason, Reason::BadMac);
+        let mut encoded = Text::new();
+        let commands = [Telecommand::Direct(Command::Move { x: 4, y: 5 })];
+        super::super::encode(5, Kind::Commands(Level::E1), Some(&key), &commands, &mut encoded).unwrap();
+        assert_eq!(encoded, file);
+    }
+
+    #[test]
+    fn threat_model_forged_files_are_rejected() {
+        let (keys, _) = flight();
+        // No MAC at all: what anyone can write.
+        refused(&sealed("TCFILE 11 E1\nCMOV 9 9\n"), &keys, 1, Reason::Unauthenticated);
+        refused(&sealed("TCFILE 11 E1 KEY 1\nCMOV 9 9\n"), &keys, 1, Reason::Unauthenticated);
+        // A made-up MAC, and one under a guessed secret.
+        let zeros = format!("TCFILE 11 E1 KEY 1\nCMOV 9 9\nHMAC-SHA256 {}\n", "0".repeat(64));
+        refused(&zeros, &keys, 3, Reason::BadMac);
+        refused(&signed("TCFILE 11 E1 KEY 1\nCMOV 9 9\n", &Key::new(1, [0; 32])), &keys, 3, Reason::BadMac);
+        // A MAC must name its key; an unreadable MAC is a bad one.
+        refused(&signed("TCFILE 11 E1\nCMOV 9 9\n", &Key::new(1, [0x5A; 32])), &keys, 1, Reason::BadHeader);
+        refused("TCFILE 11 E1 KEY 1\nHMAC-SHA256 12ab\n", &keys, 2, Reason::BadMac);
+        refused("TCFILE 11 E1 KEY 1\nHMAC-SHA256\n", &keys, 2, Reason::BadMac);
+        for header in ["TCFILE 11 E1 KEY", "TCFILE 11 E1 KEY x", "TCFILE 11 E1 KEY 1 2", "TCFILE 11 E1 ID 1"] {
+            refused(&signed(&format!("{header}\n"), &Key::new(1, [0x5A; 32])), &keys, 1, Reason::BadHeader);
+        }
+    }
+
+    #[test]
+    fn threat_model_a_bit_flipped_anywhere_is_rejected() {
+        let (keys, key) = flight();
+        let file = signed("TCFILE 11 E1 KEY 1\nCINIT\nCMOV 4 5\n", &key);
+        let mut staging = Staging::new();
+        for at in 0..file.len() {
+            for bit in 0..8 {
+                let mut bytes = file.as_bytes().to_vec();
+                bytes[at] ^= 1 << bit;
+                let Ok(text) = core::str::from_utf8(&bytes) else { continue };
+                let verdict = decode(text, Level::E1, &keys, &mut staging);
+                assert!(verdict.is_err(), "bit {bit} of byte {at} flipped, accepted: {text}");
+            }
+        }
+    }
+
+    #[test]
+    fn threat_model_a_truncated_file_is_rejected() {
+        let (keys, key) = flight();
+        let file = signed("TCFILE 11 E1 KEY 1\nCINIT\nCMOV 4 5\n", &key);
+        let mut staging = Staging::new();
+        for cut in 0..file.len() - 1 {
+            let r = decode(file.get(..cut).unwrap(), Level::E1, &keys, &mut staging).unwrap_err();
+            assert!(matches!(r.reason, Reason::MissingTrailer | Reason::BadMac), "cut at {cut}: {r}");
+        }
+    }
+
+    #[test]
+    fn threat_model_replays_are_rejected_per_key() {
+        let (mut keys, key) = flight();
+        let file = signed("TCFILE 11 E1 KEY 1\nCINIT\n", &key);
+        let mut staging = Staging::new();
+        let accepted = decode(&file, Level::E1, &keys, &mut staging).unwrap();
+        keys.accepted(accepted.signer, accepted.sequence).unwrap();
+        refused(&file, &keys, 1, Reason::Replayed);
+        refused(&signed("TCFILE 3 E1 KEY 1\nCINIT\n", &key), &keys, 1, Reason::Replayed);
+        // Another station's key has its own numbers.
+        let station = Key::new(3, [0x77; 32]);
+        assert!(decode(&signed("TCFILE 3 E1 KEY 3\nCINIT\n", &station), Level::E1, &keys, &mut staging).is_ok());
+    }
+
+    #[test]
+    fn threat_model_unknown_and_revoked_keys_are_rejected() {
+        let (keys, _) = flight();
+        refused(&signed("TCFILE 11 E1 KEY 9\nCINIT\n", &Key::new(9, [1; 32])), &keys, 1, Reason::UnknownKey);
+        // Even with the right secret, a revoked key commands nothing.
+        let revoked = Key::new(2, [0x33; 32]);
+        refused(&signed("TCFILE 11 E1 KEY 2\nCINIT\n", &revoked), &keys, 1, Reason::RevokedKey);
+        // A keyring with no key refuses everything.
+        refused(
+            &signed("TCFILE 11 E1 KEY 1\nCINIT\n", &Key::new(1, [0x5A; 32])),
+            &Keyring::new(),
+            1,
+            Reason::UnknownKey,
+        );
+        refused(&sealed("TCFILE 11 E1\nCINIT\n"), &Keyring::new(), 1, Reason::Unauthenticated);
     }
 
     #[test]
@@ -677,7 +825,7 @@ mod tests {
             content.push_str("CINIT\n");
         }
         let mut staging = Staging::new();
-        let full = decode(&sealed(&content), Level::E1, Some(10), &mut staging).unwrap();
+        let full = decode(&sealed(&content), Level::E1, &after(10), &mut staging).unwrap();
         assert_eq!(full.commands.len(), MAX_TELECOMMANDS);
         content.push_str("CLSTP\n");
         let line = MAX_TELECOMMANDS as u32 + 2;
@@ -698,9 +846,9 @@ mod tests {
                     let mut bytes = std::vec::Vec::from(text.as_bytes());
                     bytes[i] = b;
                     let Ok(s) = core::str::from_utf8(&bytes) else { continue };
-                    let _ = decode(s, level, None, &mut staging);
+                    let _ = decode(s, level, &open(), &mut staging);
                     let content = s.split("CRC32").next().unwrap();
-                    let _ = decode(&sealed(content), level, None, &mut staging);
+                    let _ = decode(&sealed(content), level, &open(), &mut staging);
                 }
             }
         }
@@ -712,7 +860,7 @@ mod tests {
                 seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
                 s.push(char::from(alphabet[(seed >> 16) as usize % alphabet.len()]));
             }
-            let _ = decode(&sealed(&s), Level::E3, None, &mut staging);
+            let _ = decode(&sealed(&s), Level::E3, &open(), &mut staging);
         }
     }
 }

@@ -1,5 +1,6 @@
 //! Writing telecommand files: the trailer that seals them, whole files from telecommands.
 
+use super::auth::{Key, MacTrailer};
 use super::{Kind, Telecommand, trailer};
 use crate::value::{Name, Value};
 use core::fmt::{self, Write};
@@ -18,24 +19,52 @@ pub fn seal<const N: usize>(out: &mut String<N>) -> Result<(), CapacityError> {
     writeln!(out, "{trailer}").map_err(|_| CapacityError::default())
 }
 
-/// Writes a whole sealed file into `out` (cleared first): the header, one line per telecommand (E3
-/// commands with the same trigger in a row share one `WHEN` block), the trailer.
+/// Appends the `HMAC-SHA256` trailer under `key` to the file content in `out` (and a line end before
+/// it if the content lacks one). The header must name the key (`TCFILE SEQUENCE KIND KEY ID`).
+///
+/// # Errors
+/// [`CapacityError`] when `out` cannot hold it; `out` then holds part of the trailer.
+pub fn authenticate<const N: usize>(out: &mut String<N>, key: &Key) -> Result<(), CapacityError> {
+    if !out.is_empty() && !out.ends_with('\n') {
+        out.push('\n')?;
+    }
+    let trailer = MacTrailer(key.mac(out.as_bytes()));
+    writeln!(out, "{trailer}").map_err(|_| CapacityError::default())
+}
+
+/// Writes a whole sealed file into `out` (cleared first): the header (naming `key`, if any), one line
+/// per telecommand (E3 commands with the same trigger in a row share one `WHEN` block), the trailer
+/// (the MAC under `key`, or else the CRC).
 ///
 /// # Errors
 /// [`CapacityError`] when `out` cannot hold it.
 pub fn encode<const N: usize>(
     sequence: u32,
     kind: Kind,
+    key: Option<&Key>,
     commands: &[Telecommand],
     out: &mut String<N>,
 ) -> Result<(), CapacityError> {
     out.clear();
-    write_body(sequence, kind, commands, out).map_err(|_| CapacityError::default())?;
-    seal(out)
+    write_body(sequence, kind, key, commands, out).map_err(|_| CapacityError::default())?;
+    match key {
+        Some(key) => authenticate(out, key),
+        None => seal(out),
+    }
 }
 
-fn write_body(sequence: u32, kind: Kind, commands: &[Telecommand], out: &mut impl Write) -> fmt::Result {
-    writeln!(out, "TCFILE {sequence} {kind}")?;
+fn write_body(
+    sequence: u32,
+    kind: Kind,
+    key: Option<&Key>,
+    commands: &[Telecommand],
+    out: &mut impl Write,
+) -> fmt::Result {
+    write!(out, "TCFILE {sequence} {kind}")?;
+    if let Some(key) = key {
+        write!(out, " KEY {}", key.id)?;
+    }
+    out.write_str("\n")?;
     let mut block: Option<(&Name, &Value)> = None;
     for tc in commands {
         let trigger = match tc {
@@ -81,25 +110,25 @@ mod tests {
     fn encoded_files_decode_to_the_same_telecommands() {
         for (text, level) in EXAMPLES {
             let mut staging = Staging::new();
-            let accepted = decode(text, level, None, &mut staging).unwrap();
+            let accepted = decode(text, level, &open(), &mut staging).unwrap();
             let (sequence, kind) = (accepted.sequence, accepted.kind);
             let mut encoded = Text::new();
-            encode(sequence, kind, staging.commands(), &mut encoded).unwrap();
+            encode(sequence, kind, None, staging.commands(), &mut encoded).unwrap();
             let mut again = Staging::new();
-            decode(&encoded, level, None, &mut again).unwrap();
+            decode(&encoded, level, &open(), &mut again).unwrap();
             assert_eq!(again, staging, "{encoded}");
             let mut twice = Text::new();
-            encode(sequence, kind, again.commands(), &mut twice).unwrap();
+            encode(sequence, kind, None, again.commands(), &mut twice).unwrap();
             assert_eq!(twice, encoded);
         }
         let mut e3 = Text::new();
         let mut staging = Staging::new();
-        decode(E3, Level::E3, None, &mut staging).unwrap();
-        encode(3, Kind::Commands(Level::E3), staging.commands(), &mut e3).unwrap();
+        decode(E3, Level::E3, &open(), &mut staging).unwrap();
+        encode(3, Kind::Commands(Level::E3), None, staging.commands(), &mut e3).unwrap();
         assert!(e3.starts_with("TCFILE 3 E3\nWHEN RobotBase At(w0-0)\n  CMOV 4 5\nEND\nWHEN RobotBase At(w4-5)\n"));
         let goal = GoalSpec { timeline: n("Mission"), value: v("Done"), priority: 3, deadline: Some(t("1.5")) };
         let mut e4 = Text::new();
-        encode(9, Kind::Commands(Level::E4), &[Telecommand::Goal(goal)], &mut e4).unwrap();
+        encode(9, Kind::Commands(Level::E4), None, &[Telecommand::Goal(goal)], &mut e4).unwrap();
         assert_eq!(e4.lines().nth(1), Some("GOAL Mission Done PRIORITY 3 DEADLINE 1.5"));
     }
 
@@ -112,6 +141,6 @@ mod tests {
         seal(&mut empty).unwrap();
         assert_eq!(empty, "CRC32 00000000\n");
         let mut tiny = String::<8>::new();
-        assert!(encode(1, Kind::SetLevel, &[Telecommand::Level(Level::E1)], &mut tiny).is_err());
+        assert!(encode(1, Kind::SetLevel, None, &[Telecommand::Level(Level::E1)], &mut tiny).is_err());
     }
 }

@@ -1,7 +1,7 @@
 //! The example files the unit tests share (the module doc's and `domains/rover/tc/`), and short
 //! constructors.
 
-use super::Level;
+use super::{Keyring, Level, Signer};
 use crate::num::Fixed;
 use crate::time::Time;
 use crate::value::{Name, Value};
@@ -15,6 +15,18 @@ pub(super) fn v(text: &str) -> Value {
 
 pub(super) fn n(text: &str) -> Name {
     Name::new(text).unwrap()
+}
+
+/// A keyring taking CRC files, none accepted yet.
+pub(super) fn open() -> Keyring {
+    Keyring::unauthenticated()
+}
+
+/// A keyring taking CRC files whose last accepted one was `sequence`.
+pub(super) fn after(sequence: u32) -> Keyring {
+    let mut keys = open();
+    keys.accepted(Signer::Unauthenticated, sequence).unwrap();
+    keys
 }
 
 pub(super) fn t(seconds: &str) -> Time {

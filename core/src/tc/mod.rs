@@ -10,15 +10,23 @@
 //! Text, one telecommand per line. `#` starts a comment that runs to the end of the line; blank lines
 //! and indentation are allowed; keywords are upper case. Then, in order:
 //!
-//! 1. **Header**, the first line that is not blank or a comment: `TCFILE SEQUENCE KIND`. `SEQUENCE` is
-//!    a decimal `u32`, strictly greater than the last accepted file's (any kind), so a file is never
-//!    executed twice. `KIND` is the ECSS-E-70-11 autonomy level the file is written for (`E1` to `E4`),
-//!    or `LEVEL` for the file that changes the level.
+//! 1. **Header**, the first line that is not blank or a comment: `TCFILE SEQUENCE KIND [KEY ID]`.
+//!    `SEQUENCE` is a decimal `u32`, strictly greater than the last accepted file's of the same signer
+//!    (the same key, or the CRC files: any kind), so a file is never executed twice. `KIND` is the
+//!    ECSS-E-70-11 autonomy level the file is written for (`E1` to `E4`), or `LEVEL` for the file that
+//!    changes the level. `KEY ID` (a decimal `u16`) names the key the file is authenticated with; a file
+//!    with a MAC trailer must name it, a file with a CRC trailer must not.
 //! 2. **Telecommands** of that kind (below).
-//! 3. **Trailer**, the last line, exactly `CRC32 XXXXXXXX` (no comment): eight hexadecimal digits (either
-//!    case) of the CRC-32/ISO-HDLC ([`crc32`]) of every byte before it, from the file's first byte to the
-//!    line end before the trailer, comments and line ends (`\n` or `\r\n`) included. Only the trailer's
-//!    own line end may follow it. A file cut short has no trailer (or the wrong CRC) and is rejected.
+//! 3. **Trailer**, the last line, over every byte before it, from the file's first byte to the line end
+//!    before the trailer, comments and line ends (`\n` or `\r\n`) included; exactly one of:
+//!    - `HMAC-SHA256 xxxx..`: 64 lower-case hexadecimal digits of the HMAC-SHA256 under the header's key
+//!      ([`auth`]: the flight configuration requires it, and says who may command);
+//!    - `CRC32 XXXXXXXX`: eight hexadecimal digits (either case) of the CRC-32/ISO-HDLC ([`crc32`]),
+//!      where the controller takes unauthenticated files ([`Keyring::unauthenticated`]: the laboratory,
+//!      the ground tests).
+//!
+//!    No comment, no blank more or less; only the trailer's own line end may follow it. A file cut short
+//!    has no trailer (or the wrong CRC or MAC) and is rejected.
 //!
 //! Times are seconds of mission time (the agent's clock origin), with at most 6 decimals, read exactly
 //! into a [`Time`] (`12.5`, `100.000001`). Names and values are the timelines' syntax ([`Value::parse`]):
@@ -87,35 +95,47 @@
 //!
 //! # Transactions
 //!
-//! [`decode`] reads the file twice: once to check every line and count its telecommands, then, only if
+//! [`decode`] checks the trailer (the CRC at once, a MAC once the header named its key), then the header
+//! against the [`Keyring`] (key known and not revoked, MAC right, sequence number newer than the signer's
+//! last) and the level. It then reads the file twice: once to check every line and count its telecommands, then, only if
 //! all is well, again to fill the caller's [`Staging`] area. A rejected file leaves the staging area
 //! exactly as it was (the previous file's commands, not yet consumed, survive a bad upload); an accepted
-//! one replaces its contents. The caller records the accepted sequence number and passes it to the next
-//! `decode`. [`seal`] and [`encode`] write files with their trailer, for ground tools and tests.
+//! one replaces its contents. The caller records the accepted sequence number in the keyring
+//! ([`Keyring::accepted`]) for the next `decode`. [`seal`], [`authenticate`] and [`encode`] write files
+//! with their trailer, for ground tools and tests.
 //!
 //! ```
-//! use gotcha_core::tc::{self, Command, Level, Staging, Telecommand};
+//! use gotcha_core::tc::{self, Command, Keyring, Level, Staging, Telecommand};
 //! let mut text = heapless::String::<128>::new();
 //! text.push_str("TCFILE 7 E1\nCMOV 4 5\n")?;
 //! tc::seal(&mut text)?;
 //! let mut staging = Staging::new();
-//! let accepted = tc::decode(&text, Level::E1, Some(6), &mut staging).unwrap();
+//! let mut keys = Keyring::unauthenticated();
+//! let accepted = tc::decode(&text, Level::E1, &keys, &mut staging).unwrap();
 //! assert_eq!(accepted.commands, &[Telecommand::Direct(Command::Move { x: 4, y: 5 })]);
+//! keys.accepted(accepted.signer, accepted.sequence).unwrap();
 //! // The same file again is a replay.
-//! let replay = tc::decode(&text, Level::E1, Some(7), &mut staging).unwrap_err();
+//! let replay = tc::decode(&text, Level::E1, &keys, &mut staging).unwrap_err();
 //! assert_eq!(replay.reason, tc::Reason::Replayed);
+//! // In flight a MAC is required: the CRC file commands nothing.
+//! let mut flight = Keyring::new();
+//! flight.provision(tc::Key::new(1, [0x5A; 32])).unwrap();
+//! let unauthenticated = tc::decode(&text, Level::E1, &flight, &mut staging).unwrap_err();
+//! assert_eq!(unauthenticated.reason, tc::Reason::Unauthenticated);
 //! # Ok::<(), heapless::CapacityError>(())
 //! ```
 
+pub mod auth;
 mod crc;
 mod decode;
 mod encode;
 #[cfg(test)]
 mod examples;
 
+pub use auth::{Key, Keyring, Signer};
 pub use crc::{Crc32, Trailer, crc32, trailer};
 pub use decode::decode;
-pub use encode::{encode, seal};
+pub use encode::{authenticate, encode, seal};
 
 use crate::limits::{Limit, MAX_TELECOMMANDS};
 use crate::time::Time;
@@ -288,11 +308,20 @@ pub enum Reason {
     TooLong = 16,
     /// Not UTF-8 text: not read at all (line 0).
     NotText = 17,
+    /// Sealed with a CRC only, where a MAC is required (or a header naming a key above a CRC trailer).
+    Unauthenticated = 18,
+    /// The header's key id is not provisioned.
+    UnknownKey = 19,
+    /// The header's key was revoked.
+    RevokedKey = 20,
+    /// The MAC is unreadable or is not the MAC of the content under the header's key: forged, corrupted
+    /// or sealed with another secret.
+    BadMac = 21,
 }
 
 impl Reason {
     /// Every reason, in id order.
-    pub const ALL: [Reason; 17] = [
+    pub const ALL: [Reason; 21] = [
         Reason::MissingTrailer,
         Reason::BadCrc,
         Reason::BadHeader,
@@ -310,6 +339,10 @@ impl Reason {
         Reason::UnknownTimeline,
         Reason::TooLong,
         Reason::NotText,
+        Reason::Unauthenticated,
+        Reason::UnknownKey,
+        Reason::RevokedKey,
+        Reason::BadMac,
     ];
 
     /// The telemetry id.
@@ -337,6 +370,10 @@ impl Reason {
             Reason::UnknownTimeline => "UnknownTimeline",
             Reason::TooLong => "TooLong",
             Reason::NotText => "NotText",
+            Reason::Unauthenticated => "Unauthenticated",
+            Reason::UnknownKey => "UnknownKey",
+            Reason::RevokedKey => "RevokedKey",
+            Reason::BadMac => "BadMac",
         }
     }
 
@@ -353,9 +390,9 @@ impl Reason {
 
     pub const fn text(self) -> &'static str {
         match self {
-            Reason::MissingTrailer => "no CRC32 trailer as the last line (truncated file)",
+            Reason::MissingTrailer => "no CRC32 or HMAC-SHA256 trailer as the last line (truncated file)",
             Reason::BadCrc => "CRC mismatch or unreadable trailer",
-            Reason::BadHeader => "expected the header TCFILE SEQUENCE E1|E2|E3|E4|LEVEL",
+            Reason::BadHeader => "expected the header TCFILE SEQUENCE E1|E2|E3|E4|LEVEL [KEY ID] (KEY with a MAC)",
             Reason::Replayed => "sequence number not newer than the last accepted file's",
             Reason::WrongLevel => "file written for another autonomy level",
             Reason::UnknownCommand => "unknown telecommand",
@@ -370,6 +407,10 @@ impl Reason {
             Reason::UnknownTimeline => "goal or trigger on a timeline the controller does not have",
             Reason::TooLong => "file longer than the mailbox holds",
             Reason::NotText => "not UTF-8 text",
+            Reason::Unauthenticated => "no MAC: the file is sealed with a CRC only",
+            Reason::UnknownKey => "the header's key id is not provisioned",
+            Reason::RevokedKey => "the header's key is revoked",
+            Reason::BadMac => "MAC mismatch or unreadable MAC trailer",
         }
     }
 }
@@ -398,6 +439,8 @@ impl fmt::Display for Rejection {
 /// An accepted file; its telecommands are in the staging area it borrows.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub struct Accepted<'a> {
+    /// Whose file it is: record its sequence number with [`Keyring::accepted`] once it is taken.
+    pub signer: Signer,
     pub sequence: u32,
     pub kind: Kind,
     pub commands: &'a [Telecommand],

@@ -173,6 +173,16 @@ struct gotcha_domain {
   struct gotcha_text initial;
 };
 
+// A telecommand key.
+struct gotcha_key {
+  // The key id telecommand file headers name (`TCFILE SEQUENCE KIND KEY ID`).
+  uint16_t id;
+  // A revoked key's files are rejected with their own reason (`RevokedKey`).
+  bool revoked;
+  // The 256-bit secret.
+  uint8_t secret[32];
+};
+
 // How the controller runs.
 struct gotcha_config {
   // The length of a tick, microseconds (> 0): the period at which the integrator calls `gotcha_tick`.
@@ -200,6 +210,16 @@ struct gotcha_config {
   // its checkpoint, if that is later); without `nvm` the controller starts from its initial state at
   // this tick.
   uint32_t now_tick;
+  // The keys telecommand files are authenticated with (HMAC-SHA256: the file format in the README):
+  // `keys_len` of them at `keys`, copied at `gotcha_load` (the caller may then wipe its copy).
+  // A file must carry a valid MAC under one of these keys, not revoked; with none, every file is
+  // rejected (telemetry `TcRejected`, `Unauthenticated` or `UnknownKey`). At most `GOTCHA_MAX_KEYS`
+  // (else `BAD_CONFIG`); `keys_len` 0 (`keys` may then be NULL).
+  const struct gotcha_key *keys;
+  size_t keys_len;
+  // Also take files sealed with a CRC only, beside the keys: for the laboratory, never in flight.
+  // False in a zeroed configuration: authentication is on by default.
+  bool accept_unauthenticated;
 };
 
 #ifdef __cplusplus

@@ -25,7 +25,7 @@ use gotcha_core::agent::planning::{Config, PlanningMemory, PlanningReactor};
 use gotcha_core::agent::{Agent, AgentError, Tick};
 use gotcha_core::plan::validate::Validator;
 use gotcha_core::port::NvmMemory;
-use gotcha_core::tc::Level;
+use gotcha_core::tc::{Keyring, Level};
 use gotcha_core::time::Duration;
 use heapless::Vec;
 
@@ -117,6 +117,8 @@ pub struct Setup {
     pub nvm: Option<&'static mut [u8]>,
     /// The tick the platform's clock is at: where a restored agent resumes.
     pub now: Tick,
+    /// Who may command: the provisioned keys.
+    pub keys: Keyring,
 }
 
 /// Zeroes `len` bytes at `mem` and makes them an initialised, not yet loaded controller.
@@ -270,7 +272,7 @@ impl Handle {
                 let _ = devices.push(CDevice { index, timeline, board });
             }
             let mailbox: &'static RefCell<Mailbox> = &*addr_of!((*p).mailbox);
-            let reactors = (*addr_of_mut!((*p).reactors)).write(Reactors::new(mailbox, setup.level));
+            let reactors = (*addr_of_mut!((*p).reactors)).write(Reactors::new(mailbox, setup.level, setup.keys));
             for d in devices.iter_mut() {
                 let name = d.timeline;
                 reactors.executive(name, d)?;

@@ -64,7 +64,7 @@ use gotcha_core::agent::controller::{LoadError, Texts};
 use gotcha_core::agent::{Agent, AgentError, Event, Goal};
 use gotcha_core::limits::{Limit, MAX_CHECKPOINT, MAX_TC_FILE};
 use gotcha_core::pddl::ErrorKind;
-use gotcha_core::tc::Level;
+use gotcha_core::tc::{Keyring, Level};
 use gotcha_core::time::{Duration, Time};
 use gotcha_core::value::{Value, ValueError};
 use text::{BadText, JsonLine};
@@ -345,7 +345,33 @@ pub struct gotcha_config {
     /// its checkpoint, if that is later); without `nvm` the controller starts from its initial state at
     /// this tick.
     pub now_tick: u32,
+    /// The keys telecommand files are authenticated with (HMAC-SHA256: the file format in the README):
+    /// `keys_len` of them at `keys`, copied at `gotcha_load` (the caller may then wipe its copy).
+    /// A file must carry a valid MAC under one of these keys, not revoked; with none, every file is
+    /// rejected (telemetry `TcRejected`, `Unauthenticated` or `UnknownKey`). At most `GOTCHA_MAX_KEYS`
+    /// (else `BAD_CONFIG`); `keys_len` 0 (`keys` may then be NULL).
+    pub keys: *const gotcha_key,
+    pub keys_len: usize,
+    /// Also take files sealed with a CRC only, beside the keys: for the laboratory, never in flight.
+    /// False in a zeroed configuration: authentication is on by default.
+    pub accept_unauthenticated: bool,
 }
+
+/// A telecommand key.
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct gotcha_key {
+    /// The key id telecommand file headers name (`TCFILE SEQUENCE KIND KEY ID`).
+    pub id: u16,
+    /// A revoked key's files are rejected with their own reason (`RevokedKey`).
+    pub revoked: bool,
+    /// The 256-bit secret.
+    pub secret: [u8; 32],
+}
+
+/// Keys a configuration may provision.
+pub const GOTCHA_MAX_KEYS: usize = 4;
+const _: () = assert!(GOTCHA_MAX_KEYS == gotcha_core::limits::MAX_KEYS);
 
 /// Bytes of `gotcha_config.nvm` that hold every checkpoint: two slots of the core's `MAX_CHECKPOINT`.
 pub const GOTCHA_CHECKPOINT_SIZE: usize = 16384;
@@ -461,7 +487,18 @@ unsafe fn load(
             initial: text::bytes_str(d.initial.ptr, d.initial.len)?,
         }
     };
-    let setup = Setup { tick: Duration(c.tick_us), level, validate: c.validate, nvm, now: c.now_tick };
+    let mut keys = if c.accept_unauthenticated { Keyring::unauthenticated() } else { Keyring::new() };
+    let provided = match (c.keys.is_null(), c.keys_len) {
+        (_, 0) => &[][..],
+        (true, _) => return Err(gotcha_result::BadConfig),
+        // SAFETY: `keys_len` readable keys at `keys` for the duration of the call (the caller's promise).
+        (false, len) => unsafe { core::slice::from_raw_parts(c.keys, len) },
+    };
+    for k in provided {
+        let key = gotcha_core::tc::Key { id: k.id, secret: k.secret, revoked: k.revoked };
+        keys.provision(key).map_err(|_| gotcha_result::BadConfig)?;
+    }
+    let setup = Setup { tick: Duration(c.tick_us), level, validate: c.validate, nvm, now: c.now_tick, keys };
     h.load(&texts, setup).map_err(|e| {
         load_error(&texts, &e);
         match e {

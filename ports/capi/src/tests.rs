@@ -17,7 +17,20 @@ const DOMAIN: &str = include_str!("../../../domains/rover/domain.pddl");
 const INITIAL: &str = include_str!("../../../domains/rover/initial.pddl");
 const MAPPING: &str = include_str!("../../../domains/rover/timelines.txt");
 const MODEL: &str = include_str!("../../../domains/rover/reactor.txt");
-const E4_GOALS: &str = include_str!("../../../domains/rover/tc/e4-goals.tc");
+/// The seed goals authenticated with key 1 of the laboratory's key file.
+const E4_GOALS: &str = include_str!("../../../domains/rover/tc/e4-goals-authenticated.tc");
+const E4_GOALS_CRC: &str = include_str!("../../../domains/rover/tc/e4-goals.tc");
+const LAB_KEYS: &str = include_str!("../../../domains/rover/keys/lab.keys");
+
+/// Key 1 of [`LAB_KEYS`].
+fn lab_key() -> &'static gotcha_key {
+    static KEY: std::sync::LazyLock<gotcha_key> = std::sync::LazyLock::new(|| {
+        let line = LAB_KEYS.lines().find(|l| l.starts_with("KEY 1 ")).unwrap();
+        let key = gotcha_core::tc::Key::parse(line).unwrap();
+        gotcha_key { id: key.id, revoked: key.revoked, secret: key.secret }
+    });
+    &KEY
+}
 
 /// The functional layer of one test thread: the simulated rover behind the required functions.
 struct Layer {
@@ -134,12 +147,24 @@ fn rover() -> gotcha_domain {
     gotcha_domain { pddl: text(DOMAIN), timelines: text(MAPPING), reactor: text(MODEL), initial: text(INITIAL) }
 }
 
-const CONFIG: gotcha_config =
-    gotcha_config { tick_us: 1_000_000, level: 4, validate: true, nvm: core::ptr::null_mut(), nvm_len: 0, now_tick: 0 };
+/// The flight configuration: authentication on, the laboratory's key 1 provisioned.
+fn config() -> gotcha_config {
+    gotcha_config {
+        tick_us: 1_000_000,
+        level: 4,
+        validate: true,
+        nvm: core::ptr::null_mut(),
+        nvm_len: 0,
+        now_tick: 0,
+        keys: lab_key(),
+        keys_len: 1,
+        accept_unauthenticated: false,
+    }
+}
 
 fn loaded() -> Mem {
     let m = Mem::new();
-    load_into(&m, &CONFIG);
+    load_into(&m, &config());
     m
 }
 
@@ -153,9 +178,9 @@ fn load_into(m: &Mem, config: &gotcha_config) {
     }
 }
 
-/// [`CONFIG`] with `nvm` as the NVM buffer, loaded at tick `now`.
+/// [`config`] with `nvm` as the NVM buffer, loaded at tick `now`.
 fn with_nvm(nvm: &mut [u8], now: i64) -> gotcha_config {
-    gotcha_config { nvm: nvm.as_mut_ptr(), nvm_len: nvm.len(), now_tick: u32::try_from(now).unwrap(), ..CONFIG }
+    gotcha_config { nvm: nvm.as_mut_ptr(), nvm_len: nvm.len(), now_tick: u32::try_from(now).unwrap(), ..config() }
 }
 
 /// Reports what every executive timeline's device is doing at `now_us` (its state, `Power` aside: the
@@ -231,15 +256,21 @@ fn the_buffer_is_checked_before_anything_is_written() {
             gotcha_post_goal(m.0, c"Mission".as_ptr(), goal.as_ptr(), 10, -1, core::ptr::null_mut()),
             gotcha_result::NotLoaded
         );
-        assert_eq!(gotcha_load(m.0, core::ptr::null(), &CONFIG), gotcha_result::NullPointer);
-        let bad = gotcha_config { tick_us: 0, ..CONFIG };
+        assert_eq!(gotcha_load(m.0, core::ptr::null(), &config()), gotcha_result::NullPointer);
+        let bad = gotcha_config { tick_us: 0, ..config() };
         assert_eq!(gotcha_load(m.0, &rover(), &bad), gotcha_result::BadConfig);
-        let bad = gotcha_config { level: 5, ..CONFIG };
+        let bad = gotcha_config { level: 5, ..config() };
         assert_eq!(gotcha_load(m.0, &rover(), &bad), gotcha_result::BadConfig);
-        let bad = gotcha_config { nvm_len: GOTCHA_CHECKPOINT_SIZE, ..CONFIG };
+        let bad = gotcha_config { nvm_len: GOTCHA_CHECKPOINT_SIZE, ..config() };
         assert_eq!(gotcha_load(m.0, &rover(), &bad), gotcha_result::BadConfig);
-        assert_eq!(gotcha_load(m.0, &rover(), &CONFIG), gotcha_result::Ok);
-        assert_eq!(gotcha_load(m.0, &rover(), &CONFIG), gotcha_result::AlreadyLoaded);
+        let bad = gotcha_config { keys: core::ptr::null(), ..config() };
+        assert_eq!(gotcha_load(m.0, &rover(), &bad), gotcha_result::BadConfig);
+        let many: [gotcha_key; GOTCHA_MAX_KEYS + 1] =
+            core::array::from_fn(|i| gotcha_key { id: i as u16, ..*lab_key() });
+        let bad = gotcha_config { keys: many.as_ptr(), keys_len: many.len(), ..config() };
+        assert_eq!(gotcha_load(m.0, &rover(), &bad), gotcha_result::BadConfig);
+        assert_eq!(gotcha_load(m.0, &rover(), &config()), gotcha_result::Ok);
+        assert_eq!(gotcha_load(m.0, &rover(), &config()), gotcha_result::AlreadyLoaded);
     }
     assert_eq!(gotcha_mem_size(), GOTCHA_MEM_SIZE);
     assert_eq!(gotcha_mem_align(), 16);
@@ -256,11 +287,11 @@ fn a_domain_that_does_not_parse_is_reported_with_its_position_and_may_be_loaded_
     // SAFETY: the test's buffer; `'static` texts.
     unsafe {
         assert_eq!(gotcha_init(m.0.cast(), GOTCHA_MEM_SIZE), gotcha_result::Ok);
-        assert_eq!(gotcha_load(m.0, &broken, &CONFIG), gotcha_result::BadDomain);
-        assert_eq!(gotcha_load(m.0, &bad_model, &CONFIG), gotcha_result::BadModel);
+        assert_eq!(gotcha_load(m.0, &broken, &config()), gotcha_result::BadDomain);
+        assert_eq!(gotcha_load(m.0, &bad_model, &config()), gotcha_result::BadModel);
         let bytes = gotcha_domain { initial: gotcha_text { ptr: [0xffu8, 0xfe].as_ptr(), len: 2 }, ..rover() };
-        assert_eq!(gotcha_load(m.0, &bytes, &CONFIG), gotcha_result::BadText);
-        assert_eq!(gotcha_load(m.0, &rover(), &CONFIG), gotcha_result::Ok);
+        assert_eq!(gotcha_load(m.0, &bytes, &config()), gotcha_result::BadText);
+        assert_eq!(gotcha_load(m.0, &rover(), &config()), gotcha_result::Ok);
     }
     let errors = telemetry_with("LoadError");
     assert_eq!(errors.len(), 2, "{errors:?}");
@@ -462,8 +493,8 @@ fn a_controller_reset_in_the_middle_of_a_drive_restores_its_checkpoint_and_achie
 #[test]
 fn without_nvm_a_reset_starts_over_and_no_recovery_is_told() {
     let m = Mem::new();
-    seed_mission_until_reset(&m, &CONFIG);
-    load_into(&m, &CONFIG);
+    seed_mission_until_reset(&m, &config());
+    load_into(&m, &config());
     report(&m, 0);
     assert_eq!(uplink(&m, E4_GOALS), gotcha_result::Ok);
     run(&m, 0, 1, || false);
@@ -515,4 +546,27 @@ fn nvm_slots_too_small_are_told_and_the_controller_runs_on() {
     assert!(!failed.is_empty(), "{:?}", all_telemetry());
     assert!(failed.iter().all(|l| l.ends_with(r#""event":"CheckpointFailed","reason":"TooLarge","slot":64}"#)));
     assert_eq!(mission_goals().len(), 2);
+}
+
+#[test]
+fn authentication_is_on_by_default_and_a_crc_file_commands_nothing() {
+    for (config, verdict) in [
+        (config(), gotcha_result::TcRejected),
+        (gotcha_config { keys: core::ptr::null(), keys_len: 0, ..config() }, gotcha_result::TcRejected),
+        (gotcha_config { accept_unauthenticated: true, ..config() }, gotcha_result::Ok),
+    ] {
+        LAYER.with(|l| l.borrow_mut().telemetry.clear());
+        let m = Mem::new();
+        load_into(&m, &config);
+        assert_eq!(uplink(&m, E4_GOALS_CRC), gotcha_result::Ok);
+        // SAFETY: a loaded controller.
+        assert_eq!(unsafe { gotcha_tick(m.0, 1) }, verdict);
+        let rejected = telemetry_with("TcRejected");
+        if verdict == gotcha_result::TcRejected {
+            assert!(rejected.len() == 1 && rejected[0].contains(r#""reason":"Unauthenticated""#), "{rejected:?}");
+            assert!(telemetry_with("GoalPosted").is_empty(), "a goal of the rejected file was posted");
+        } else {
+            assert!(rejected.is_empty(), "{rejected:?}");
+        }
+    }
 }

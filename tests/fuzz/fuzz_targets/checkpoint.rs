@@ -17,7 +17,7 @@ use gotcha_core::limits::MAX_CHECKPOINT;
 use gotcha_core::pddl::Problem;
 use gotcha_core::port::NvmMemory;
 use gotcha_core::sim::{DEVICES, Map, PathPlanner, Sim, SimDevice};
-use gotcha_core::tc::Level;
+use gotcha_core::tc::{Keyring, Level};
 use gotcha_core::time::Duration;
 use gotcha_core::timeline::Mapping;
 use gotcha_fuzz::{DOMAIN, INITIAL, MAPPING, MODEL, boxed, rover_domain};
@@ -59,7 +59,7 @@ fuzz_target!(|data: &[u8]| {
         PlanningReactor::new(rover_domain(), mapping, model, &mut paths, &mut mem, initial, Config::default()).unwrap();
     let mut devices: Vec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim: &sim, device }).collect();
     let mailbox = RefCell::new(Mailbox::new());
-    let mut reactors = Reactors::new(&mailbox, Level::E4);
+    let mut reactors = Reactors::new(&mailbox, Level::E4, Keyring::unauthenticated());
     for (d, name) in devices.iter_mut().zip(DEVICES) {
         reactors.executive(name, d).unwrap();
     }

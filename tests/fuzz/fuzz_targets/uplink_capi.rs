@@ -20,6 +20,9 @@ use libfuzzer_sys::fuzz_target;
 use std::alloc::{Layout, alloc_zeroed, dealloc};
 use std::cell::RefCell;
 
+/// A provisioned key, so that files naming it (and resealed by libFuzzer's mutations) reach the MAC check.
+const KEY: gotcha_key = gotcha_key { id: 1, revoked: false, secret: [0x5A; 32] };
+
 fn rover() -> Sim {
     Sim::new(Map::open(7, 7).unwrap(), 100)
 }
@@ -101,6 +104,10 @@ fuzz_target!(|data: &[u8]| {
         nvm: core::ptr::null_mut(),
         nvm_len: 0,
         now_tick: 0,
+        // Both trailers reach the decoder: the CRC files of the corpus, and MACs under key 1.
+        keys: &KEY,
+        keys_len: 1,
+        accept_unauthenticated: true,
     };
     // SAFETY: a zeroed buffer of the controller's size and alignment; `'static` texts; `file` readable.
     unsafe {

@@ -1,0 +1,338 @@
+//! Authenticated telecommand files: who may command the rover.
+//!
+//! A CRC detects noise, not a forger. A file sealed for flight names a key in its header
+//! (`TCFILE SEQUENCE KIND KEY ID`) and ends with `HMAC-SHA256 xxxx..` (64 lower-case hexadecimal
+//! digits): the
+//! HMAC-SHA256 (RFC 2104, FIPS 180-4) under that key of every byte before the trailer line, as for the
+//! CRC. The keys are provisioned when the controller is loaded ([`Keyring`]); the comparison of MACs is
+//! constant-time. A [`Keyring::new`] requires a MAC on every file (the flight configuration);
+//! [`Keyring::unauthenticated`] also takes `CRC32` files, for the laboratory and the ground tests.
+//!
+//! # Threat model
+//!
+//! The attacker can put bytes in the uplink path (a rogue or compromised ground station, a relay), read
+//! every file ever sent and replay any of them, and cut or corrupt files; the attacker does not hold a
+//! provisioned key. What each attempt meets (each has a test below, the replay after a reset in
+//! `agent::checkpoint`):
+//!
+//! | attempt | rejected as |
+//! |---|---|
+//! | a forged file: a CRC32 trailer, or a made-up MAC | [`Reason::Unauthenticated`], [`Reason::BadMac`] |
+//! | a bit flipped anywhere in a sealed file | [`Reason::BadMac`] (or the trailer unreadable) |
+//! | a truncated file | [`Reason::MissingTrailer`] |
+//! | a file sent again (replay) | [`Reason::Replayed`]: the sequence number is kept per key |
+//! | a replay after a processor reset | [`Reason::Replayed`]: the sequence numbers are in the checkpoint |
+//! | a file sealed with another secret under a provisioned key id | [`Reason::BadMac`] |
+//! | a key id nobody provisioned | [`Reason::UnknownKey`] |
+//! | a key id whose key was revoked | [`Reason::RevokedKey`] |
+//!
+//! Out of scope: an attacker holding a key (revoke it), denial of service by flooding the uplink (each
+//! rejected file costs one decode and one telemetry event), and secrecy (files are not encrypted).
+//! Sequence numbers are per key so that two ground stations with their own keys never reject each
+//! other's files; a key whose sequence numbers are exhausted (`u32::MAX`) must be replaced.
+
+use super::Reason;
+use crate::limits::{Limit, MAX_KEYS};
+use core::fmt;
+use heapless::Vec;
+use hmac::{KeyInit, Mac};
+
+/// Bytes of a key's secret: 256 bits, the hash's block strength.
+pub const SECRET_BYTES: usize = 32;
+/// Bytes of an HMAC-SHA256 tag.
+pub const MAC_BYTES: usize = 32;
+
+type HmacSha256 = hmac::Hmac<sha2::Sha256>;
+
+/// A provisioned key. `Debug` shows its id only: secrets do not go to logs.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct Key {
+    pub id: u16,
+    pub secret: [u8; SECRET_BYTES],
+    /// Kept so that its files get their own reason ([`Reason::RevokedKey`]), not accepted.
+    pub revoked: bool,
+}
+
+impl fmt::Debug for Key {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Key").field("id", &self.id).field("revoked", &self.revoked).finish_non_exhaustive()
+    }
+}
+
+impl Key {
+    pub const fn new(id: u16, secret: [u8; SECRET_BYTES]) -> Key {
+        Key { id, secret, revoked: false }
+    }
+
+    /// The HMAC-SHA256 of `content` under this key.
+    pub fn mac(&self, content: &[u8]) -> [u8; MAC_BYTES] {
+        let mut mac = hmac(&self.secret);
+        mac.update(content);
+        mac.finalize().into_bytes().into()
+    }
+
+    /// Whether `tag` is the MAC of `content`, compared in constant time.
+    pub fn verify(&self, content: &[u8], tag: &[u8; MAC_BYTES]) -> bool {
+        let mut mac = hmac(&self.secret);
+        mac.update(content);
+        mac.verify_slice(tag).is_ok()
+    }
+}
+
+/// What is wrong with a key line.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum KeyLineError {
+    /// Not `KEY ID SECRET [REVOKED]`.
+    Syntax,
+    /// The id is not a decimal `u16`.
+    Id,
+    /// The secret is not 64 hexadecimal digits.
+    Secret,
+}
+
+impl Key {
+    /// Reads a key file line, `KEY ID SECRET [REVOKED]` (blanks between words, `SECRET` 64 hexadecimal
+    /// digits): the format of the ground's key files (`gotcha tc keygen`), also what an image or a test
+    /// provisions its laboratory key from.
+    ///
+    /// # Errors
+    /// [`KeyLineError`]: which word is wrong.
+    pub fn parse(line: &str) -> Result<Key, KeyLineError> {
+        let mut words = line.split_ascii_whitespace();
+        let (Some("KEY"), Some(id), Some(secret)) = (words.next(), words.next(), words.next()) else {
+            return Err(KeyLineError::Syntax);
+        };
+        let revoked = match (words.next(), words.next()) {
+            (None, _) => false,
+            (Some("REVOKED"), None) => true,
+            _ => return Err(KeyLineError::Syntax),
+        };
+        let id = id.parse().map_err(|_| KeyLineError::Id)?;
+        if secret.len() != 2 * SECRET_BYTES || !secret.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return Err(KeyLineError::Secret);
+        }
+        let mut key = Key { id, secret: [0; SECRET_BYTES], revoked };
+        for (byte, pair) in key.secret.iter_mut().zip(secret.as_bytes().chunks_exact(2)) {
+            let digits = core::str::from_utf8(pair).map_err(|_| KeyLineError::Secret)?;
+            *byte = u8::from_str_radix(digits, 16).map_err(|_| KeyLineError::Secret)?;
+        }
+        Ok(key)
+    }
+}
+
+fn hmac(secret: &[u8; SECRET_BYTES]) -> HmacSha256 {
+    // HMAC pads a key shorter than the hash's 64-byte block with zeros (RFC 2104): the padded key is
+    // the same key, given in the form that cannot fail.
+    let mut block = [0u8; 64];
+    for (b, s) in block.iter_mut().zip(secret) {
+        *b = *s;
+    }
+    <HmacSha256 as KeyInit>::new(&block.into())
+}
+
+/// Whose files a file is: a key's, or nobody's (a `CRC32` file, where the keyring allows it).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug, serde::Serialize, serde::Deserialize)]
+pub enum Signer {
+    Unauthenticated,
+    Key(u16),
+}
+
+/// The keys ground seals files with, and the last sequence number accepted under each: what decides
+/// whether a file may command the rover ([`super::decode`]).
+#[derive(Clone, PartialEq, Eq, Debug, Default)]
+pub struct Keyring {
+    keys: Vec<Key, MAX_KEYS>,
+    /// Whether `CRC32` files are taken too.
+    unauthenticated: bool,
+    /// The last accepted sequence number of each signer that has had a file accepted.
+    last: Vec<(Signer, u32), { MAX_KEYS + 1 }>,
+}
+
+impl Keyring {
+    /// No keys yet, and a MAC required on every file: until a key is provisioned, every file is
+    /// rejected.
+    pub const fn new() -> Keyring {
+        Keyring { keys: Vec::new(), unauthenticated: false, last: Vec::new() }
+    }
+
+    /// Files sealed with a CRC only are taken too (their own sequence numbers), beside any key
+    /// provisioned: for the laboratory and the ground tests, not for flight.
+    pub const fn unauthenticated() -> Keyring {
+        Keyring { keys: Vec::new(), unauthenticated: true, last: Vec::new() }
+    }
+
+    /// Adds `key`, or replaces the key of its id.
+    ///
+    /// # Errors
+    /// [`Limit::Keys`] when [`MAX_KEYS`] keys are provisioned already: nothing changed.
+    pub fn provision(&mut self, key: Key) -> Result<(), Limit> {
+        match self.keys.iter_mut().find(|k| k.id == key.id) {
+            Some(k) => *k = key,
+            None => self.keys.push(key).map_err(|_| Limit::Keys)?,
+        }
+        Ok(())
+    }
+
+    pub fn keys(&self) -> &[Key] {
+        &self.keys
+    }
+
+    pub fn takes_unauthenticated(&self) -> bool {
+        self.unauthenticated
+    }
+
+    /// Who signed a file whose header names `key` and whose trailer is `seal`, or why it is refused.
+    pub(super) fn signer(&self, key: Option<u16>, content: &[u8], seal: Seal) -> Result<Signer, Reason> {
+        match (key, seal) {
+            (None, Seal::Crc) if self.unauthenticated => Ok(Signer::Unauthenticated),
+            (_, Seal::Crc) => Err(Reason::Unauthenticated),
+            // A MAC names its key in the header.
+            (None, Seal::Mac(_)) => Err(Reason::BadHeader),
+            (Some(id), Seal::Mac(tag)) => {
+                let key = self.keys.iter().find(|k| k.id == id).ok_or(Reason::UnknownKey)?;
+                if key.revoked {
+                    return Err(Reason::RevokedKey);
+                }
+                if key.verify(content, &tag) { Ok(Signer::Key(id)) } else { Err(Reason::BadMac) }
+            }
+        }
+    }
+
+    /// The last sequence number accepted from `signer`.
+    pub fn last(&self, signer: Signer) -> Option<u32> {
+        self.last.iter().find(|(s, _)| *s == signer).map(|&(_, n)| n)
+    }
+
+    /// Records that `signer`'s file `sequence` was accepted (`sequence` is newer: [`super::decode`]
+    /// checked it).
+    ///
+    /// # Errors
+    /// [`Limit::Keys`] if the signer is neither a provisioned key nor the CRC files (room is kept for
+    /// each of those): nothing changed.
+    pub fn accepted(&mut self, signer: Signer, sequence: u32) -> Result<(), Limit> {
+        match self.last.iter_mut().find(|(s, _)| *s == signer) {
+            Some((_, n)) => *n = sequence,
+            None => self.last.push((signer, sequence)).map_err(|_| Limit::Keys)?,
+        }
+        Ok(())
+    }
+
+    /// The sequence numbers, for the checkpoint.
+    pub fn sequences(&self) -> &[(Signer, u32)] {
+        &self.last
+    }
+
+    /// Puts back the sequence numbers of a checkpoint, those of the signers this keyring knows (a key
+    /// no longer provisioned takes no room).
+    pub fn restore(&mut self, sequences: &[(Signer, u32)]) {
+        let known = |s: &Signer| match s {
+            Signer::Unauthenticated => self.unauthenticated,
+            Signer::Key(id) => self.keys.iter().any(|k| k.id == *id),
+        };
+        self.last = sequences.iter().filter(|(s, _)| known(s)).copied().take(MAX_KEYS + 1).collect();
+    }
+}
+
+/// A file's trailer: how it is sealed.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(super) enum Seal {
+    /// `CRC32 XXXXXXXX`, checked already.
+    Crc,
+    /// `HMAC-SHA256 ...`: the tag, to check against the key the header names.
+    Mac([u8; MAC_BYTES]),
+}
+
+/// The trailer line of a file sealed with `key`: `HMAC-SHA256` and the MAC of `content` in hexadecimal.
+pub struct MacTrailer(pub [u8; MAC_BYTES]);
+
+impl fmt::Display for MacTrailer {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("HMAC-SHA256 ")?;
+        self.0.iter().try_for_each(|b| write!(f, "{b:02x}"))
+    }
+}
+
+/// 64 lower-case hexadecimal digits: one spelling per MAC, so that no flipped bit goes unseen.
+pub(super) fn hex_tag(word: &str) -> Option<[u8; MAC_BYTES]> {
+    if word.len() != 2 * MAC_BYTES || !word.bytes().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f')) {
+        return None;
+    }
+    let mut tag = [0u8; MAC_BYTES];
+    for (byte, pair) in tag.iter_mut().zip(word.as_bytes().chunks_exact(2)) {
+        *byte = u8::from_str_radix(core::str::from_utf8(pair).ok()?, 16).ok()?;
+    }
+    Some(tag)
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+
+    #[test]
+    fn hmac_sha256_is_rfc_4231() {
+        // RFC 4231 test case 2 has a 4-byte key; HMAC pads every key to the block, so a 32-byte key
+        // made of "Jefe" and zeros gives the same MAC.
+        let mut secret = [0u8; SECRET_BYTES];
+        secret[..4].copy_from_slice(b"Jefe");
+        let tag = Key::new(1, secret).mac(b"what do ya want for nothing?");
+        let expected = hex_tag("5bdcc146bf60754e6a042426089575c75a003f089d2739839dec58b964ec3843").unwrap();
+        assert_eq!(tag, expected);
+        assert!(Key::new(1, secret).verify(b"what do ya want for nothing?", &expected));
+        assert!(!Key::new(1, secret).verify(b"what do ya want for nothing!", &expected));
+    }
+
+    #[test]
+    fn key_lines_read_into_keys() {
+        let hex = "0f1e2d3c4b5a69788796a5b4c3d2e1f00f1e2d3c4b5a69788796a5b4c3d2e1f0";
+        let key = Key::parse(&std::format!("KEY 7 {hex}")).unwrap();
+        assert_eq!((key.id, key.revoked, key.secret[0], key.secret[31]), (7, false, 0x0f, 0xf0));
+        assert!(Key::parse(&std::format!(" KEY  7\t{} REVOKED", hex.to_uppercase())).unwrap().revoked);
+        for (line, error) in [
+            (std::format!("KEY x {hex}"), KeyLineError::Id),
+            (std::format!("KEY 65536 {hex}"), KeyLineError::Id),
+            (std::format!("KEY 7 {}", &hex[1..]), KeyLineError::Secret),
+            (std::format!("KEY 7 {}g", &hex[1..]), KeyLineError::Secret),
+            (std::format!("KEY 7 {hex} OLD"), KeyLineError::Syntax),
+            (std::format!("KEY 7 {hex} REVOKED x"), KeyLineError::Syntax),
+            ("KEY 7".into(), KeyLineError::Syntax),
+            (std::format!("key 7 {hex}"), KeyLineError::Syntax),
+        ] {
+            assert_eq!(Key::parse(&line), Err(error), "{line}");
+        }
+    }
+
+    #[test]
+    fn a_key_shows_its_id_not_its_secret() {
+        let shown = std::format!("{:?}", Key::new(7, [0xAB; SECRET_BYTES]));
+        assert!(shown.contains("id: 7") && !shown.contains("171") && !shown.contains("ab"), "{shown}");
+    }
+
+    #[test]
+    fn a_keyring_holds_max_keys_and_replaces_by_id() {
+        let mut ring = Keyring::new();
+        for id in 0..MAX_KEYS as u16 {
+            ring.provision(Key::new(id, [1; SECRET_BYTES])).unwrap();
+        }
+        assert_eq!(ring.provision(Key::new(99, [1; SECRET_BYTES])), Err(Limit::Keys));
+        ring.provision(Key { revoked: true, ..Key::new(0, [2; SECRET_BYTES]) }).unwrap();
+        assert_eq!(ring.keys().len(), MAX_KEYS);
+        assert!(ring.keys()[0].revoked && ring.keys()[0].secret == [2; SECRET_BYTES]);
+    }
+
+    #[test]
+    fn sequence_numbers_are_kept_per_signer() {
+        let mut ring = Keyring::unauthenticated();
+        ring.provision(Key::new(3, [1; SECRET_BYTES])).unwrap();
+        ring.accepted(Signer::Key(3), 7).unwrap();
+        ring.accepted(Signer::Unauthenticated, 2).unwrap();
+        ring.accepted(Signer::Key(3), 9).unwrap();
+        assert_eq!(ring.last(Signer::Key(3)), Some(9));
+        assert_eq!(ring.last(Signer::Unauthenticated), Some(2));
+        assert_eq!(ring.last(Signer::Key(4)), None);
+        let mut fresh = Keyring::new();
+        fresh.provision(Key::new(3, [1; SECRET_BYTES])).unwrap();
+        fresh.restore(ring.sequences());
+        assert_eq!(fresh.sequences(), &[(Signer::Key(3), 9)], "CRC files are not taken by this keyring");
+    }
+}
