@@ -68,6 +68,11 @@ impl Duration {
     pub const fn plus(self, other: Duration) -> Duration {
         Duration(self.0.saturating_add(other.0))
     }
+
+    /// `n` spans of `self` (`n` ticks of this length), saturating.
+    pub const fn times(self, n: u32) -> Duration {
+        Duration(self.0.saturating_mul(n as i64))
+    }
 }
 
 impl fmt::Display for Time {
@@ -98,5 +103,9 @@ mod tests {
         assert_eq!(Time::MAX.plus(EPSILON), Time::MAX);
         assert_eq!(Time(5).since(Time(i64::MIN)), Duration(i64::MAX));
         assert_eq!(EPSILON, Duration::from_millis(1));
+        assert_eq!(
+            (Duration(250_000).times(6), Duration(i64::MAX / 2).times(3)),
+            (Duration(1_500_000), Duration(i64::MAX))
+        );
     }
 }

@@ -43,6 +43,8 @@ const STRUCTURES: &[(&str, usize)] = &[
     ("agent::controller::Reactors", size_of::<agent::controller::Reactors>()),
     ("sim::Sim", size_of::<gotcha_core::sim::Sim>()),
     ("limits::MAX_CHECKPOINT", 2 * gotcha_core::limits::MAX_CHECKPOINT),
+    ("agent::pus::PacketWriter", size_of::<agent::pus::PacketWriter>()),
+    ("agent::pus::MAX_PACKET", agent::pus::MAX_PACKET),
 ];
 
 /// A row of the table: the structure's type, its budget, and where it lives.

@@ -25,6 +25,7 @@ pub mod executive;
 pub mod log;
 pub mod model;
 pub mod planning;
+pub mod pus;
 mod reactor;
 pub mod telemetry;
 pub mod world;
@@ -239,7 +240,7 @@ impl<'r> Agent<'r> {
 
     /// The start time of tick `tick`.
     pub fn time_of(&self, tick: Tick) -> Time {
-        Time(i64::from(tick).saturating_mul(self.tick_length.0))
+        Time::ZERO.plus(self.tick_length.times(tick))
     }
 
     /// The tick the next [`Agent::tick`] runs.
@@ -412,8 +413,7 @@ impl<'r> Agent<'r> {
                 Some(s) if s.failed || s.look_ahead == 0 => Some(Feedback::Rejected),
                 Some(_) if goal.end.1 < now => Some(Feedback::Dropped),
                 Some(s) => {
-                    let ticks = |n: u32| Duration(i64::from(n).saturating_mul(self.tick_length.0));
-                    let horizon = now.plus(ticks(s.exec_latency.saturating_add(s.look_ahead)));
+                    let horizon = now.plus(self.tick_length.times(s.exec_latency.saturating_add(s.look_ahead)));
                     (goal.start.0 <= horizon).then_some(Feedback::Accepted)
                 }
             };

@@ -1,7 +1,7 @@
-//! Telemetry: each transaction-log [`Entry`] as one JSON line ([`json`]) or as one line of text
-//! ([`text`]), from the one schema of [`Event::name`] and [`Event::fields`]. The hosted downlink
+//! Telemetry: each transaction-log [`Entry`] as one JSON line ([`json`], [`line`]) or as one line of
+//! text ([`text`]), from the one schema of [`Event::name`] and [`Event::fields`]. The hosted downlink
 //! (`telemetry.jsonl`), the C ABI (`gotcha_platform_telemetry`), `gotcha run` and the bare-metal images
-//! all write through here.
+//! all write through here; the space packets of [`super::pus`] carry the same lines.
 //!
 //! # JSON lines
 //! `{"tick":71,"id":3,"event":"Observed","timeline":"RobotBase","value":"At(w5-2)"}`: `tick` and `id`
@@ -11,7 +11,8 @@
 //! written by name (`"?"` for an id without one), values as text (`"Communicating(f1, w4-5, h35-45)"`),
 //! enums by their stable names ([`Feedback::name`], [`Replan::name`], [`Reason::name`],
 //! [`Level::as_str`], [`Kind::as_str`]); strings are escaped (`\"`, `\\`, control characters as
-//! `\u00XX`), nothing else is.
+//! `\u00XX`), nothing else is. A line longer than [`MAX_LINE`] bytes is sent as
+//! `{"tick":71,"id":3,"truncated":true}` ([`line`]).
 //!
 //! | id | event | fields (JSON type) |
 //! |---|---|---|
@@ -76,6 +77,22 @@ fn name_of<N: TimelineNames + ?Sized>(names: &N, id: TimelineId) -> &str {
 /// `entry` as its JSON line (without the newline), to write with `write!`.
 pub fn json<'a, N: TimelineNames + ?Sized>(entry: &'a Entry, names: &'a N) -> Json<'a, N> {
     Json { entry, names }
+}
+
+/// Bytes of the longest JSON line sent whole (the longest event, a file rejected for too many
+/// telecommands, takes 215 with the flight limits).
+pub const MAX_LINE: usize = 255;
+
+/// `entry`'s JSON line ([`json`]) in a fixed buffer, or, when it has more than [`MAX_LINE`] bytes,
+/// `{"tick":12,"id":4,"truncated":true}`: a parser still gets a closed object and knows it was cut.
+pub fn line<N: TimelineNames + ?Sized>(entry: &Entry, names: &N) -> heapless::String<MAX_LINE> {
+    let mut line = heapless::String::new();
+    if write!(line, "{}", json(entry, names)).is_err() {
+        line.clear();
+        // Fits: a cut line has at most 47 bytes.
+        let _ = write!(line, "{{\"tick\":{},\"id\":{},\"truncated\":true}}", entry.tick, entry.event.id());
+    }
+    line
 }
 
 /// An entry as a JSON line ([`json`]).
@@ -205,7 +222,7 @@ impl<N: TimelineNames + ?Sized> fmt::Display for Text<'_, N> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     extern crate std;
     use super::*;
     use crate::agent::checkpoint::{Cold, SaveError};
@@ -224,7 +241,7 @@ mod tests {
     }
 
     /// Every event once (both forms of those with an optional field), with its JSON line and text.
-    fn every_event() -> Vec<(Event, String, String)> {
+    pub(crate) fn every_event() -> Vec<(Event, String, String)> {
         let (g, mission, base) = (GoalId(1), TimelineId(0), TimelineId(1));
         let goal = v("Communicating(f1, w4-5, h35-45)");
         let rejection = |sequence| Rejection { line: 4, reason: Reason::BadCrc, sequence };

@@ -1,0 +1,381 @@
+//! Telemetry as CCSDS space packets with PUS-C secondary headers, the form mission control systems
+//! read: each transaction-log [`Entry`] becomes one TM packet ([`PacketWriter::write`]), for the hosted
+//! downlink's `tm.bin` and the C ABI's `gotcha_platform_packet` alike. The `spacepackets` crate writes
+//! the headers and the packet error control; the data ends with the entry's JSON line
+//! ([`telemetry::line`], the schema of [`super::telemetry`]), so that every packet describes itself.
+//!
+//! # Packet
+//! Every field is big-endian.
+//!
+//! | bytes | field | value |
+//! |---|---|---|
+//! | 0-5 | CCSDS primary header | version 0, packet type TM (0), secondary header flag 1, APID [`APID`] (100: the rover's controller), sequence flags `11` (unsegmented), sequence count (14 bits: 0 for the writer's first packet, then +1 per packet, wrapping), packet data length (the packet's bytes - 7) |
+//! | 6 | PUS version, time reference status | `0x20`: PUS-C (2), spacecraft time reference status 0 |
+//! | 7, 8 | service type, message subtype | the report's, below |
+//! | 9-10 | message type counter | one counter per message type (service type and subtype): 0 for its first packet, then +1, wrapping |
+//! | 11-12 | destination ID | 0 (ground) |
+//! | 13-18 | time | CUC 4+2 without P-field: whole seconds (32 bits) and the fraction in 2^-16 s (16 bits, rounded down) since the agent's time origin, the start of tick 0 (the entry's tick times the tick length) |
+//! | 19-... | source data | the report's fields, below, then the entry's JSON line ([`MAX_LINE`] bytes at most, no newline) |
+//! | last 2 | packet error control | CRC-16/CCITT-FALSE (polynomial 0x1021, initial value 0xFFFF) of every byte before it |
+//!
+//! A packet has [`MAX_PACKET`] bytes at most. The counts start at 0 with the writer: at every
+//! `gotcha_load` on board (after a processor reset too: ground sees the `Restored` or `ColdStart`
+//! report), once per run on the ground (`gotcha run`).
+//!
+//! # Reports
+//! | event | service, subtype | fields before the JSON line |
+//! |---|---|---|
+//! | `TcAccepted` | 1,1 successful acceptance verification | request ID |
+//! | `TcRejected` | 1,2 failed acceptance verification | request ID, failure code (16 bits: the reason's code, [`Reason::code`]); the JSON line is the failure data |
+//! | `GoalPosted`, `GoalFeedback`, `Observed`, `Dispatched`, `PlanReady`, `Replanning`, `AutonomyChanged`, `Restored`, `ColdStart` | 5,1 informative event | event ID (16 bits: the event's telemetry id, [`Event::id`]) |
+//! | `LatencyExceeded`, `Lost`, `DeadlineMissed` | 5,2 low-severity anomaly | event ID |
+//! | `NoPlan`, `ProblemError`, `CommandFailed`, `CapacityExceeded`, `CheckpointFailed` | 5,3 medium-severity anomaly | event ID |
+//! | `ReactorFailed`, `PlanInvalid` | 5,4 high-severity anomaly | event ID |
+//!
+//! The **request ID** names the telecommand file the report verifies, as the packet ID and sequence
+//! control of a telecommand packet carrying it would: 4 bytes, version 0, packet type TC (1), secondary
+//! header flag 1, APID 100 (the file's destination, this controller), sequence flags `11`, sequence count
+//! the file's sequence number modulo 2^14 (0 for a file rejected before its sequence number was read;
+//! the JSON line has the whole number, or `null`).
+//!
+//! The execution reports of each telecommand of a file (1,3 start, 1,7 completion, 1,8 failure) come
+//! when the log has events for them: each is then one arm of [`report`] and one [`Report`] variant.
+
+use super::log::{Entry, Event};
+use super::telemetry::{self, MAX_LINE, TimelineNames};
+#[cfg(doc)]
+use crate::tc::Reason;
+use crate::time::{Duration, Time, UNITS_PER_SECOND};
+use arbitrary_int::{u11, u14};
+use heapless::Vec;
+use spacepackets::ecss::MessageTypeId;
+use spacepackets::ecss::tm::{PusTmCreatorWithReservedSourceData, PusTmSecondaryHeader};
+use spacepackets::{CcsdsPacketIdAndPsc, PacketId, PacketSequenceControl, SequenceFlags, SpHeader};
+
+/// The application process ID of the rover's controller: the source of every packet and the
+/// destination of the telecommand files ([`request_id`]).
+pub const APID: u16 = 100;
+// Checked at compile time: an APID has 11 bits (2047 is the idle packets').
+const APID_BITS: u11 = u11::new(APID);
+
+/// The destination ID of every packet: ground.
+pub const DESTINATION: u16 = 0;
+
+/// Bytes before the source data: the primary header (6), the PUS-C secondary header (7) and its time
+/// field (6).
+pub const HEADERS: usize = 19;
+
+/// The report's fields before the JSON line, at most: a request ID and a failure code.
+const MAX_FIELDS: usize = 6;
+
+/// Bytes of the packet error control.
+const CRC: usize = 2;
+
+/// Bytes of the longest packet: a failure report with a JSON line of [`MAX_LINE`] bytes.
+pub const MAX_PACKET: usize = HEADERS + MAX_FIELDS + MAX_LINE + CRC;
+
+/// Message type counters: service 1's subtypes 1 to 8, then service 5's 1 to 4.
+const COUNTERS: usize = 12;
+
+/// The severity of an event report: its service 5 subtype.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[repr(u8)]
+pub enum Severity {
+    Informative = 1,
+    Low = 2,
+    Medium = 3,
+    High = 4,
+}
+
+/// What an entry is reported as (the module's table).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Report {
+    /// TM[1,1]: the telecommand file of sequence number `file` was accepted.
+    Accepted { file: u32 },
+    /// TM[1,2]: a telecommand file was rejected (`file`: its sequence number, if it was read), for the
+    /// reason of failure code `code`.
+    Rejected { file: Option<u32>, code: u16 },
+    /// TM[5,severity]: an event report.
+    Event(Severity),
+}
+
+impl Report {
+    /// Its service type and message subtype.
+    pub const fn message_type(self) -> (u8, u8) {
+        match self {
+            Report::Accepted { .. } => (1, 1),
+            Report::Rejected { .. } => (1, 2),
+            Report::Event(severity) => (5, severity as u8),
+        }
+    }
+}
+
+/// How `event` is reported.
+pub fn report(event: &Event) -> Report {
+    use Severity::{High, Informative, Low, Medium};
+    match event {
+        Event::TcAccepted { sequence, .. } => Report::Accepted { file: *sequence },
+        Event::TcRejected(r) => Report::Rejected { file: r.sequence, code: r.reason.code() },
+        Event::GoalPosted { .. }
+        | Event::GoalFeedback { .. }
+        | Event::Observed { .. }
+        | Event::Dispatched { .. }
+        | Event::PlanReady { .. }
+        | Event::Replanning { .. }
+        | Event::AutonomyChanged { .. }
+        | Event::Restored { .. }
+        | Event::ColdStart { .. } => Report::Event(Informative),
+        Event::LatencyExceeded { .. } | Event::Lost { .. } | Event::DeadlineMissed { .. } => Report::Event(Low),
+        Event::NoPlan
+        | Event::ProblemError
+        | Event::CommandFailed { .. }
+        | Event::CapacityExceeded { .. }
+        | Event::CheckpointFailed { .. } => Report::Event(Medium),
+        Event::ReactorFailed { .. } | Event::PlanInvalid => Report::Event(High),
+    }
+}
+
+/// The request ID of the telecommand file of sequence number `file` (the module doc says how it is made).
+pub fn request_id(file: Option<u32>) -> [u8; 4] {
+    let count = u14::extract_u32(file.unwrap_or(0), 0);
+    let psc = PacketSequenceControl::new(SequenceFlags::Unsegmented, count);
+    CcsdsPacketIdAndPsc::new(PacketId::new_for_tc(true, APID_BITS), psc).raw().to_be_bytes()
+}
+
+/// `time` as CUC 4+2: whole seconds, then the fraction in 2^-16 s, rounded down (a time before the
+/// origin is 0; seconds saturate at 2^32 - 1).
+fn cuc(time: Time) -> [u8; 6] {
+    let micros = time.0.max(0);
+    let seconds = u32::try_from(micros / UNITS_PER_SECOND).unwrap_or(u32::MAX);
+    let fraction = u16::try_from(((micros % UNITS_PER_SECOND) << 16) / UNITS_PER_SECOND).unwrap_or(u16::MAX);
+    let ([a, b, c, d], [e, f]) = (seconds.to_be_bytes(), fraction.to_be_bytes());
+    [a, b, c, d, e, f]
+}
+
+/// The caller's buffer is shorter than the packet ([`MAX_PACKET`] bytes always suffice).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct BufferTooSmall {
+    /// The packet's bytes.
+    pub needed: usize,
+}
+
+/// Makes the packets of one source, counting them: the sequence count of [`APID`] and a counter per
+/// message type. All zero is a writer that has made no packet yet (with a tick length of 0).
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub struct PacketWriter {
+    tick_length: Duration,
+    sequence: u14,
+    counters: [u16; COUNTERS],
+}
+
+impl PacketWriter {
+    /// A writer whose first packet has sequence count 0, for an agent ticking every `tick_length`.
+    pub fn new(tick_length: Duration) -> PacketWriter {
+        PacketWriter { tick_length, ..PacketWriter::default() }
+    }
+
+    /// Writes `entry`'s packet at the start of `out` (timelines named by `names`, as in its JSON line)
+    /// and returns it; the counts advance.
+    ///
+    /// # Errors
+    /// [`BufferTooSmall`]: nothing is counted.
+    pub fn write<'o, N: TimelineNames + ?Sized>(
+        &mut self,
+        entry: &Entry,
+        names: &N,
+        out: &'o mut [u8],
+    ) -> Result<&'o [u8], BufferTooSmall> {
+        let report = report(&entry.event);
+        let fields = fields(report, &entry.event);
+        let line = telemetry::line(entry, names);
+        let data_len = fields.len() + line.len();
+        let too_small = BufferTooSmall { needed: HEADERS + data_len + CRC };
+        let (service, subtype) = report.message_type();
+        let slot = usize::from(subtype.saturating_sub(1)) + if service == 1 { 0 } else { 8 };
+        let counter = self.counters.get(slot).copied().unwrap_or(0);
+        let time = cuc(Time::ZERO.plus(self.tick_length.times(entry.tick)));
+        let primary = SpHeader::new_for_unseg_tm(APID_BITS, self.sequence, 0);
+        let secondary = PusTmSecondaryHeader::new(MessageTypeId::new(service, subtype), counter, DESTINATION, &time);
+        // The creator writes the headers and the data length, the source data is ours, then its
+        // `finalize` the packet error control.
+        let mut packet =
+            PusTmCreatorWithReservedSourceData::new(out, primary, secondary, data_len, true).map_err(|_| too_small)?;
+        for (byte, value) in packet.source_data_mut().iter_mut().zip(fields.iter().chain(line.as_bytes())) {
+            *byte = *value;
+        }
+        let len = packet.finalize();
+        self.sequence = self.sequence.wrapping_add(u14::new(1));
+        if let Some(c) = self.counters.get_mut(slot) {
+            *c = c.wrapping_add(1);
+        }
+        out.get(..len).ok_or(too_small)
+    }
+}
+
+/// The report's fields before the JSON line.
+fn fields(report: Report, event: &Event) -> Vec<u8, MAX_FIELDS> {
+    let mut fields = Vec::new();
+    // At most MAX_FIELDS bytes: nothing is cut.
+    let _ = match report {
+        Report::Accepted { file } => fields.extend_from_slice(&request_id(Some(file))),
+        Report::Rejected { file, code } => {
+            fields.extend_from_slice(&request_id(file)).and_then(|()| fields.extend_from_slice(&code.to_be_bytes()))
+        }
+        Report::Event(_) => fields.extend_from_slice(&event.id().to_be_bytes()),
+    };
+    fields
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::agent::telemetry::tests::every_event;
+    use crate::agent::{GoalId, TimelineId};
+    use crate::tc::{Kind, Level, Reason, Rejection};
+    use crate::value::Value;
+    use std::string::String;
+    use std::vec::Vec;
+
+    const NAMES: [&str; 2] = ["Mission", "RobotBase"];
+
+    /// CRC-16/CCITT-FALSE, bit by bit: the check the packets must pass, written apart from the crate's.
+    fn crc16(bytes: &[u8]) -> u16 {
+        let mut crc = 0xFFFF_u16;
+        for &b in bytes {
+            crc ^= u16::from(b) << 8;
+            for _ in 0..8 {
+                crc = if crc & 0x8000 != 0 { (crc << 1) ^ 0x1021 } else { crc << 1 };
+            }
+        }
+        crc
+    }
+
+    fn packet(writer: &mut PacketWriter, tick: u32, event: Event) -> Vec<u8> {
+        let mut out = [0; MAX_PACKET];
+        writer.write(&Entry { tick, event }, &NAMES[..], &mut out).unwrap().to_vec()
+    }
+
+    /// Checks the packet error control and the data length, and returns the packet's source data.
+    fn source_data(p: &[u8]) -> &[u8] {
+        let (body, crc) = p.split_at(p.len() - 2);
+        assert_eq!(crc16(body).to_be_bytes(), crc, "packet error control");
+        assert_eq!(usize::from(u16::from_be_bytes([p[4], p[5]])), p.len() - 7, "packet data length");
+        &body[HEADERS..]
+    }
+
+    #[test]
+    fn an_accepted_file_is_a_successful_acceptance_report_on_its_request_id() {
+        let mut writer = PacketWriter::new(Duration(250_000));
+        let event = Event::TcAccepted { sequence: 16_389, kind: Kind::Commands(Level::E4) };
+        let p = packet(&mut writer, 6, event);
+        #[rustfmt::skip]
+        assert_eq!(p[..HEADERS], [
+            0x08, 0x64, 0xC0, 0x00, // TM, secondary header, APID 100; unsegmented, count 0
+            p[4], p[5],
+            0x20, 1, 1, 0, 0, 0, 0, // PUS-C, time reference 0; TM[1,1]; counter 0; destination 0
+            0, 0, 0, 1, 0x80, 0x00, // tick 6 of 0.25 s: 1.5 s
+        ]);
+        let data = source_data(&p);
+        // A TC packet of APID 100 with sequence count 16389 mod 16384.
+        assert_eq!(data[..4], [0x18, 0x64, 0xC0, 0x05]);
+        assert_eq!(&data[4..], br#"{"tick":6,"id":13,"event":"TcAccepted","sequence":16389,"kind":"E4"}"#);
+    }
+
+    #[test]
+    fn a_rejected_file_is_a_failed_acceptance_report_with_the_reason_code_and_its_line() {
+        let mut writer = PacketWriter::new(Duration(1_000_000));
+        let rejection = |sequence| Rejection { line: 4, reason: Reason::BadCrc, sequence };
+        let first = packet(&mut writer, 2, Event::TcRejected(rejection(None)));
+        let second = packet(&mut writer, 3, Event::TcRejected(rejection(Some(7))));
+        for (p, count) in [(&first, 0), (&second, 1)] {
+            assert_eq!(p[2..4], [0xC0, count], "sequence count");
+            assert_eq!(p[7..11], [1, 2, 0, count], "TM[1,2] and its counter");
+        }
+        assert_eq!(first[13..19], [0, 0, 0, 2, 0, 0]);
+        let data = source_data(&first);
+        assert_eq!(data[..6], [0x18, 0x64, 0xC0, 0x00, 0, Reason::BadCrc.code() as u8]);
+        assert_eq!(Reason::BadCrc.code(), 2);
+        let line = String::from_utf8(data[6..].to_vec()).unwrap();
+        assert_eq!(
+            line,
+            telemetry::line(&Entry { tick: 2, event: Event::TcRejected(rejection(None)) }, &NAMES[..]).as_str()
+        );
+        assert!(line.contains(r#""code":2"#) && line.contains(r#""sequence":null"#), "{line}");
+        assert_eq!(source_data(&second)[..6], [0x18, 0x64, 0xC0, 0x07, 0, 2]);
+    }
+
+    /// The report each event must get, decided event by event (the module's table).
+    fn declared(event: &Event) -> (u8, u8) {
+        match event {
+            Event::TcAccepted { .. } => (1, 1),
+            Event::TcRejected(_) => (1, 2),
+            Event::LatencyExceeded { .. } | Event::Lost { .. } | Event::DeadlineMissed { .. } => (5, 2),
+            Event::NoPlan
+            | Event::ProblemError
+            | Event::CommandFailed { .. }
+            | Event::CapacityExceeded { .. }
+            | Event::CheckpointFailed { .. } => (5, 3),
+            Event::ReactorFailed { .. } | Event::PlanInvalid => (5, 4),
+            _ => (5, 1),
+        }
+    }
+
+    #[test]
+    fn every_event_is_reported_as_the_table_says_with_its_json_line_last() {
+        let mut writer = PacketWriter::new(Duration(1_000_000));
+        let mut counters = std::collections::BTreeMap::new();
+        let events = every_event();
+        for (sequence, (event, ..)) in events.iter().enumerate() {
+            let p = packet(&mut writer, 71, *event);
+            let message = (p[7], p[8]);
+            assert_eq!(message, declared(event), "{event:?}");
+            assert_eq!(message, report(event).message_type());
+            let counter = counters.entry(message).or_insert(0_u16);
+            assert_eq!(u16::from_be_bytes([p[9], p[10]]), *counter, "{event:?}: its message type's counter");
+            *counter += 1;
+            assert_eq!(u16::from_be_bytes([p[2], p[3]]), 0xC000 | sequence as u16);
+            let data = source_data(&p);
+            let fields = match event {
+                Event::TcAccepted { sequence, .. } => request_id(Some(*sequence)).to_vec(),
+                Event::TcRejected(r) => [&request_id(r.sequence)[..], &r.reason.code().to_be_bytes()].concat(),
+                _ => event.id().to_be_bytes().to_vec(),
+            };
+            assert_eq!(data[..fields.len()], fields[..], "{event:?}");
+            let line = telemetry::line(&Entry { tick: 71, event: *event }, &NAMES[..]);
+            assert_eq!(&data[fields.len()..], line.as_bytes());
+        }
+        assert_eq!(counters.len(), 6, "{counters:?}");
+    }
+
+    #[test]
+    fn the_sequence_count_wraps_at_14_bits_and_a_long_line_is_cut() {
+        let mut writer = PacketWriter::new(Duration(1_000_000));
+        writer.sequence = u14::new(0x3FFF);
+        let observed = Event::Observed { timeline: TimelineId(0), value: Value::default() };
+        let names = [String::from("x").repeat(MAX_LINE)];
+        let mut out = [0; MAX_PACKET];
+        let p = writer.write(&Entry { tick: 12, event: observed }, &names[..], &mut out).unwrap().to_vec();
+        assert_eq!(p[2..4], [0xFF, 0xFF]);
+        assert_eq!(&source_data(&p)[2..], br#"{"tick":12,"id":3,"truncated":true}"#);
+        let p = packet(&mut writer, 12, Event::CommandFailed { goal: GoalId(3) });
+        assert_eq!(p[2..4], [0xC0, 0x00]);
+        // A buffer one byte short: an error, and nothing counted.
+        let event = Event::NoPlan;
+        let needed = HEADERS + 2 + telemetry::line(&Entry { tick: 12, event }, &NAMES[..]).len() + CRC;
+        let mut short = [0; MAX_PACKET];
+        let result = writer.write(&Entry { tick: 12, event }, &NAMES[..], &mut short[..needed - 1]);
+        assert_eq!(result, Err(BufferTooSmall { needed }));
+        assert_eq!(packet(&mut writer, 12, event)[2..4], [0xC0, 0x01]);
+    }
+
+    #[test]
+    fn time_is_cuc_seconds_and_fractions_of_the_tick() {
+        assert_eq!(cuc(Time(0)), [0; 6]);
+        assert_eq!(cuc(Time(71_000_000)), [0, 0, 0, 71, 0, 0]);
+        assert_eq!(cuc(Time(1_000_001)), [0, 0, 0, 1, 0, 0]);
+        assert_eq!(cuc(Time(999_999)), [0, 0, 0, 0, 0xFF, 0xFF]);
+        assert_eq!(cuc(Time(-5)), [0; 6]);
+        assert_eq!(cuc(Time::MAX)[..4], [0xFF; 4]);
+    }
+}
