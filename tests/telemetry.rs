@@ -1,13 +1,15 @@
 //! The telemetry JSON lines are the same bytes from the hosted downlink (`telemetry.jsonl`, written by
 //! `gotcha_hosted::uplink::Downlink`) and from the C ABI (`gotcha_capi::telemetry::render`, the lines
 //! `gotcha_platform_telemetry` gets) for the same log, and each line is the schema that
-//! `gotcha_core::agent::telemetry` documents: the seed mission, its goals uplinked as an E4 file, the
-//! malformed files, the impossible goal and a reset (between them most events, rejections with and without a
-//! sequence number). The C ABI's renderer runs here on the hosted mission's log, each entry carried over
+//! `gotcha_core::agent::telemetry` documents; so are the space packets of the downlink's `tm.bin` and
+//! the C ABI's (`gotcha_capi::telemetry::packet`, what `gotcha_platform_packet` gets), one per line,
+//! each ending with its line (`gotcha_core::agent::pus`). The runs: the seed mission, its goals uplinked
+//! as an E4 file, the malformed files, the impossible goal and a reset (between them most events,
+//! rejections with and without a sequence number). The C ABI's renderer and packet writer run here on the hosted mission's log, each entry carried over
 //! to the flight profile's types (the C ABI is flight code: its core is another crate than the hosted
 //! tools' ground profile, with the same sources).
 
-use gotcha_capi::telemetry::render;
+use gotcha_capi::telemetry::{GOTCHA_MAX_PACKET, packet, render};
 use gotcha_core::agent::log::Entry;
 use gotcha_hosted::mission::{self, Scenario};
 use gotcha_hosted::scenario;
@@ -69,14 +71,22 @@ fn lines_of(name: &str, scenario: &Scenario) -> Vec<Value> {
     downlink.entries(&out.log, &out.timelines).unwrap();
     drop(downlink);
     let hosted = fs::read_to_string(dir.join("telemetry.jsonl")).unwrap();
+    let tm = fs::read(dir.join("tm.bin")).unwrap();
     fs::remove_dir_all(&dir).unwrap();
     let hosted: Vec<&str> = hosted.lines().collect();
     assert_eq!(hosted.len(), out.log.len(), "{name}: one line per entry");
+    let packets = split_packets(&tm);
+    assert_eq!(packets.len(), out.log.len(), "{name}: one packet per entry");
+    let mut writer = flight::agent::pus::PacketWriter::new(flight::time::Duration(mission::TICK.0));
     let mut parsed = Vec::new();
-    for (entry, line) in out.log.iter().zip(hosted) {
+    for ((entry, line), hosted_packet) in out.log.iter().zip(hosted).zip(packets) {
         let (id, c) = render(&flight_entry(entry), out.timelines.as_slice());
         assert_eq!(c.as_str(), line, "{name}: the C ABI's line differs from the downlink's");
         assert_eq!(id, entry.event.id());
+        let mut buffer = [0; GOTCHA_MAX_PACKET];
+        let c_packet = packet(&mut writer, &flight_entry(entry), out.timelines.as_slice(), &mut buffer);
+        assert_eq!(c_packet, hosted_packet, "{name}: the C ABI's packet differs from the downlink's: {line}");
+        assert!(hosted_packet[..hosted_packet.len() - 2].ends_with(line.as_bytes()), "{name}: {line}");
         let v: Value = serde_json::from_str(line).unwrap_or_else(|e| panic!("{name}: {e}: {line}"));
         let (_, event, fields) = SCHEMA.iter().find(|(i, ..)| *i == id).unwrap_or_else(|| panic!("id {id}: {line}"));
         let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
@@ -90,6 +100,18 @@ fn lines_of(name: &str, scenario: &Scenario) -> Vec<Value> {
         parsed.push(v);
     }
     parsed
+}
+
+/// The space packets of a `tm.bin`, each as long as its primary header's data length says.
+fn split_packets(mut tm: &[u8]) -> Vec<&[u8]> {
+    let mut packets = Vec::new();
+    while tm.len() >= 6 {
+        let (packet, rest) = tm.split_at(usize::from(u16::from_be_bytes([tm[4], tm[5]])) + 7);
+        packets.push(packet);
+        tm = rest;
+    }
+    assert!(tm.is_empty(), "tm.bin ends with {} bytes of no packet", tm.len());
+    packets
 }
 
 /// `entry` as the flight profile's type, field by field.

@@ -9,6 +9,7 @@
 //! | `accepted/` | files the rover accepted, moved out of the inbox after the tick that logged the verdict |
 //! | `rejected/` | files it rejected, each with `NAME.reason` beside it (line, reason, sequence number) |
 //! | `downlink/telemetry.jsonl` | every log entry as one JSON line, as it happens (schema: `gotcha_core::agent::telemetry`) |
+//! | `downlink/tm.bin` | the same entries as CCSDS space packets with PUS-C headers, one per JSON line and in their order, concatenated (format: `gotcha_core::agent::pus`) |
 //! | `downlink/plan-N.txt` | each adopted plan, in IPC format |
 //! | `downlink/gantt.svg` | the timelines, planned against executed ([`crate::gantt`]) |
 //!
@@ -21,6 +22,7 @@
 
 use crate::mission::{PlanRecord, Station};
 use gotcha_core::agent::log::Entry;
+use gotcha_core::agent::pus::{MAX_PACKET, PacketWriter};
 use gotcha_core::agent::{Event, Tick, telemetry};
 use gotcha_core::limits::MAX_TC_FILE;
 use gotcha_core::tc::auth::MacTrailer;
@@ -180,33 +182,41 @@ impl Inbox {
     }
 }
 
-/// The downlink folder: telemetry as JSON lines, the plans, the Gantt chart.
+/// The downlink folder: telemetry as JSON lines and as space packets, the plans, the Gantt chart.
 pub struct Downlink {
     pub dir: PathBuf,
     telemetry: io::BufWriter<fs::File>,
+    packets: io::BufWriter<fs::File>,
+    writer: PacketWriter,
 }
 
 impl Downlink {
-    /// Creates `dir` and an empty `dir/telemetry.jsonl`.
+    /// Creates `dir`, an empty `dir/telemetry.jsonl` and an empty `dir/tm.bin`.
     ///
     /// # Errors
-    /// The folder or file cannot be created.
+    /// The folder or a file cannot be created.
     pub fn create(dir: &Path) -> io::Result<Downlink> {
         fs::create_dir_all(dir)?;
         let telemetry = io::BufWriter::new(fs::File::create(dir.join("telemetry.jsonl"))?);
-        Ok(Downlink { dir: dir.to_path_buf(), telemetry })
+        let packets = io::BufWriter::new(fs::File::create(dir.join("tm.bin"))?);
+        Ok(Downlink { dir: dir.to_path_buf(), telemetry, packets, writer: PacketWriter::new(crate::mission::TICK) })
     }
 
     /// Appends a tick's entries, one JSON line each ([`telemetry::json`], whose module documents the
-    /// schema).
+    /// schema) and one space packet each ([`PacketWriter::write`]).
     ///
     /// # Errors
     /// Writing fails.
     pub fn entries(&mut self, entries: &[Entry], timelines: &[String]) -> io::Result<()> {
+        let mut packet = [0; MAX_PACKET];
         for e in entries {
             writeln!(self.telemetry, "{}", telemetry::json(e, timelines))?;
+            let written =
+                self.writer.write(e, timelines, &mut packet).map_err(|short| io::Error::other(format!("{short:?}")))?;
+            self.packets.write_all(written)?;
         }
-        self.telemetry.flush()
+        self.telemetry.flush()?;
+        self.packets.flush()
     }
 
     /// Writes a file of the folder (`plan-1.txt`, `gantt.svg`); its path.

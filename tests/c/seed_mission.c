@@ -6,8 +6,9 @@
  * file sealed with a CRC only is rejected at tick 0, and the E4 goals file authenticated with key 1,
  * domains/rover/tc/e4-goals-authenticated.tc, is uplinked at tick 1; one-second ticks until telemetry says both goals
  * (G1 f1 at w4-5, hard; G2 f2 at w5-2, soft) are achieved, or MAX_TICKS, with an NVM buffer for reset
- * recovery (a first start: a cold start, then a checkpoint after the ticks). Also checks the caller
- * errors of the ABI. Exits 0 only if everything held.
+ * recovery (a first start: a cold start, then a checkpoint after the ticks). Every telemetry line comes
+ * as a space packet too, checked against it. Also checks the caller errors of the ABI. Exits 0 only if
+ * everything held.
  *
  * C99, built with -Wall -Wextra -Werror under AddressSanitizer and UBSan by tests/c/run:
  *   seed_mission DOMAINS_DIR       (DOMAINS_DIR = domains/rover)
@@ -178,6 +179,11 @@ static struct {
     int rejected_unauthenticated; /* TcRejected with reason Unauthenticated */
     int cold_starts, restored; /* reset recovery, told during gotcha_load */
     char cold_reason[16];
+    int packets, bad_packets;
+    /* The last line, which its packet follows. */
+    uint32_t tick;
+    uint16_t id;
+    char line[GOTCHA_TELEMETRY_LINE];
 } seen;
 
 /* The integer after `"key":` in json, or -1. */
@@ -212,6 +218,31 @@ void gotcha_platform_telemetry(uint32_t tick, uint16_t id, const char *json) {
         if (reason) sscanf(reason + 10, "%15[^\"]", seen.cold_reason);
     }
     if (id == GOTCHA_EVENT_LOAD_ERROR) seen.load_errors++;
+    seen.tick = tick;
+    seen.id = id;
+    snprintf(seen.line, sizeof seen.line, "%s", json);
+}
+
+static uint32_t be32(const uint8_t *b) {
+    return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | b[3];
+}
+
+/* The line's packet (core/src/agent/pus.rs): TM, APID 100, unsegmented, counted from 0 at the load; its
+ * length field, PUS-C, service 1 for a file's verdict and 5 for the rest, the line's tick in seconds, and
+ * the line last before the CRC. */
+void gotcha_platform_packet(const uint8_t *bytes, size_t len) {
+    size_t line = strlen(seen.line);
+    unsigned sequence = (unsigned)((bytes[2] & 0x3F) << 8 | bytes[3]);
+    int service = (seen.id == 13 || seen.id == 14) ? 1 : 5;
+    int ok = len <= GOTCHA_MAX_PACKET && len >= 21 + line && bytes[0] == 0x08 && bytes[1] == 0x64 &&
+             bytes[2] >> 6 == 3 && sequence == (unsigned)seen.packets && (size_t)(bytes[4] << 8 | bytes[5]) + 7 == len &&
+             bytes[6] == 0x20 && bytes[7] == service && be32(bytes + 13) == seen.tick &&
+             memcmp(bytes + len - 2 - line, seen.line, line) == 0;
+    if (!ok) {
+        fprintf(stderr, "packet %d (%u bytes) does not match its line %s\n", seen.packets, (unsigned)len, seen.line);
+        seen.bad_packets++;
+    }
+    seen.packets++;
 }
 
 void gotcha_platform_panic(const char *message, size_t len) {
@@ -384,13 +415,15 @@ int main(int argc, char **argv) {
         report(&mem, (long long)(tick + 1) * TICK_US);
     }
 
-    printf("\nseed mission from C: %d ticks, %d commands, %d telemetry lines\n", tick, rover.commands, seen.lines);
+    printf("\nseed mission from C: %d ticks, %d commands, %d telemetry lines, %d space packets\n", tick, rover.commands,
+           seen.lines, seen.packets);
     printf("G1 (goal %d) %s, G2 (goal %d) %s; rover at w%d-%d, PTU at h%d-%d, battery %d; sent:", seen.g1,
            seen.g1_achieved ? "achieved" : "NOT achieved", seen.g2, seen.g2_achieved ? "achieved" : "NOT achieved",
            rover.x, rover.y, rover.pan, rover.tilt, rover.battery);
     for (d = 0; d < rover.nsent; d++) printf(" %s", rover.sent[d]);
     printf("\n");
     CHECK(seen.tc_accepted == 1);
+    CHECK(seen.packets == seen.lines - seen.load_errors && seen.bad_packets == 0);
     CHECK(seen.g1 > 0 && seen.g2 > 0);
     CHECK(seen.g1_achieved && seen.g2_achieved);
     CHECK(rover.nsent == 2);

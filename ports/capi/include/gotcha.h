@@ -33,6 +33,9 @@
 #include "gotcha_layout.h"
 #define GOTCHA_ALIGNED(n) __attribute__((aligned(n)))
 
+// Keys a configuration may provision.
+#define GOTCHA_MAX_KEYS 4
+
 // Bytes of `gotcha_config.nvm` that hold every checkpoint: two slots of the core's `MAX_CHECKPOINT`.
 #define GOTCHA_CHECKPOINT_SIZE 16384
 
@@ -55,6 +58,10 @@
 // telecommands, takes 216 with the flight limits). A line that does not fit is sent as
 // `{"tick":12,"id":4,"truncated":true}`.
 #define GOTCHA_TELEMETRY_LINE 256
+
+// Bytes of the longest space packet `gotcha_platform_packet` gets: 19 of headers, 6 of report fields,
+// a JSON line (`GOTCHA_TELEMETRY_LINE` without its NUL), 2 of CRC.
+#define GOTCHA_MAX_PACKET 282
 
 // Telemetry id of a load error (`gotcha_load`): the file and why, outside gotcha-core's event ids.
 #define GOTCHA_EVENT_LOAD_ERROR 256
@@ -356,6 +363,15 @@ extern uint32_t gotcha_platform_command(const char *timeline,
 // `{"tick":71,"id":3,"truncated":true}` when the line would not fit `GOTCHA_TELEMETRY_LINE`.
 // MUST NOT call any `gotcha_` function.
 extern void gotcha_platform_telemetry(uint32_t tick, uint16_t id, const char *json);
+
+// REQUIRED. The same telemetry event as one CCSDS space packet with a PUS-C secondary header, for
+// the downlink to mission control: `len` bytes (at most `GOTCHA_MAX_PACKET`) at `bytes`, valid only
+// during the call, sent right after its `gotcha_platform_telemetry` line. Packet type TM, APID 100,
+// unsegmented, a sequence count from 0 at `gotcha_load`; service 1 verification reports for the
+// telecommand files' verdicts, service 5 event reports for the rest; the data ends with the JSON
+// line; a CRC-16 packet error control (the format: gotcha-core's `core/src/agent/pus.rs`, the same
+// packets as the ground downlink's `tm.bin`). MUST NOT call any `gotcha_` function.
+extern void gotcha_platform_packet(const uint8_t *bytes, size_t len);
 
 // REQUIRED. The external function or predicate `name` (`pathplanner_time`) for the `nargs`
 // NUL-terminated object names in `args` (`w0-0`, `w4-5`), valid only during the call. Returns true

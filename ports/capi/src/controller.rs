@@ -22,6 +22,7 @@ use core::ptr::{addr_of, addr_of_mut};
 use gotcha_core::agent::commanding::Mailbox;
 use gotcha_core::agent::controller::{self, LoadError, Parsed, Reactors, Texts};
 use gotcha_core::agent::planning::{Config, PlanningMemory, PlanningReactor};
+use gotcha_core::agent::pus::PacketWriter;
 use gotcha_core::agent::{Agent, AgentError, Tick};
 use gotcha_core::plan::validate::Validator;
 use gotcha_core::port::NvmMemory;
@@ -66,6 +67,9 @@ pub struct Controller {
     /// The checkpoint's memory over the caller's NVM buffer, when one was given.
     nvm: MaybeUninit<NvmMemory<'static>>,
     agent: MaybeUninit<Agent<'static>>,
+    /// Makes the telemetry's space packets, counting them from the load on (plain integers: valid
+    /// zeroed).
+    packets: PacketWriter,
 }
 
 /// Alignment of the buffer `gotcha_init` takes: 16 on every target (the controller's own, 16 where
@@ -227,9 +231,16 @@ impl Handle {
 
     /// The agent, once loaded.
     pub fn agent(&mut self) -> Option<&mut Agent<'static>> {
-        // SAFETY: written by `load` before the state becomes `Loaded`. Nothing else makes a reference
-        // to the agent's field, and `&mut self` makes this one unique within the call.
-        (self.state() == State::Loaded).then(|| unsafe { (*addr_of_mut!((*self.p).agent)).assume_init_mut() })
+        self.agent_and_packets().map(|(agent, _)| agent)
+    }
+
+    /// The agent and the writer of its telemetry's packets, once loaded.
+    pub fn agent_and_packets(&mut self) -> Option<(&mut Agent<'static>, &mut PacketWriter)> {
+        // SAFETY: both written by `load` before the state becomes `Loaded`. Nothing else makes a
+        // reference to their fields, and `&mut self` makes these unique within the call.
+        (self.state() == State::Loaded).then(|| unsafe {
+            ((*addr_of_mut!((*self.p).agent)).assume_init_mut(), &mut *addr_of_mut!((*self.p).packets))
+        })
     }
 
     /// Parses the texts and builds the agent in place with the core's builder: the Planning Reactor, one
@@ -277,6 +288,7 @@ impl Handle {
                 let name = d.timeline;
                 reactors.executive(name, d)?;
             }
+            addr_of_mut!((*p).packets).write(PacketWriter::new(setup.tick));
             let agent = (*addr_of_mut!((*p).agent)).write(Agent::new(setup.tick));
             agent.start_at(setup.now);
             reactors.attach(planning, agent)?;

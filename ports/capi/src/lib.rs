@@ -26,8 +26,8 @@
 //!   `gotcha_post_goal`, `gotcha_tick`) each null-check, convert, call the core and map the result to a
 //!   [`gotcha_result`]. They are not thread-safe: one controller, one thread (a TASTE function).
 //! - **Required functions** (`gotcha_platform_*`, declared here, defined by the integrator): send a
-//!   command to the functional layer, emit one telemetry line, evaluate an external function, and the
-//!   panic/FDIR hook. They MUST NOT call a provided function: such a call returns
+//!   command to the functional layer, emit one telemetry line and its space packet, evaluate an external
+//!   function, and the panic/FDIR hook. They MUST NOT call a provided function: such a call returns
 //!   `GOTCHA_RESULT_REENTERED`.
 //! - **No clock function.** The agent's time is its tick counter times the tick length given to
 //!   `gotcha_load` (T-REX: the tick is the unit of time): the integrator calls `gotcha_tick` once per
@@ -42,9 +42,10 @@
 //!   the activity is always shown to the executive once, even if its end is reported before the next
 //!   tick (the port contract of `gotcha_core::port::Device::state`).
 //! - **Telemetry.** After each tick (and each load with NVM) every new transaction-log entry goes to
-//!   `gotcha_platform_telemetry` as one JSON line with its event id; a telecommand file's verdict
-//!   (`TcAccepted`, `TcRejected`), a goal's fate (`GoalFeedback`) and the checkpoint's (`Restored`,
-//!   `ColdStart`, `CheckpointFailed`) come that way.
+//!   `gotcha_platform_telemetry` as one JSON line with its event id, then to `gotcha_platform_packet` as
+//!   one CCSDS space packet with a PUS-C secondary header (`gotcha_core::agent::pus`); a telecommand
+//!   file's verdict (`TcAccepted`, `TcRejected`), a goal's fate (`GoalFeedback`) and the checkpoint's
+//!   (`Restored`, `ColdStart`, `CheckpointFailed`) come that way. A load error is a JSON line only.
 //!
 //! # Result codes
 //! In bands: `0` ok; `1xx` what planning and execution came to during a tick (not a failure of the
@@ -61,6 +62,7 @@ pub mod text;
 use controller::{Access, Handle, Setup, State};
 use core::ffi::{c_char, c_void};
 use gotcha_core::agent::controller::{LoadError, Texts};
+use gotcha_core::agent::pus::PacketWriter;
 use gotcha_core::agent::{Agent, AgentError, Event, Goal};
 use gotcha_core::limits::{Limit, MAX_CHECKPOINT, MAX_TC_FILE};
 use gotcha_core::pddl::ErrorKind;
@@ -72,9 +74,10 @@ use text::{BadText, JsonLine};
 pub use controller::{GOTCHA_MEM_ALIGN, GOTCHA_MEM_SIZE, GOTCHA_MEM_WORDS, gotcha_mem};
 pub use platform::{
     GOTCHA_COMMAND_ACCEPTED, GOTCHA_COMMAND_BUSY, GOTCHA_COMMAND_FAULT, GOTCHA_COMMAND_UNKNOWN, MAX_EXECUTIVES,
-    command_code, gotcha_platform_command, gotcha_platform_evaluate, gotcha_platform_panic, gotcha_platform_telemetry,
+    command_code, gotcha_platform_command, gotcha_platform_evaluate, gotcha_platform_packet, gotcha_platform_panic,
+    gotcha_platform_telemetry,
 };
-pub use telemetry::{GOTCHA_EVENT_LOAD_ERROR, GOTCHA_TELEMETRY_LINE};
+pub use telemetry::{GOTCHA_EVENT_LOAD_ERROR, GOTCHA_MAX_PACKET, GOTCHA_TELEMETRY_LINE};
 
 // libgotcha.a is flight software: it never links the ground capacities, whatever else is built with it.
 const _: () = assert!(matches!(gotcha_core::limits::PROFILE, gotcha_core::limits::Profile::Flight));
@@ -520,7 +523,8 @@ unsafe fn load(
         }
     })?;
     // The recovery's `Restored` or `ColdStart`, now rather than with the first tick's lines.
-    emit(h.agent().ok_or(gotcha_result::Internal)?);
+    let (agent, packets) = h.agent_and_packets().ok_or(gotcha_result::Internal)?;
+    emit(agent, packets);
     Ok(())
 }
 
@@ -728,15 +732,17 @@ pub unsafe extern "C" fn gotcha_tick(ctl: *mut gotcha_mem, budget: u32) -> gotch
         Ok(h) => h,
         Err(e) => return e.into(),
     };
-    let Some(agent) = h.agent() else { return gotcha_result::Internal };
+    let Some((agent, packets)) = h.agent_and_packets() else { return gotcha_result::Internal };
     let report = agent.tick(budget);
     debug_assert!(report.steps <= budget);
-    emit(agent)
+    emit(agent, packets)
 }
 
-/// Sends every entry of the agent's log to `gotcha_platform_telemetry`; the most severe outcome among them.
-fn emit(agent: &mut Agent<'static>) -> gotcha_result {
+/// Sends every entry of the agent's log to `gotcha_platform_telemetry`, then as a space packet to
+/// `gotcha_platform_packet`; the most severe outcome among them.
+fn emit(agent: &mut Agent<'static>, packets: &mut PacketWriter) -> gotcha_result {
     let mut worst = gotcha_result::Ok;
+    let mut buffer = [0; telemetry::GOTCHA_MAX_PACKET];
     while let Some(entry) = agent.log.pop() {
         let code = outcome(&entry.event);
         if severity(code) > severity(worst) {
@@ -745,6 +751,11 @@ fn emit(agent: &mut Agent<'static>) -> gotcha_result {
         let (id, line) = telemetry::render(&entry, agent.timelines());
         // SAFETY: a NUL-terminated buffer of this frame; the integrator's function follows its contract.
         unsafe { gotcha_platform_telemetry(entry.tick, id, line.as_ptr()) };
+        let packet = telemetry::packet(packets, &entry, agent.timelines(), &mut buffer);
+        if !packet.is_empty() {
+            // SAFETY: `packet.len()` bytes of this frame; the integrator's function follows its contract.
+            unsafe { gotcha_platform_packet(packet.as_ptr(), packet.len()) };
+        }
     }
     worst
 }

@@ -49,6 +49,15 @@ unsafe extern "C" {
     /// MUST NOT call any `gotcha_` function.
     pub fn gotcha_platform_telemetry(tick: u32, id: u16, json: *const c_char);
 
+    /// REQUIRED. The same telemetry event as one CCSDS space packet with a PUS-C secondary header, for
+    /// the downlink to mission control: `len` bytes (at most `GOTCHA_MAX_PACKET`) at `bytes`, valid only
+    /// during the call, sent right after its `gotcha_platform_telemetry` line. Packet type TM, APID 100,
+    /// unsegmented, a sequence count from 0 at `gotcha_load`; service 1 verification reports for the
+    /// telecommand files' verdicts, service 5 event reports for the rest; the data ends with the JSON
+    /// line; a CRC-16 packet error control (the format: gotcha-core's `core/src/agent/pus.rs`, the same
+    /// packets as the ground downlink's `tm.bin`). MUST NOT call any `gotcha_` function.
+    pub fn gotcha_platform_packet(bytes: *const u8, len: usize);
+
     /// REQUIRED. The external function or predicate `name` (`pathplanner_time`) for the `nargs`
     /// NUL-terminated object names in `args` (`w0-0`, `w4-5`), valid only during the call. Returns true
     /// and writes `*value` in millionths (fixed point with 6 decimals: 90 s is 90000000) when it is

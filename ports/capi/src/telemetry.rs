@@ -1,11 +1,12 @@
 //! Each transaction-log entry as one JSON line for `gotcha_platform_telemetry`, as gotcha-core's
 //! telemetry writes it (`gotcha_core::agent::telemetry`, which lists every event's fields and their JSON
 //! types): `{"tick":12,"id":2,"event":"GoalFeedback","goal":1,"feedback":"Achieved"}`. The id is the
-//! event's telemetry id (`Event::id`, never reused); timelines are named, values written as text.
+//! event's telemetry id (`Event::id`, never reused); timelines are named, values written as text. And as
+//! one space packet for `gotcha_platform_packet` (`gotcha_core::agent::pus`).
 
 use crate::text::CText;
-use core::fmt::Write;
 use gotcha_core::agent::log::Entry;
+use gotcha_core::agent::pus::{self, PacketWriter};
 use gotcha_core::agent::telemetry::{self, TimelineNames};
 
 /// Bytes of one telemetry line, its NUL included (the longest event, a file rejected for too many
@@ -13,19 +14,32 @@ use gotcha_core::agent::telemetry::{self, TimelineNames};
 /// `{"tick":12,"id":4,"truncated":true}`.
 pub const GOTCHA_TELEMETRY_LINE: usize = 256;
 
+/// Bytes of the longest space packet `gotcha_platform_packet` gets: 19 of headers, 6 of report fields,
+/// a JSON line (`GOTCHA_TELEMETRY_LINE` without its NUL), 2 of CRC.
+pub const GOTCHA_MAX_PACKET: usize = 282;
+
+// The core cuts the lines and sizes the packets: the header's numbers are its.
+const _: () = assert!(GOTCHA_TELEMETRY_LINE == telemetry::MAX_LINE + 1 && GOTCHA_MAX_PACKET == pus::MAX_PACKET);
+
 /// Telemetry id of a load error (`gotcha_load`): the file and why, outside gotcha-core's event ids.
 pub const GOTCHA_EVENT_LOAD_ERROR: u16 = 0x100;
 
 /// `entry` as a JSON line, and its telemetry id.
 pub fn render<N: TimelineNames + ?Sized>(entry: &Entry, timelines: &N) -> (u16, CText<GOTCHA_TELEMETRY_LINE>) {
-    let id = entry.event.id();
-    let line = CText::display(&telemetry::json(entry, timelines)).unwrap_or_else(|_| {
-        // Cut short: a parser still gets a closed object and knows it was cut (this one always fits).
-        let mut cut = CText::EMPTY;
-        let _ = write!(cut, "{{\"tick\":{},\"id\":{id},\"truncated\":true}}", entry.tick);
-        cut
-    });
-    (id, line)
+    // A line of at most MAX_LINE bytes, without NUL: it fits.
+    let line = CText::of(&telemetry::line(entry, timelines)).unwrap_or(CText::EMPTY);
+    (entry.event.id(), line)
+}
+
+/// `entry` as its space packet, written into `out` by the controller's `writer`.
+pub fn packet<'o, N: TimelineNames + ?Sized>(
+    writer: &mut PacketWriter,
+    entry: &Entry,
+    timelines: &N,
+    out: &'o mut [u8; GOTCHA_MAX_PACKET],
+) -> &'o [u8] {
+    // MAX_PACKET bytes hold every packet: never empty.
+    writer.write(entry, timelines, out).unwrap_or_default()
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! The C ABI driven as C drives it, with the required functions defined here (per test thread) over the
 //! core's simulated rover (`gotcha_core::sim`, an open 7x7 grid): the seed mission, the caller errors,
-//! re-entry, load errors, reset recovery.
+//! re-entry, load errors, reset recovery, the telemetry's space packets.
 
 extern crate std;
 use super::*;
@@ -39,6 +39,8 @@ struct Layer {
     devices: Vec<SimDevice<'static>>,
     commands: Vec<(String, String)>,
     telemetry: Vec<(u32, u16, String)>,
+    /// What `gotcha_platform_packet` got.
+    packets: Vec<Vec<u8>>,
     /// When set, the command callback calls `gotcha_observe` on it (a forbidden re-entry).
     reenter: Option<*mut gotcha_mem>,
     reentered: Option<gotcha_result>,
@@ -55,6 +57,7 @@ impl Layer {
             devices,
             commands: Vec::new(),
             telemetry: Vec::new(),
+            packets: Vec::new(),
             reenter: None,
             reentered: None,
             refuse: false,
@@ -99,6 +102,13 @@ extern "C" fn gotcha_platform_telemetry(tick: u32, id: u16, json: *const c_char)
     // SAFETY: the controller passes a NUL-terminated string.
     let json = unsafe { CStr::from_ptr(json) }.to_str().unwrap().to_string();
     LAYER.with(|l| l.borrow_mut().telemetry.push((tick, id, json)));
+}
+
+#[unsafe(no_mangle)]
+extern "C" fn gotcha_platform_packet(bytes: *const u8, len: usize) {
+    // SAFETY: the controller passes `len` readable bytes.
+    let packet = unsafe { core::slice::from_raw_parts(bytes, len) }.to_vec();
+    LAYER.with(|l| l.borrow_mut().packets.push(packet));
 }
 
 #[unsafe(no_mangle)]
@@ -569,4 +579,30 @@ fn authentication_is_on_by_default_and_a_crc_file_commands_nothing() {
             assert!(rejected.is_empty(), "{rejected:?}");
         }
     }
+}
+
+/// Every telemetry line comes as a space packet too, right after it: a TM packet of APID 100 stamped with
+/// the line's tick, whose data ends with the line, the file verdicts service 1 reports and the rest
+/// service 5's; the sequence count runs from 0 at each load, a reset's too.
+#[test]
+fn every_telemetry_line_comes_as_a_space_packet_too_counted_from_each_load() {
+    let (m, mut nvm) = (Mem::new(), std::vec![0u8; GOTCHA_CHECKPOINT_SIZE]);
+    let reached = seed_mission_until_reset(&m, &with_nvm(&mut nvm, 0));
+    let before_reset = LAYER.with(|l| l.borrow().packets.len());
+    let now = reached + 3;
+    load_into(&m, &with_nvm(&mut nvm, now));
+    run(&m, now, now + 5, || false);
+    let (lines, packets) = LAYER.with(|l| (l.borrow().telemetry.clone(), l.borrow().packets.clone()));
+    assert_eq!(lines.len(), packets.len());
+    assert!(lines[before_reset..].iter().any(|l| l.2.contains(r#""event":"Restored""#)));
+    for (n, ((tick, id, line), p)) in lines.iter().zip(&packets).enumerate() {
+        let count = if n < before_reset { n } else { n - before_reset };
+        assert_eq!(p[..4], [0x08, 0x64, 0xC0 | (count >> 8) as u8, count as u8], "{line}");
+        assert_eq!(usize::from(u16::from_be_bytes([p[4], p[5]])), p.len() - 7, "{line}");
+        assert_eq!(p[13..19], [tick.to_be_bytes().as_slice(), &[0, 0]].concat(), "{line}: one-second ticks");
+        assert_eq!(p[7], if matches!(id, 13 | 14) { 1 } else { 5 }, "{line}");
+        assert!(p.len() <= GOTCHA_MAX_PACKET && p[..p.len() - 2].ends_with(line.as_bytes()), "{line}");
+    }
+    let accepted = lines.iter().position(|l| l.2.contains("TcAccepted")).unwrap();
+    assert_eq!(packets[accepted][7..9], [1, 1]);
 }

@@ -1,7 +1,8 @@
 //! Uplinked bytes through the C ABI, as the integrator passes them: a controller loaded with the rover
 //! (a fresh one per input, at the autonomy level the input picks) takes the bytes with `gotcha_uplink`
-//! and runs two ticks. No result may be a controller bug (`INTERNAL`, `AGENT_INIT`) and every telemetry
-//! line is a UTF-8 JSON object.
+//! and runs two ticks. No result may be a controller bug (`INTERNAL`, `AGENT_INIT`), every telemetry
+//! line is a UTF-8 JSON object and every space packet a TM packet of APID 100 whose length field is its
+//! length.
 //!
 //! The required `gotcha_platform_*` functions are defined here over the core's simulated rover (an open
 //! 7x7 grid), as ports/capi/src/tests.rs does; the rover starts afresh for each input.
@@ -36,8 +37,8 @@ fn sim_device(timeline: &str) -> Option<SimDevice<'static>> {
     device(timeline).map(|device| SimDevice { sim: SIM.with(|s| *s), device })
 }
 
-/// SAFETY (all four): the controller passes NUL-terminated strings, `nargs` of them in `args`, and a
-/// writable `value`, valid during the call.
+/// SAFETY (all five): the controller passes NUL-terminated strings, `nargs` of them in `args`, a
+/// writable `value` and `len` readable bytes, valid during the call.
 #[unsafe(no_mangle)]
 extern "C" fn gotcha_platform_command(timeline: *const c_char, value: *const c_char, now_us: i64) -> u32 {
     let (timeline, value) =
@@ -56,6 +57,13 @@ extern "C" fn gotcha_platform_command(timeline: *const c_char, value: *const c_c
 extern "C" fn gotcha_platform_telemetry(_tick: u32, _id: u16, json: *const c_char) {
     let json = unsafe { CStr::from_ptr(json) }.to_str().expect("telemetry is UTF-8");
     assert!(json.starts_with('{') && json.ends_with('}'), "not a JSON object: {json}");
+}
+
+#[unsafe(no_mangle)]
+extern "C" fn gotcha_platform_packet(bytes: *const u8, len: usize) {
+    let p = unsafe { core::slice::from_raw_parts(bytes, len) };
+    assert!(len <= GOTCHA_MAX_PACKET && p.len() > 7 && p[..2] == [0x08, 0x64], "not a TM packet: {p:02x?}");
+    assert_eq!(usize::from(u16::from_be_bytes([p[4], p[5]])) + 7, len, "packet data length: {p:02x?}");
 }
 
 #[unsafe(no_mangle)]
