@@ -184,3 +184,123 @@ fn a_goal_on_a_timeline_the_rover_lacks_rejects_the_whole_file() {
     assert!(!out.log.iter().any(|e| matches!(e.event, Event::GoalPosted { .. })));
     assert!(out.commands.is_empty());
 }
+
+/// The execution reports of the log: (sequence, index, what became of it).
+fn reports(out: &Outcome) -> Vec<(u32, u16, String)> {
+    out.log
+        .iter()
+        .filter_map(|e| match e.event {
+            Event::TcStarted { sequence, index } => Some((sequence, index, "started".to_string())),
+            Event::TcCompleted { sequence, index } => Some((sequence, index, "completed".to_string())),
+            Event::TcFailed { sequence, index, cause } => Some((sequence, index, cause.name().to_string())),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn each_telecommand_of_a_file_reports_its_start_and_its_completion() {
+    let out = commanded(Level::E1, &[(2, include_str!("../domains/rover/tc/e1-drive.tc").to_string())], 200);
+    let expected: Vec<(u32, u16, String)> =
+        (0..6).flat_map(|i| [(1, i, "started".to_string()), (1, i, "completed".to_string())]).collect();
+    assert_eq!(reports(&out), expected);
+}
+
+#[test]
+fn an_e1_sequence_stops_at_its_first_failed_command_and_runs_nothing_after_it() {
+    // (9, 9) is off the 7x7 map: the drive is refused; the PTU and camera commands after it never run.
+    let file = sealed("TCFILE 5 E1\nCMOV 1 0\nCMOV 9 9\nCPTU 35 45\nCCAM 1\n");
+    let out = commanded(Level::E1, &[(2, file)], 60);
+    let r = reports(&out);
+    assert_eq!(
+        r,
+        [
+            (5, 0, "started".into()),
+            (5, 0, "completed".into()),
+            (5, 1, "started".into()),
+            (5, 1, "Refused".into()),
+            (5, 2, "Aborted".into()),
+            (5, 3, "Aborted".into()),
+        ],
+    );
+    let names: Vec<String> = commands(&out).into_iter().map(|(_, v)| v).collect();
+    assert_eq!(names, ["GoingTo(w1-0)", "GoingTo(w9-9)"], "nothing after the failed drive");
+    assert_eq!(out.at, (1, 0));
+}
+
+#[test]
+fn an_emergency_stop_halts_a_drive_where_it_is_in_the_tick_it_arrives_and_keeps_the_goals() {
+    let mut s = Scenario::seed();
+    s.ticks = 120;
+    // The first drive (w0-0 -> w5-2, 70 s) starts at tick 2; the stop arrives at tick 30, mid-way.
+    s.uplinks = vec![(30, sealed("TCFILE 50 STOP\nCLSTP\n"))];
+    let out = mission::run(&s, |_, _, _| {});
+    let at = |tick| out.log.iter().filter(move |e| e.tick == tick).map(|e| e.event).collect::<Vec<_>>();
+    let tick30 = at(30);
+    assert!(tick30.contains(&Event::TcAccepted { sequence: 50, kind: Kind::Stop }), "{tick30:?}");
+    assert!(tick30.iter().any(|e| matches!(e, Event::AutonomyChanged { to: Level::E1, automatic: false, .. })));
+    // The rover's Stop reached the simulator in tick 30, and every device got one.
+    let stops: Vec<i64> = commands(&out).into_iter().filter(|(_, v)| v == "Stop").map(|(t, _)| t).collect();
+    assert_eq!(stops, [30, 30, 30, 30], "{:?}", commands(&out));
+    // It stopped where it was: neither back at the start nor at the drive's end.
+    assert!(out.at != (0, 0) && out.at != (5, 2), "the rover is at {:?}", out.at);
+    // Nothing is dispatched after it, the goals wait in the book (no final feedback), and the stop
+    // itself completed.
+    assert!(!out.log.iter().any(|e| e.tick > 30 && matches!(e.event, Event::Dispatched { .. })));
+    for goal in &out.goals {
+        let finals = out.log.iter().filter(|e| {
+            matches!(e.event, Event::GoalFeedback { goal: g, feedback: Feedback::Achieved | Feedback::Failed | Feedback::Dropped } if g == *goal)
+        });
+        assert_eq!(finals.count(), 0, "goal {goal:?} ended");
+    }
+    assert!(reports(&out).contains(&(50, 0, "completed".to_string())));
+    assert_eq!(out.phase, Some(Phase::Suspended));
+    // Ground raises the level again: the kept goals are planned from where the rover stopped.
+    s.uplinks.push((60, sealed("TCFILE 51 LEVEL\nLEVEL E4\n")));
+    s.ticks = 400;
+    let out = mission::run(&s, |_, _, _| {});
+    for goal in &out.goals {
+        let achieved = Event::GoalFeedback { goal: *goal, feedback: Feedback::Achieved };
+        assert!(out.log.iter().any(|e| e.event == achieved), "goal {goal:?} not achieved after LEVEL E4");
+    }
+}
+
+#[test]
+fn a_recalled_goal_is_dropped_and_the_plan_is_made_again_without_it() {
+    let e4 = include_str!("../domains/rover/tc/e4-goals.tc").to_string();
+    for (recall, kept, sent) in [("RECALL Mission Communicating(f2, w5-2, h55-45)", 0, "f1"), ("RECALL 1", 1, "f2")] {
+        let mut s = Scenario::seed();
+        s.goals.clear();
+        s.ticks = 300;
+        s.uplinks = vec![(0, e4.clone()), (5, sealed(&format!("TCFILE 5 E4\n{recall}\n")))];
+        let out = mission::run(&s, |_, _, _| {});
+        let posted: Vec<_> = out
+            .log
+            .iter()
+            .filter_map(|e| match e.event {
+                Event::GoalPosted { goal, from: Some(_), value, .. }
+                    if value.state.as_str() == "Communicating" && value.args().len() == 3 =>
+                {
+                    Some(goal)
+                }
+                _ => None,
+            })
+            .collect();
+        assert_eq!(posted.len(), 2, "{recall}");
+        let recalled = posted[1 - kept];
+        assert!(
+            out.log.iter().any(|e| e.event == Event::GoalFeedback { goal: recalled, feedback: Feedback::Dropped }),
+            "{recall}"
+        );
+        assert!(
+            out.log.iter().any(|e| e.event == Event::GoalFeedback { goal: posted[kept], feedback: Feedback::Achieved }),
+            "{recall}"
+        );
+        assert!(
+            out.log.iter().any(|e| e.tick == 5 && matches!(e.event, Event::Replanning { .. })),
+            "{recall}: no re-plan"
+        );
+        assert_eq!(out.sent, [sent], "{recall}");
+        assert!(reports(&out).contains(&(5, 0, "completed".to_string())));
+    }
+}

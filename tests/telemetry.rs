@@ -21,7 +21,7 @@ use std::path::Path;
 type Field = (&'static str, &'static [&'static str]);
 
 /// The documented fields of each event, in order.
-const SCHEMA: [(u16, &str, &[Field]); 21] = [
+const SCHEMA: [(u16, &str, &[Field]); 24] = [
     (1, "GoalPosted", &[("goal", N), ("timeline", S), ("value", S), ("from", S), ("reactor", N_OR_NULL)]),
     (2, "GoalFeedback", &[("goal", N), ("feedback", S)]),
     (3, "Observed", &[("timeline", S), ("value", S)]),
@@ -43,6 +43,9 @@ const SCHEMA: [(u16, &str, &[Field]); 21] = [
     (19, "Restored", &[("generation", N), ("saved", N)]),
     (20, "ColdStart", &[("reason", S)]),
     (21, "CheckpointFailed", &[("reason", S), ("slot", N)]),
+    (22, "TcStarted", &[("sequence", N), ("index", N)]),
+    (23, "TcCompleted", &[("sequence", N), ("index", N)]),
+    (24, "TcFailed", &[("sequence", N), ("index", N), ("cause", S)]),
 ];
 const N: &[&str] = &["number"];
 const S: &[&str] = &["string"];
@@ -130,6 +133,7 @@ fn flight_entry(entry: &Entry) -> flight::agent::log::Entry {
             kind: match kind {
                 gotcha_core::tc::Kind::Commands(l) => flight::tc::Kind::Commands(level(l)),
                 gotcha_core::tc::Kind::SetLevel => flight::tc::Kind::SetLevel,
+                gotcha_core::tc::Kind::Stop => flight::tc::Kind::Stop,
             },
         },
         G::TcRejected(r) => {
@@ -143,6 +147,13 @@ fn flight_entry(entry: &Entry) -> flight::agent::log::Entry {
         G::CommandFailed { goal: g } => F::CommandFailed { goal: goal(g) },
         G::DeadlineMissed { goal: g } => F::DeadlineMissed { goal: goal(g) },
         G::Restored { generation, saved } => F::Restored { generation, saved },
+        G::TcStarted { sequence, index } => F::TcStarted { sequence, index },
+        G::TcCompleted { sequence, index } => F::TcCompleted { sequence, index },
+        G::TcFailed { sequence, index, cause } => {
+            use flight::agent::TcFailure;
+            let all = [TcFailure::Refused, TcFailure::Failed, TcFailure::Dropped, TcFailure::Aborted];
+            F::TcFailed { sequence, index, cause: all[cause as usize] }
+        }
         G::ColdStart { reason } => {
             use flight::agent::checkpoint::Cold;
             let all = [Cold::Empty, Cold::Corrupt, Cold::OtherTexts, Cold::OtherVersion, Cold::Undecodable];
@@ -179,6 +190,9 @@ fn the_downlink_and_the_c_abi_write_the_same_documented_lines() {
         "AutonomyChanged",
         "ColdStart",
         "Restored",
+        "TcStarted",
+        "TcCompleted",
+        "TcFailed",
     ] {
         assert!(seen.contains(event), "no {event} line");
     }

@@ -316,7 +316,7 @@ pub const MAX_TELECOMMANDS: usize = 32;
 /// (a world of `MAX_WORLD_OBJECTS` objects, `MAX_WORLD_FACTS` facts, ..., `MAX_BOOK_GOALS` goals,
 /// `MAX_PROGRAM` armed procedures with the longest names); a test builds that checkpoint. The same in
 /// every profile: what is kept has one size.
-pub const MAX_CHECKPOINT: usize = 8192;
+pub const MAX_CHECKPOINT: usize = 9216;
 /// Cells along each side of the simulated rover's grid map (`crate::sim`): one row is a `u32` bitset.
 pub const MAX_MAP_SIDE: usize = 32;
 /// Communication visibility windows of the simulated rover (two timed facts each in the world).

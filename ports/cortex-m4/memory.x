@@ -7,7 +7,7 @@ MEMORY
   RAM   : ORIGIN = 0x20000000, LENGTH = 256K
   /* The checkpoint's non-volatile memory (two 8 KiB slots), a device of its own as a rover's MRAM:
      outside the RAM budget, in QEMU's SRAM beyond it. */
-  NVM   : ORIGIN = 0x20040000, LENGTH = 16K
+  NVM   : ORIGIN = 0x20040000, LENGTH = 18K
 }
 
 SECTIONS

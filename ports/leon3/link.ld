@@ -11,7 +11,7 @@ MEMORY
   RAM : ORIGIN = 0x40080000, LENGTH = 256K
   /* The checkpoint's non-volatile memory (two 8 KiB slots), a device of its own as a rover's MRAM:
      outside the RAM budget. */
-  NVM : ORIGIN = 0x400C0000, LENGTH = 16K
+  NVM : ORIGIN = 0x400C0000, LENGTH = 18K
 }
 
 /* The seed mission's measured stack high-water mark is 24.5 KiB, register-window spills included (the

@@ -566,7 +566,7 @@ mod tests {
 
     #[test]
     fn the_largest_checkpoint_fits_max_checkpoint() {
-        use crate::agent::commanding::Item;
+        use crate::agent::commanding::{Item, Origin};
         use crate::agent::planning::BookGoal;
         use crate::agent::world::{Ground, Object, Sym, Timed, World};
         use crate::limits::{MAX_ARITY, MAX_BOOK_GOALS, MAX_NAME, MAX_PROGRAM, MAX_VALUE_ARGS};
@@ -591,7 +591,8 @@ mod tests {
             told_failed: true,
         };
         let book: heapless::Vec<BookGoal, MAX_BOOK_GOALS> = core::iter::repeat_n(goal, MAX_BOOK_GOALS).collect();
-        let item = Item::When(name, value, Command::Move { x: i32::MIN, y: i32::MIN });
+        let origin = Origin { sequence: u32::MAX, index: u16::MAX };
+        let item = Item::When(origin, name, value, Command::Move { x: i32::MIN, y: i32::MIN });
         let mut bytes = vec![0u8; 2 * MAX_CHECKPOINT];
         let mut nvm = NvmMemory::new(&mut bytes);
         write(&mut nvm, 0, 1, 7, |out| {

@@ -6,11 +6,23 @@
 //!   (the rover's functional layer, paper Fig. 5: `CMOV X Y` is `GoingTo(wX-Y)` on RobotBase, `CPTU P T`
 //!   `PointingTo(hP-T)` on PTU, `CCAM N` `TakingPicture(fN)` on Camera, `CCOM N` `Communicating(fN)` on
 //!   Communication, `CLSTP` `Stop` on RobotBase, `CINIT` parks the PTU: `PointingTo(h0-0)`), the next
-//!   once the previous one has its final feedback;
+//!   once the previous one has its final feedback. The sequence stops at the first command that does not
+//!   complete (refused, failed or dropped): the rest of the file's sequence is not run;
 //! - E2 time-tagged commands at their times (the on-board schedule);
 //! - E3 procedures once, at the first tick their timeline holds their trigger value (already holding it
 //!   when the file arrives counts); their commands then run as an E1 sequence;
-//! - E4 goals, posted to the Planning Reactor's timeline.
+//! - E4 goals, posted to the Planning Reactor's timeline;
+//! - the emergency stop, a `STOP` file, at every level and at the start of the tick it arrives in (every
+//!   other file is taken at the synchronisation): a `Stop` on every executive timeline (RobotBase, PTU,
+//!   Camera, Communication) reaches the devices in that tick, and a drive ends where it has got to; the
+//!   waiting telecommands are dropped and the level drops to E1, so that the Planning Reactor dispatches
+//!   nothing more and keeps its goals. Ground raises the level again with a `LEVEL` file.
+//!
+//! Each telecommand of an accepted file reports what became of it, by the file's sequence number and
+//! its index in the file: [`Event::TcStarted`] (issued, posted, applied), then [`Event::TcCompleted`]
+//! (its goals achieved) or [`Event::TcFailed`] with a [`TcFailure`] (`Aborted` for one never run); the
+//! PUS verification reports of the downlink are made from them. A reset forgets the telecommands under
+//! way (their goals' feedback after it is in the log, not in these reports).
 //!
 //! Autonomy policy. A `LEVEL` file sets the level; a change of level drops the telecommands still
 //! waiting (they were written for the old level). The Planning Reactor dispatches only at E4. When it
@@ -20,11 +32,12 @@
 //! Planning Reactor then tries its goals again.
 
 use super::checkpoint::{Cold, Reader, SaveError, Writer};
-use super::log::{Event, Feedback};
+use super::executive::STOP;
+use super::log::{Event, Feedback, TcFailure};
 use super::{Context, Goal, GoalId, HARD_PRIORITY, Reactor, ReactorError, TimelineId};
 use crate::grid::CellName;
 use crate::limits::{Limit, MAX_KEYS, MAX_PROGRAM, MAX_TC_FILE};
-use crate::tc::{self, Command, Keyring, Level, Signer, Staging, Telecommand};
+use crate::tc::{self, Command, Keyring, Kind, Level, Signer, Staging, Telecommand};
 use crate::time::Time;
 use crate::value::{Name, Value};
 use core::cell::RefCell;
@@ -80,16 +93,48 @@ impl Mailbox {
     }
 }
 
+/// Which telecommand of which accepted file: what the execution reports name.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, serde::Serialize, serde::Deserialize)]
+pub(super) struct Origin {
+    pub sequence: u32,
+    /// 0-based, in file order.
+    pub index: u16,
+}
+
 /// A telecommand waiting to run.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, serde::Serialize, serde::Deserialize)]
 pub(super) enum Item {
     /// Next in the E1 sequence.
-    Sequence(Command),
+    Sequence(Origin, Command),
     /// At a mission time (E2).
-    At(Time, Command),
+    At(Origin, Time, Command),
     /// When `timeline` holds `value` (E3); the commands of one procedure are consecutive.
-    When(Name, Value, Command),
+    When(Origin, Name, Value, Command),
 }
+
+impl Item {
+    fn origin(&self) -> Origin {
+        match *self {
+            Item::Sequence(o, _) | Item::At(o, ..) | Item::When(o, ..) => o,
+        }
+    }
+}
+
+/// One goal of a telecommand under way (a stop or an initialisation posts one per device).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+struct Running {
+    goal: GoalId,
+    origin: Origin,
+    /// The E1 sequence's command: the next one waits for it, and its failure ends the sequence.
+    sequence: bool,
+}
+
+/// Goals of telecommands under way, followed to their completion (the E1 command, E2 and E3 commands,
+/// E4 goals from files).
+const MAX_RUNNING: usize = 16;
+
+/// The executive timelines an emergency stop reaches.
+const DEVICES: [&str; 4] = ["RobotBase", "PTU", "Camera", "Communication"];
 
 /// The Commanding reactor.
 pub struct Commanding<'a> {
@@ -100,8 +145,7 @@ pub struct Commanding<'a> {
     keys: Keyring,
     autonomy: TimelineId,
     program: Vec<Item, MAX_PROGRAM>,
-    /// The sequence command under way.
-    current: Option<GoalId>,
+    running: Vec<Running, MAX_RUNNING>,
 }
 
 impl<'a> Commanding<'a> {
@@ -114,7 +158,7 @@ impl<'a> Commanding<'a> {
             keys,
             autonomy: TimelineId(0),
             program: Vec::new(),
-            current: None,
+            running: Vec::new(),
         }
     }
 
@@ -122,29 +166,48 @@ impl<'a> Commanding<'a> {
         self.level
     }
 
+    /// Sets the level; the telecommands still waiting are dropped (they were written for the old one).
     fn set_level(&mut self, cx: &mut Context<'_>, to: Level, automatic: bool) -> Result<(), ReactorError> {
         let from = self.level;
         if from != to {
             self.level = to;
-            self.program.clear();
+            self.abort_program(cx);
             cx.event(Event::AutonomyChanged { from, to, automatic });
         }
         cx.observe(self.autonomy, Value::new(to.as_str(), &[])?)?;
         Ok(())
     }
 
-    /// Decodes the file waiting in the mailbox, if any, and takes its telecommands.
-    fn take_file(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+    /// Drops every telecommand still waiting, each told `Aborted`.
+    fn abort_program(&mut self, cx: &mut Context<'_>) {
+        for item in self.program.iter() {
+            let Origin { sequence, index } = item.origin();
+            cx.event(Event::TcFailed { sequence, index, cause: TcFailure::Aborted });
+        }
+        self.program.clear();
+    }
+
+    /// Decodes the file waiting in the mailbox, if any, and takes its telecommands. With `only_stop`
+    /// (at the start of the tick) only an emergency stop is taken; any other file, and a rejection, is
+    /// left for the synchronisation.
+    fn take_file(&mut self, cx: &mut Context<'_>, only_stop: bool) -> Result<(), ReactorError> {
         let Ok(mut mailbox) = self.mailbox.try_borrow_mut() else { return Ok(()) };
-        if !mailbox.full {
+        if !mailbox.full || (only_stop && mailbox.unreadable.is_some()) {
             return Ok(());
         }
-        mailbox.full = false;
         if let Some(reason) = mailbox.unreadable.take() {
+            mailbox.full = false;
             cx.event(Event::TcRejected(tc::Rejection { line: 0, reason, sequence: None }));
             return Ok(());
         }
-        let accepted = match tc::decode(&mailbox.text, self.level, &self.keys, &mut self.staging) {
+        let decoded = tc::decode(&mailbox.text, self.level, &self.keys, &mut self.staging);
+        if only_stop && !matches!(decoded, Ok(a) if a.kind == Kind::Stop) {
+            // Decoding is a pure function of the text: the synchronisation decodes it again.
+            self.staging.clear();
+            return Ok(());
+        }
+        mailbox.full = false;
+        let accepted = match decoded {
             Ok(a) => (a.signer, a.sequence, a.kind),
             Err(rejection) => {
                 cx.event(Event::TcRejected(rejection));
@@ -154,17 +217,22 @@ impl<'a> Commanding<'a> {
         drop(mailbox);
         let (signer, sequence, kind) = accepted;
         // What only the agent can check, before anything runs: the file runs whole or not at all.
-        let items =
-            self.staging.commands().iter().filter(|t| !matches!(t, Telecommand::Goal(_) | Telecommand::Level(_)));
+        let items = self
+            .staging
+            .commands()
+            .iter()
+            .filter(|t| !matches!(t, Telecommand::Goal(_) | Telecommand::Level(_) | Telecommand::Recall(_)));
         let unknown = self.staging.commands().iter().any(|t| match t {
             Telecommand::Goal(g) => cx.timelines().find(g.timeline.as_str()).is_none(),
+            Telecommand::Recall(tc::Recall::Value { timeline, .. }) => cx.timelines().find(timeline.as_str()).is_none(),
             Telecommand::When { timeline, .. } => cx.timelines().find(timeline.as_str()).is_none(),
             _ => false,
         });
         let reason = if unknown {
             Some(tc::Reason::UnknownTimeline)
         } else {
-            (self.program.len() + items.count() > MAX_PROGRAM).then_some(tc::Reason::TooManyCommands)
+            let room = kind == Kind::Stop || self.program.len() + items.count() <= MAX_PROGRAM;
+            (!room).then_some(tc::Reason::TooManyCommands)
         };
         if let Some(reason) = reason {
             self.staging.clear();
@@ -173,23 +241,44 @@ impl<'a> Commanding<'a> {
         }
         self.keys.accepted(signer, sequence)?;
         cx.event(Event::TcAccepted { sequence, kind });
+        if kind == Kind::Stop {
+            self.staging.clear();
+            return self.emergency_stop(cx, Origin { sequence, index: 0 });
+        }
         for i in 0..self.staging.commands().len() {
             let Some(t) = self.staging.commands().get(i).copied() else { break };
+            let origin = Origin { sequence, index: u16::try_from(i).unwrap_or(u16::MAX) };
             let item = match t {
-                Telecommand::Direct(c) => Item::Sequence(c),
-                Telecommand::At { time, command } => Item::At(time, command),
-                Telecommand::When { timeline, value, command } => Item::When(timeline, value, command),
+                Telecommand::Direct(c) => Item::Sequence(origin, c),
+                Telecommand::At { time, command } => Item::At(origin, time, command),
+                Telecommand::When { timeline, value, command } => Item::When(origin, timeline, value, command),
                 Telecommand::Goal(g) => {
                     let Some(timeline) = cx.timelines().find(g.timeline.as_str()) else { continue }; // checked above
                     let mut goal = Goal::new(timeline, g.value, g.priority);
                     if let Some(d) = g.deadline {
                         goal.end.1 = d;
                     }
-                    cx.post_goal(goal)?;
+                    let id = cx.post_goal(goal)?;
+                    self.started(cx, origin, id, false);
+                    continue;
+                }
+                Telecommand::Recall(recall) => {
+                    // Applied at once; a goal no longer pending is recalled by nothing.
+                    cx.event(Event::TcStarted { sequence, index: origin.index });
+                    match recall {
+                        tc::Recall::Goal(id) => cx.recall(GoalId(id))?,
+                        tc::Recall::Value { timeline, value } => {
+                            let Some(t) = cx.timelines().find(timeline.as_str()) else { continue }; // checked above
+                            cx.recall_value(t, value)?;
+                        }
+                    }
+                    cx.event(Event::TcCompleted { sequence, index: origin.index });
                     continue;
                 }
                 Telecommand::Level(level) => {
+                    cx.event(Event::TcStarted { sequence, index: origin.index });
                     self.set_level(cx, level, false)?;
+                    cx.event(Event::TcCompleted { sequence, index: origin.index });
                     continue;
                 }
             };
@@ -199,36 +288,96 @@ impl<'a> Commanding<'a> {
         Ok(())
     }
 
-    /// Posts `command` as a goal on the executive timeline that does it.
-    fn issue(&mut self, cx: &mut Context<'_>, command: Command) -> Result<GoalId, ReactorError> {
+    /// The emergency stop, in the tick its file arrives: every device stopped where it is, the waiting
+    /// telecommands dropped, the autonomy at E1 (the Planning Reactor, below E4, dispatches nothing and
+    /// keeps its goals).
+    fn emergency_stop(&mut self, cx: &mut Context<'_>, origin: Origin) -> Result<(), ReactorError> {
+        self.abort_program(cx);
+        self.set_level(cx, Level::E1, false)?;
+        self.post(cx, (origin, false), &DEVICES, Value::new(STOP, &[])?);
+        Ok(())
+    }
+
+    /// Telecommand `origin` is under way as `goal`.
+    fn started(&mut self, cx: &mut Context<'_>, origin: Origin, goal: GoalId, sequence: bool) {
+        if !self.running.iter().any(|r| r.origin == origin) {
+            cx.event(Event::TcStarted { sequence: origin.sequence, index: origin.index });
+        }
+        if self.running.push(Running { goal, origin, sequence }).is_err() {
+            // It runs; only its completion goes unreported.
+            cx.event(Event::CapacityExceeded { limit: Limit::Program });
+        }
+    }
+
+    /// Telecommand `origin` did not complete: the rest of its E1 sequence is not run.
+    fn failed(&mut self, cx: &mut Context<'_>, origin: Origin, cause: TcFailure, sequence: bool) {
+        cx.event(Event::TcFailed { sequence: origin.sequence, index: origin.index, cause });
+        self.running.retain(|r| r.origin != origin);
+        if sequence {
+            let rest = |i: &Item| matches!(i, Item::Sequence(o, _) if o.sequence == origin.sequence);
+            for item in self.program.iter().filter(|i| rest(i)) {
+                let Origin { sequence, index } = item.origin();
+                cx.event(Event::TcFailed { sequence, index, cause: TcFailure::Aborted });
+            }
+            self.program.retain(|i| !rest(i));
+        }
+    }
+
+    /// Posts `command` as a goal on the executive timeline that does it, for telecommand `origin`
+    /// (`sequence`: the E1 sequence's).
+    fn issue(
+        &mut self,
+        cx: &mut Context<'_>,
+        (origin, sequence): (Origin, bool),
+        command: Command,
+    ) -> Result<(), ReactorError> {
         let mut arg: String<{ crate::limits::MAX_NAME }> = String::new();
-        let (timeline, state) = match command {
+        let (timelines, state): (&[&str], &str) = match command {
             Command::Init => {
                 arg.push_str("h0-0").map_err(|_| Limit::Name)?;
-                ("PTU", "PointingTo")
+                (&["PTU"], "PointingTo")
             }
             Command::Move { x, y } => {
                 write!(arg, "{}", CellName('w', (i64::from(x), i64::from(y)))).map_err(|_| Limit::Name)?;
-                ("RobotBase", "GoingTo")
+                (&["RobotBase"], "GoingTo")
             }
             Command::Ptu { pan, tilt } => {
                 write!(arg, "{}", CellName('h', (i64::from(pan), i64::from(tilt)))).map_err(|_| Limit::Name)?;
-                ("PTU", "PointingTo")
+                (&["PTU"], "PointingTo")
             }
             Command::Picture { file } => {
                 write!(arg, "f{file}").map_err(|_| Limit::Name)?;
-                ("Camera", "TakingPicture")
+                (&["Camera"], "TakingPicture")
             }
             Command::Communicate { file } => {
                 write!(arg, "f{file}").map_err(|_| Limit::Name)?;
-                ("Communication", "Communicating")
+                (&["Communication"], "Communicating")
             }
-            Command::Stop => ("RobotBase", "Stop"),
+            // In its turn in a sequence: the rover's motion (what ran before it has ended).
+            Command::Stop => (&["RobotBase"], STOP),
         };
-        let timeline = cx.timelines().find(timeline).ok_or(ReactorError::BadValue)?;
         let args: &[&str] = if arg.is_empty() { &[] } else { &[arg.as_str()] };
-        let goal = Goal::new(timeline, Value::new(state, args)?, HARD_PRIORITY);
-        Ok(cx.post_goal(goal)?)
+        self.post(cx, (origin, sequence), timelines, Value::new(state, args)?);
+        Ok(())
+    }
+
+    /// Posts `value` as a goal on each of `timelines`, for telecommand `origin`.
+    fn post(&mut self, cx: &mut Context<'_>, (origin, sequence): (Origin, bool), timelines: &[&str], value: Value) {
+        for name in timelines {
+            let posted = cx
+                .timelines()
+                .find(name)
+                .ok_or(ReactorError::BadValue)
+                .and_then(|timeline| Ok(cx.post_goal(Goal::new(timeline, value, HARD_PRIORITY))?));
+            match posted {
+                Ok(goal) => self.started(cx, origin, goal, sequence),
+                Err(_) => {
+                    cx.event(Event::CommandFailed { goal: GoalId(0) });
+                    self.failed(cx, origin, TcFailure::Refused, sequence);
+                    return;
+                }
+            }
+        }
     }
 
     /// Runs what is due: the next sequence command once the last one is over, time-tagged commands whose
@@ -236,10 +385,10 @@ impl<'a> Commanding<'a> {
     fn run_program(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
         // A procedure whose timeline holds its trigger value becomes a sequence, in file order.
         for item in self.program.iter_mut() {
-            if let Item::When(timeline, value, command) = *item {
+            if let Item::When(origin, timeline, value, command) = *item {
                 let holds = cx.timelines().find(timeline.as_str()).and_then(|t| cx.timelines().value(t));
                 if holds == Some(&value) {
-                    *item = Item::Sequence(command);
+                    *item = Item::Sequence(origin, command);
                 }
             }
         }
@@ -247,21 +396,16 @@ impl<'a> Commanding<'a> {
         let mut i = 0;
         while let Some(item) = self.program.get(i).copied() {
             match item {
-                Item::At(time, command) if time <= now => {
+                Item::At(origin, time, command) if time <= now => {
                     self.program.remove(i);
-                    if self.issue(cx, command).is_err() {
-                        cx.event(Event::CommandFailed { goal: GoalId(0) });
-                    }
+                    self.issue(cx, (origin, false), command)?;
                 }
-                Item::Sequence(command) if self.current.is_none() => {
+                Item::Sequence(origin, command) if !self.running.iter().any(|r| r.sequence) => {
                     self.program.remove(i);
-                    match self.issue(cx, command) {
-                        Ok(goal) => self.current = Some(goal),
-                        Err(_) => cx.event(Event::CommandFailed { goal: GoalId(0) }),
-                    }
+                    self.issue(cx, (origin, true), command)?;
                 }
                 // Later sequence commands wait for the one under way; keep their order.
-                Item::Sequence(_) => break,
+                Item::Sequence(..) => break,
                 _ => i += 1,
             }
         }
@@ -285,14 +429,18 @@ impl Reactor for Commanding<'_> {
         let mission = cx.timelines().find(MISSION).and_then(|t| cx.timelines().value(t));
         if mission.is_some_and(|v| v.state.is("NoPlan")) && self.level == Level::E4 {
             self.set_level(cx, Level::E3, true)?;
-            self.issue(cx, Command::Stop)?;
+            // The safe stop of the autonomy policy: the rover's motion (a picture or a transmission
+            // under way may finish).
+            let base = cx.timelines().find("RobotBase").ok_or(ReactorError::BadValue)?;
+            cx.post_goal(Goal::new(base, Value::new(STOP, &[])?, HARD_PRIORITY))?;
         }
-        self.take_file(cx)
+        self.take_file(cx, false)
     }
 
     fn handle_tick_start(&mut self, cx: &mut Context<'_>) {
-        // At tick start, so that what it posts reaches the executives in this tick.
-        if self.run_program(cx).is_err() {
+        // At tick start, so that what it posts reaches the executives in this tick: an emergency stop
+        // just uplinked, and what the program has due.
+        if self.take_file(cx, true).and_then(|()| self.run_program(cx)).is_err() {
             cx.event(Event::CommandFailed { goal: GoalId(0) });
         }
     }
@@ -305,7 +453,7 @@ impl Reactor for Commanding<'_> {
     fn save(&self, out: &mut Writer<'_>) -> Result<(), SaveError> {
         out.put(&(self.level, self.keys.sequences()))?;
         // E2 and armed E3 telecommands; not the rest of a sequence the reset interrupts.
-        let kept = |i: &&Item| !matches!(i, Item::Sequence(_));
+        let kept = |i: &&Item| !matches!(i, Item::Sequence(..));
         out.put(&(self.program.iter().filter(kept).count() as u8))?;
         self.program.iter().filter(kept).try_for_each(|item| out.put(item))
     }
@@ -319,7 +467,8 @@ impl Reactor for Commanding<'_> {
         if !input.commit() {
             return Ok(());
         }
-        (self.level, self.program, self.current) = (level, program, None);
+        (self.level, self.program) = (level, program);
+        self.running.clear();
         self.keys.restore(&sequences);
         let level = Value::new(level.as_str(), &[]).map_err(|_| Cold::Undecodable)?;
         cx.observe(self.autonomy, level).map_err(|_| Cold::Undecodable)
@@ -329,8 +478,21 @@ impl Reactor for Commanding<'_> {
         if feedback == Feedback::Rejected {
             cx.event(Event::CommandFailed { goal });
         }
-        if self.current == Some(goal) && feedback != Feedback::Accepted {
-            self.current = None;
-        }
+        let Some(at) = self.running.iter().position(|r| r.goal == goal) else { return };
+        let Some(Running { origin, sequence, .. }) = self.running.get(at).copied() else { return };
+        let cause = match feedback {
+            Feedback::Accepted => return,
+            Feedback::Achieved => {
+                self.running.swap_remove(at);
+                if !self.running.iter().any(|r| r.origin == origin) {
+                    cx.event(Event::TcCompleted { sequence: origin.sequence, index: origin.index });
+                }
+                return;
+            }
+            Feedback::Rejected => TcFailure::Refused,
+            Feedback::Failed => TcFailure::Failed,
+            Feedback::Dropped => TcFailure::Dropped,
+        };
+        self.failed(cx, origin, cause, sequence);
     }
 }

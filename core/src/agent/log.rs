@@ -38,6 +38,33 @@ impl Feedback {
     }
 }
 
+/// Why a telecommand of an accepted file did not complete.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[repr(u8)]
+pub enum TcFailure {
+    /// Refused when issued: its device or the agent would not take it.
+    Refused = 0,
+    /// Its activity failed.
+    Failed = 1,
+    /// Stopped before it completed (an emergency stop, a recall, a goal the plan gave up).
+    Dropped = 2,
+    /// Never run: an earlier command of its sequence failed, or an emergency stop or a change of level
+    /// cancelled it.
+    Aborted = 3,
+}
+
+impl TcFailure {
+    /// Its stable telemetry name: `Refused`, `Failed`, ...
+    pub const fn name(self) -> &'static str {
+        match self {
+            TcFailure::Refused => "Refused",
+            TcFailure::Failed => "Failed",
+            TcFailure::Dropped => "Dropped",
+            TcFailure::Aborted => "Aborted",
+        }
+    }
+}
+
 /// Why the Planning Reactor plans again.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[repr(u8)]
@@ -163,6 +190,23 @@ pub enum Event {
         reason: SaveError,
         slot: u32,
     } = 21,
+    /// Telecommand `index` (0-based, in file order) of accepted file `sequence` started: issued to its
+    /// device, posted as a goal, or (a level) applied.
+    TcStarted {
+        sequence: u32,
+        index: u16,
+    } = 22,
+    /// ... completed: its activity ended as commanded, its goal was achieved.
+    TcCompleted {
+        sequence: u32,
+        index: u16,
+    } = 23,
+    /// ... did not complete, and why.
+    TcFailed {
+        sequence: u32,
+        index: u16,
+        cause: TcFailure,
+    } = 24,
 }
 
 /// The value of one field of an event, as telemetry writes it.
@@ -215,6 +259,9 @@ impl Event {
             Event::Restored { .. } => "Restored",
             Event::ColdStart { .. } => "ColdStart",
             Event::CheckpointFailed { .. } => "CheckpointFailed",
+            Event::TcStarted { .. } => "TcStarted",
+            Event::TcCompleted { .. } => "TcCompleted",
+            Event::TcFailed { .. } => "TcFailed",
         }
     }
 
@@ -285,6 +332,15 @@ impl Event {
             Event::CheckpointFailed { reason, slot } => {
                 visit("reason", Name(reason.name()))?;
                 visit("slot", Unsigned(*slot))
+            }
+            Event::TcStarted { sequence, index } | Event::TcCompleted { sequence, index } => {
+                visit("sequence", Unsigned(*sequence))?;
+                visit("index", Unsigned(u32::from(*index)))
+            }
+            Event::TcFailed { sequence, index, cause } => {
+                visit("sequence", Unsigned(*sequence))?;
+                visit("index", Unsigned(u32::from(*index)))?;
+                visit("cause", Name(cause.name()))
             }
         }
     }
@@ -375,6 +431,9 @@ mod tests {
             Event::Restored { .. } => 19,
             Event::ColdStart { .. } => 20,
             Event::CheckpointFailed { .. } => 21,
+            Event::TcStarted { .. } => 22,
+            Event::TcCompleted { .. } => 23,
+            Event::TcFailed { .. } => 24,
         }
     }
 
@@ -404,6 +463,9 @@ mod tests {
             (Event::Restored { generation: 1, saved: 0 }, 19),
             (Event::ColdStart { reason: Cold::Empty }, 20),
             (Event::CheckpointFailed { reason: SaveError::Nvm, slot: 0 }, 21),
+            (Event::TcStarted { sequence: 1, index: 0 }, 22),
+            (Event::TcCompleted { sequence: 1, index: 0 }, 23),
+            (Event::TcFailed { sequence: 1, index: 0, cause: TcFailure::Aborted }, 24),
         ];
         // `id` reads the discriminant through a pointer: check it against the declaration, and the
         // declaration against the ids ground was given.

@@ -35,7 +35,7 @@ use crate::time::{Duration, Time};
 use crate::value::{Name, Value};
 use core::fmt;
 use heapless::Vec;
-pub use log::{Event, Feedback, Log, Replan};
+pub use log::{Event, Feedback, Log, Replan, TcFailure};
 use reactor::Message;
 pub use reactor::{Context, Reactor, ReactorError};
 
@@ -360,6 +360,20 @@ impl<'r> Agent<'r> {
         }
     }
 
+    /// Withdraws the pending goal on `timeline` with `value` (still queued, or as its owner knows it), if
+    /// there is one.
+    pub fn recall_value(&mut self, timeline: TimelineId, value: &Value) {
+        let queued = self.queue.iter().find(|g| g.timeline == timeline && g.value == *value).map(|g| g.id);
+        let owned = || {
+            let owner = self.timelines.0.get(usize::from(timeline.0)).and_then(|t| t.owner)?;
+            let slot = self.slots.get(usize::from(owner)).filter(|s| !s.failed)?;
+            slot.reactor.find_goal(self.timelines.name(timeline)?, value)
+        };
+        if let Some(goal) = queued.or_else(owned) {
+            self.recall(goal);
+        }
+    }
+
     /// Moves what reactors posted into the queue, and hands feedback to the posters (whose callbacks
     /// may post more: bounded rounds).
     fn route(&mut self) {
@@ -380,6 +394,7 @@ impl<'r> Agent<'r> {
                         }
                     }
                     Message::Recall(g) => self.recall(g),
+                    Message::RecallValue(t, v) => self.recall_value(t, &v),
                     Message::Feedback(g, f) => self.feedback(g, f),
                 }
             }

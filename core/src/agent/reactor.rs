@@ -73,6 +73,11 @@ pub trait Reactor {
     fn handle_request(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError>;
     /// A goal it accepted is withdrawn; it may not be able to undo what is under way.
     fn handle_recall(&mut self, _cx: &mut Context<'_>, _goal: GoalId) {}
+    /// The id of a pending goal it accepted on its timeline `timeline` with `value`, if it has one (for
+    /// a recall by value).
+    fn find_goal(&self, _timeline: &str, _value: &Value) -> Option<GoalId> {
+        None
+    }
     /// What became of a goal it posted (every post gets `Accepted` or `Rejected`, then at most one of
     /// `Achieved`, `Dropped`, `Failed`).
     fn handle_feedback(&mut self, _cx: &mut Context<'_>, _goal: GoalId, _feedback: Feedback) {}
@@ -100,6 +105,8 @@ pub(super) enum Message {
     /// A goal and the reactor that posted it.
     Goal(Goal, u8),
     Recall(GoalId),
+    /// A recall by the goal's timeline and value.
+    RecallValue(TimelineId, Value),
     Feedback(GoalId, Feedback),
 }
 
@@ -197,12 +204,20 @@ impl Context<'_> {
         Ok(goal.id)
     }
 
-    /// Withdraws a goal this reactor posted.
+    /// Withdraws a goal.
     ///
     /// # Errors
     /// The agent's queue is full.
     pub fn recall(&mut self, goal: GoalId) -> Result<(), AgentError> {
         self.outbox.push(Message::Recall(goal)).map_err(|_| Limit::Messages.into())
+    }
+
+    /// Withdraws the pending goal on `timeline` with `value`, if there is one.
+    ///
+    /// # Errors
+    /// The agent's queue is full.
+    pub fn recall_value(&mut self, timeline: TimelineId, value: Value) -> Result<(), AgentError> {
+        self.outbox.push(Message::RecallValue(timeline, value)).map_err(|_| Limit::Messages.into())
     }
 
     /// Reports what became of a goal this reactor accepted; the agent logs it and tells the poster.

@@ -36,6 +36,9 @@
 //! | 19 | `Restored` | `generation` (number: the checkpoint's), `saved` (number: the tick after which it was written) |
 //! | 20 | `ColdStart` | `reason` (`"Empty"`, `"Corrupt"`, `"OtherTexts"`, `"OtherVersion"`, `"Undecodable"`) |
 //! | 21 | `CheckpointFailed` | `reason` (`"Nvm"`, `"TooLarge"`, `"Encode"`), `slot` (number: bytes of a memory slot) |
+//! | 22 | `TcStarted` | `sequence` (number: the file's), `index` (number: the telecommand's, 0-based in file order) |
+//! | 23 | `TcCompleted` | `sequence` (number), `index` (number) |
+//! | 24 | `TcFailed` | `sequence` (number), `index` (number), `cause` (`"Refused"`, `"Failed"`, `"Dropped"`, `"Aborted"`) |
 //!
 //! # Text
 //! `   71  RobotBase      At(w5-2)`, `    0  goal 1 posted by ground on Mission: Communicating(...)`:
@@ -194,6 +197,11 @@ impl<N: TimelineNames + ?Sized> fmt::Display for Text<'_, N> {
                 write!(f, "restarted from checkpoint {generation}, written after tick {saved}")
             }
             Event::ColdStart { reason } => write!(f, "cold start, no checkpoint restored: {}", reason.name()),
+            Event::TcStarted { sequence, index } => write!(f, "telecommand {index} of file {sequence} started"),
+            Event::TcCompleted { sequence, index } => write!(f, "telecommand {index} of file {sequence} completed"),
+            Event::TcFailed { sequence, index, cause } => {
+                write!(f, "telecommand {index} of file {sequence} failed: {}", cause.name())
+            }
             Event::CheckpointFailed { reason, slot } => write!(
                 f,
                 "checkpoint not written: {} (slots of {slot} bytes; MAX_CHECKPOINT = {} holds every checkpoint)",
@@ -230,7 +238,7 @@ mod tests {
         let rejection = |sequence| Rejection { line: 4, reason: Reason::BadCrc, sequence };
         let limit = crate::limits::MAX_TELECOMMANDS;
         let too_many = format!("line 35: too many telecommands (capacity exceeded: MAX_TELECOMMANDS = {limit})");
-        let all: [(Event, &str, &str); 25] = [
+        let all: [(Event, &str, &str); 28] = [
             (
                 Event::GoalPosted { goal: g, timeline: mission, value: goal, from: None },
                 r#""event":"GoalPosted","goal":1,"timeline":"Mission","value":"Communicating(f1, w4-5, h35-45)","from":"ground","reactor":null"#,
@@ -338,7 +346,22 @@ mod tests {
             (
                 Event::CheckpointFailed { reason: SaveError::TooLarge, slot: 4096 },
                 r#""event":"CheckpointFailed","reason":"TooLarge","slot":4096"#,
-                "checkpoint not written: TooLarge (slots of 4096 bytes; MAX_CHECKPOINT = 8192 holds every checkpoint)",
+                "checkpoint not written: TooLarge (slots of 4096 bytes; MAX_CHECKPOINT = 9216 holds every checkpoint)",
+            ),
+            (
+                Event::TcStarted { sequence: 7, index: 2 },
+                r#""event":"TcStarted","sequence":7,"index":2"#,
+                "telecommand 2 of file 7 started",
+            ),
+            (
+                Event::TcCompleted { sequence: 7, index: 2 },
+                r#""event":"TcCompleted","sequence":7,"index":2"#,
+                "telecommand 2 of file 7 completed",
+            ),
+            (
+                Event::TcFailed { sequence: 7, index: 3, cause: crate::agent::TcFailure::Aborted },
+                r#""event":"TcFailed","sequence":7,"index":3,"cause":"Aborted""#,
+                "telecommand 3 of file 7 failed: Aborted",
             ),
         ];
         let fill = |s: &str| s.replace("TOO_MANY", &too_many);

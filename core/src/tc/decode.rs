@@ -1,7 +1,7 @@
 //! Reading telecommand files, all or nothing: integrity and header first, then every line in two passes.
 
 use super::auth::{Keyring, Seal, Signer, hex_tag};
-use super::{Accepted, Command, GoalSpec, Kind, Level, Reason, Rejection, Staging, Telecommand, crc32};
+use super::{Accepted, Command, GoalSpec, Kind, Level, Reason, Recall, Rejection, Staging, Telecommand, crc32};
 use crate::limits::{Limit, MAX_TELECOMMANDS};
 use crate::num::Fixed;
 use crate::time::Time;
@@ -93,6 +93,7 @@ fn check<'a>(text: &'a str, current: Level, keys: &Keyring) -> Result<File<'a>, 
     let sequence = rest.next().and_then(decimal);
     let kind = match rest.next() {
         Some("LEVEL") => Some(Kind::SetLevel),
+        Some("STOP") => Some(Kind::Stop),
         Some(level) => Level::parse(level).map(Kind::Commands),
         None => None,
     };
@@ -131,6 +132,7 @@ struct Walk {
     /// The open `WHEN` block: its line, trigger and commands so far.
     block: Option<(u32, Name, Value, usize)>,
     last_time: Time,
+    /// `LEVEL` lines of a `LEVEL` file, `CLSTP` lines of a `STOP` file.
     levels: usize,
 }
 
@@ -144,8 +146,10 @@ fn walk(file: &File<'_>, mut emit: impl FnMut(Telecommand) -> Result<(), Reason>
     if let Some((line, ..)) = at.block {
         return Err(file.reject(line, Reason::BadBlock));
     }
-    if file.kind == Kind::SetLevel && at.levels == 0 {
-        return Err(file.reject(file.trailer_line, Reason::MissingLevel));
+    match (file.kind, at.levels) {
+        (Kind::SetLevel, 0) => return Err(file.reject(file.trailer_line, Reason::MissingLevel)),
+        (Kind::Stop, 0) => return Err(file.reject(file.trailer_line, Reason::MissingStop)),
+        _ => {}
     }
     Ok(())
 }
@@ -163,6 +167,7 @@ enum Keyword {
     When,
     End,
     Goal,
+    Recall,
     Level,
 }
 
@@ -179,6 +184,7 @@ impl Keyword {
             "WHEN" => Keyword::When,
             "END" => Keyword::End,
             "GOAL" => Keyword::Goal,
+            "RECALL" => Keyword::Recall,
             "LEVEL" => Keyword::Level,
             _ => return None,
         })
@@ -234,11 +240,18 @@ fn telecommand(
             }
             (_, None) => Err(Reason::NotAllowed),
         },
-        Kind::Commands(Level::E4) => {
-            if key != Keyword::Goal {
+        Kind::Commands(Level::E4) => match key {
+            Keyword::Goal => emit(Telecommand::Goal(goal(args)?)),
+            Keyword::Recall => emit(Telecommand::Recall(recall(args)?)),
+            _ => Err(Reason::NotAllowed),
+        },
+        Kind::Stop => {
+            if key != Keyword::Clstp || at.levels > 0 {
                 return Err(Reason::NotAllowed);
             }
-            emit(Telecommand::Goal(goal(args)?))
+            no_more(args)?;
+            at.levels += 1;
+            emit(Telecommand::Direct(Command::Stop))
         }
         Kind::SetLevel => {
             if key != Keyword::Level || at.levels > 0 {
@@ -282,6 +295,17 @@ fn goal(mut args: Tokens<'_>) -> Result<GoalSpec, Reason> {
     };
     no_more(args)?;
     Ok(GoalSpec { timeline, value, priority, deadline })
+}
+
+/// `ID` or `TIMELINE VALUE`.
+fn recall(mut args: Tokens<'_>) -> Result<Recall, Reason> {
+    let first = args.next().ok_or(Reason::BadArgument)?;
+    let recall = match args.next() {
+        None => Recall::Goal(decimal(first).ok_or(Reason::BadArgument)?),
+        Some(v) => Recall::Value { timeline: name(Some(first))?, value: value(Some(v))? },
+    };
+    no_more(args)?;
+    Ok(recall)
 }
 
 fn no_more(mut args: Tokens<'_>) -> Result<(), Reason> {
@@ -716,6 +740,33 @@ mod tests {
             Reason::UnknownKey,
         );
         refused(&sealed("TCFILE 11 E1\nCINIT\n"), &Keyring::new(), 1, Reason::Unauthenticated);
+    }
+
+    #[test]
+    fn a_stop_file_is_one_clstp_at_every_level() {
+        for level in [Level::E1, Level::E2, Level::E3, Level::E4] {
+            let mut staging = Staging::new();
+            let accepted = decode(&sealed("TCFILE 11 STOP\nCLSTP\n"), level, &after(10), &mut staging).unwrap();
+            assert_eq!((accepted.kind, accepted.commands), (Kind::Stop, &[Telecommand::Direct(Command::Stop)][..]));
+        }
+        rejected("TCFILE 11 STOP\n", Level::E4, 2, Reason::MissingStop);
+        rejected("TCFILE 11 STOP\nCLSTP\nCLSTP\n", Level::E4, 3, Reason::NotAllowed);
+        rejected("TCFILE 11 STOP\nCMOV 1 1\n", Level::E1, 2, Reason::NotAllowed);
+        rejected("TCFILE 11 STOP\nCLSTP now\n", Level::E1, 2, Reason::BadArgument);
+    }
+
+    #[test]
+    fn an_e4_file_recalls_goals_by_id_or_by_value() {
+        let mut staging = Staging::new();
+        let text = sealed("TCFILE 11 E4\nRECALL 7\nRECALL Mission Communicating(f2, w5-2, h55-45)\n");
+        let accepted = decode(&text, Level::E4, &after(10), &mut staging).unwrap();
+        let by_value = Recall::Value { timeline: n("Mission"), value: v("Communicating(f2, w5-2, h55-45)") };
+        assert_eq!(accepted.commands, &[Telecommand::Recall(Recall::Goal(7)), Telecommand::Recall(by_value)]);
+        rejected("TCFILE 11 E4\nRECALL\n", Level::E4, 2, Reason::BadArgument);
+        rejected("TCFILE 11 E4\nRECALL x\n", Level::E4, 2, Reason::BadArgument);
+        rejected("TCFILE 11 E4\nRECALL 70000\n", Level::E4, 2, Reason::BadArgument);
+        rejected("TCFILE 11 E4\nRECALL Mission Done extra\n", Level::E4, 2, Reason::BadArgument);
+        rejected("TCFILE 11 E1\nRECALL 7\n", Level::E1, 2, Reason::NotAllowed);
     }
 
     #[test]

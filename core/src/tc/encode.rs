@@ -1,7 +1,7 @@
 //! Writing telecommand files: the trailer that seals them, whole files from telecommands.
 
 use super::auth::{Key, MacTrailer};
-use super::{Kind, Telecommand, trailer};
+use super::{Kind, Recall, Telecommand, trailer};
 use crate::value::{Name, Value};
 use core::fmt::{self, Write};
 use heapless::{CapacityError, String};
@@ -90,6 +90,8 @@ fn write_body(
                 }
                 out.write_str("\n")?;
             }
+            Telecommand::Recall(Recall::Goal(id)) => writeln!(out, "RECALL {id}")?,
+            Telecommand::Recall(Recall::Value { timeline, value }) => writeln!(out, "RECALL {timeline} {value}")?,
             Telecommand::Level(level) => writeln!(out, "LEVEL {level}")?,
         }
         block = trigger;

@@ -13,8 +13,8 @@
 //! 1. **Header**, the first line that is not blank or a comment: `TCFILE SEQUENCE KIND [KEY ID]`.
 //!    `SEQUENCE` is a decimal `u32`, strictly greater than the last accepted file's of the same signer
 //!    (the same key, or the CRC files: any kind), so a file is never executed twice. `KIND` is the
-//!    ECSS-E-70-11 autonomy level the file is written for (`E1` to `E4`), or `LEVEL` for the file that
-//!    changes the level. `KEY ID` (a decimal `u16`) names the key the file is authenticated with; a file
+//!    ECSS-E-70-11 autonomy level the file is written for (`E1` to `E4`), `LEVEL` for the file that
+//!    changes the level, or `STOP` for the emergency stop (`crate::agent::commanding`). `KEY ID` (a decimal `u16`) names the key the file is authenticated with; a file
 //!    with a MAC trailer must name it, a file with a CRC trailer must not.
 //! 2. **Telecommands** of that kind (below).
 //! 3. **Trailer**, the last line, over every byte before it, from the file's first byte to the line end
@@ -51,8 +51,9 @@
 //! | `E1` | direct commands, executed in order: `CINIT`, `CMOV X Y` (`i32`), `CPTU PAN TILT` (whole degrees, pan -180..=180, tilt -90..=90), `CCOM ID`, `CCAM ID` (file id, `u16`), `CLSTP` | [`Telecommand::Direct`] |
 //! | `E2` | `AT T COMMAND`: an E1 command at mission time `T`; times MUST be non-decreasing (not sorted on board: a file out of order is a mistake ground should see, and the file then reads as the schedule it is) | [`Telecommand::At`] |
 //! | `E3` | blocks `WHEN TIMELINE VALUE`, one or more E1 commands, `END`: run the commands in order when `TIMELINE` is observed holding `VALUE` (meant once: the first such observation after the file is accepted) | one [`Telecommand::When`] per command, carrying its trigger |
-//! | `E4` | `GOAL TIMELINE VALUE PRIORITY P [DEADLINE T]`: a goal token (`P`: `u8`, >= 10 hard), achieved by `T` at the latest | [`Telecommand::Goal`] |
+//! | `E4` | `GOAL TIMELINE VALUE PRIORITY P [DEADLINE T]`: a goal token (`P`: `u8`, >= 10 hard), achieved by `T` at the latest; `RECALL ID` or `RECALL TIMELINE VALUE`: withdraw a pending goal, by the id telemetry gave it or by its value | [`Telecommand::Goal`], [`Telecommand::Recall`] |
 //! | `LEVEL` | exactly one `LEVEL E1`..`LEVEL E4` | [`Telecommand::Level`] |
+//! | `STOP` | exactly one `CLSTP`: the emergency stop | [`Telecommand::Direct`] of [`Command::Stop`] |
 //!
 //! Goals use the timeline syntax, `GOAL Mission Communicating(f1, w4-5, h35-45) PRIORITY 10`, not the
 //! PDDL atom `(mission_communicating f1 w4-5 h35-45)`: it is what the agent posts ([`crate::agent::Goal`]
@@ -60,7 +61,7 @@
 //! (`domains/rover/reactor.txt`) already turns it into the atom.
 //!
 //! A file is accepted only at its own level: a command file whose kind is not the controller's current
-//! level is rejected ([`Reason::WrongLevel`]); `LEVEL` files are accepted at every level. Each kind
+//! level is rejected ([`Reason::WrongLevel`]); `LEVEL` and `STOP` files are accepted at every level. Each kind
 //! holds only its own telecommands, higher levels do not include lower ones: at E4 the Planning Reactor
 //! owns the timelines and a direct or time-tagged command would fight its plan, and at E2 a direct
 //! command would bypass the schedule. To command at another level, ground uploads a `LEVEL` file first,
@@ -192,6 +193,8 @@ pub enum Kind {
     Commands(Level),
     /// A change of autonomy level (header `LEVEL`).
     SetLevel,
+    /// The emergency stop (header `STOP`): taken at every level, at the start of the tick it arrives in.
+    Stop,
 }
 
 impl Kind {
@@ -200,6 +203,7 @@ impl Kind {
         match self {
             Kind::Commands(level) => level.as_str(),
             Kind::SetLevel => "LEVEL",
+            Kind::Stop => "STOP",
         }
     }
 }
@@ -253,6 +257,15 @@ pub struct GoalSpec {
     pub deadline: Option<Time>,
 }
 
+/// A pending goal ground withdraws (`RECALL`).
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum Recall {
+    /// By the id telemetry gave it (`GoalPosted`).
+    Goal(u16),
+    /// By its timeline and value, as it was posted.
+    Value { timeline: Name, value: Value },
+}
+
 /// One decoded telecommand.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub enum Telecommand {
@@ -265,6 +278,8 @@ pub enum Telecommand {
     When { timeline: Name, value: Value, command: Command },
     /// E4: a goal for the Planning Reactor.
     Goal(GoalSpec),
+    /// E4: a goal withdrawn; the Planning Reactor plans again without it.
+    Recall(Recall),
     /// A `LEVEL` file's new autonomy level.
     Level(Level),
 }
@@ -317,11 +332,13 @@ pub enum Reason {
     /// The MAC is unreadable or is not the MAC of the content under the header's key: forged, corrupted
     /// or sealed with another secret.
     BadMac = 21,
+    /// A `STOP` file without its `CLSTP` line.
+    MissingStop = 22,
 }
 
 impl Reason {
     /// Every reason, in id order.
-    pub const ALL: [Reason; 21] = [
+    pub const ALL: [Reason; 22] = [
         Reason::MissingTrailer,
         Reason::BadCrc,
         Reason::BadHeader,
@@ -343,6 +360,7 @@ impl Reason {
         Reason::UnknownKey,
         Reason::RevokedKey,
         Reason::BadMac,
+        Reason::MissingStop,
     ];
 
     /// The telemetry id.
@@ -374,6 +392,7 @@ impl Reason {
             Reason::UnknownKey => "UnknownKey",
             Reason::RevokedKey => "RevokedKey",
             Reason::BadMac => "BadMac",
+            Reason::MissingStop => "MissingStop",
         }
     }
 
@@ -392,7 +411,7 @@ impl Reason {
         match self {
             Reason::MissingTrailer => "no CRC32 or HMAC-SHA256 trailer as the last line (truncated file)",
             Reason::BadCrc => "CRC mismatch or unreadable trailer",
-            Reason::BadHeader => "expected the header TCFILE SEQUENCE E1|E2|E3|E4|LEVEL [KEY ID] (KEY with a MAC)",
+            Reason::BadHeader => "expected the header TCFILE SEQUENCE E1|E2|E3|E4|LEVEL|STOP [KEY ID] (KEY with a MAC)",
             Reason::Replayed => "sequence number not newer than the last accepted file's",
             Reason::WrongLevel => "file written for another autonomy level",
             Reason::UnknownCommand => "unknown telecommand",
@@ -411,6 +430,7 @@ impl Reason {
             Reason::UnknownKey => "the header's key id is not provisioned",
             Reason::RevokedKey => "the header's key is revoked",
             Reason::BadMac => "MAC mismatch or unreadable MAC trailer",
+            Reason::MissingStop => "STOP file without its CLSTP line",
         }
     }
 }

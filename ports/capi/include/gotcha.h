@@ -33,8 +33,11 @@
 #include "gotcha_layout.h"
 #define GOTCHA_ALIGNED(n) __attribute__((aligned(n)))
 
+// Keys a configuration may provision.
+#define GOTCHA_MAX_KEYS 4
+
 // Bytes of `gotcha_config.nvm` that hold every checkpoint: two slots of the core's `MAX_CHECKPOINT`.
-#define GOTCHA_CHECKPOINT_SIZE 16384
+#define GOTCHA_CHECKPOINT_SIZE 18432
 
 // `u64` words of [`gotcha_mem`].
 #define GOTCHA_MEM_WORDS (GOTCHA_MEM_SIZE / 8)
@@ -324,6 +327,18 @@ gotcha_result gotcha_post_goal(struct gotcha_mem *ctl,
                                uint8_t priority,
                                int64_t deadline_us,
                                uint16_t *goal);
+
+// Withdraws the pending goal `goal` (the id `gotcha_post_goal` or `GoalPosted` telemetry gave it), as
+// an E4 `RECALL` telecommand does: its owner drops it (`GoalFeedback` `Dropped`) and the Planning
+// Reactor plans again without it. A goal no longer pending is recalled by nothing.
+//
+// # Errors
+// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`.
+//
+// # Safety
+// `ctl` is null or a controller's buffer.
+gotcha_result gotcha_recall_goal(struct gotcha_mem *ctl,
+                                 uint16_t goal);
 
 // Runs one agent tick with at most `budget` deliberation steps (the seed mission uses 16; each is one
 // bounded slice of the planner), then emits the tick's telemetry. Call it once per tick period.

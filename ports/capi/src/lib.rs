@@ -374,7 +374,7 @@ pub const GOTCHA_MAX_KEYS: usize = 4;
 const _: () = assert!(GOTCHA_MAX_KEYS == gotcha_core::limits::MAX_KEYS);
 
 /// Bytes of `gotcha_config.nvm` that hold every checkpoint: two slots of the core's `MAX_CHECKPOINT`.
-pub const GOTCHA_CHECKPOINT_SIZE: usize = 16384;
+pub const GOTCHA_CHECKPOINT_SIZE: usize = 18432;
 const _: () = assert!(GOTCHA_CHECKPOINT_SIZE == 2 * MAX_CHECKPOINT);
 
 fn result(r: Result<(), gotcha_result>) -> gotcha_result {
@@ -708,6 +708,28 @@ unsafe fn post_goal(
         _ => gotcha_result::Internal,
     })?;
     Ok(posted.0)
+}
+
+/// Withdraws the pending goal `goal` (the id `gotcha_post_goal` or `GoalPosted` telemetry gave it), as
+/// an E4 `RECALL` telecommand does: its owner drops it (`GoalFeedback` `Dropped`) and the Planning
+/// Reactor plans again without it. A goal no longer pending is recalled by nothing.
+///
+/// # Errors
+/// `NULL_POINTER`, `NOT_INITIALISED`, `NOT_LOADED`.
+///
+/// # Safety
+/// `ctl` is null or a controller's buffer.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gotcha_recall_goal(ctl: *mut gotcha_mem, goal: u16) -> gotcha_result {
+    // SAFETY: forwarded from the caller's promise.
+    result(unsafe { recall_goal(ctl, goal) })
+}
+
+unsafe fn recall_goal(ctl: *mut gotcha_mem, goal: u16) -> Result<(), gotcha_result> {
+    // SAFETY: forwarded from the caller's promise.
+    let mut h = unsafe { Handle::enter(ctl.cast(), Some(State::Loaded)) }?;
+    h.agent().ok_or(gotcha_result::Internal)?.recall(gotcha_core::agent::GoalId(goal));
+    Ok(())
 }
 
 /// Runs one agent tick with at most `budget` deliberation steps (the seed mission uses 16; each is one

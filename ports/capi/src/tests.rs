@@ -570,3 +570,21 @@ fn authentication_is_on_by_default_and_a_crc_file_commands_nothing() {
         }
     }
 }
+
+#[test]
+fn a_goal_posted_through_the_c_abi_can_be_recalled() {
+    LAYER.with(|l| l.borrow_mut().telemetry.clear());
+    let m = loaded();
+    let mut id = 0u16;
+    let goal = c"Communicating(f1, w4-5, h35-45)";
+    // SAFETY: a loaded controller; NUL-terminated literals; a writable id.
+    unsafe {
+        assert_eq!(gotcha_post_goal(m.0, c"Mission".as_ptr(), goal.as_ptr(), 10, -1, &mut id), gotcha_result::Ok);
+        assert_eq!(gotcha_recall_goal(m.0, id), gotcha_result::Ok);
+        assert_eq!(gotcha_recall_goal(core::ptr::null_mut(), id), gotcha_result::NullPointer);
+        assert_eq!(gotcha_tick(m.0, 16), gotcha_result::Ok);
+    }
+    let dropped = std::format!(r#""goal":{id},"feedback":"Dropped""#);
+    assert_eq!(telemetry_with(&dropped).len(), 1, "{:?}", telemetry_with("GoalFeedback"));
+    assert!(telemetry_with("\"PlanReady\"").is_empty(), "a plan was made for the recalled goal");
+}

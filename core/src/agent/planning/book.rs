@@ -86,6 +86,18 @@ impl PlanningReactor<'_> {
         }
     }
 
+    /// The pending goal on timeline `timeline` with `value` ([`find_goal`](crate::agent::Reactor::find_goal)):
+    /// the book goal whose atom the model makes of it, its objects as the world names them.
+    pub(super) fn find(&self, timeline: &str, value: &crate::value::Value) -> Option<GoalId> {
+        let rule = self.model.goal_rule(timeline, value.state.as_str())?;
+        let mut syms: Vec<Sym, { crate::limits::MAX_ARITY }> = Vec::new();
+        for a in value.args() {
+            syms.push(self.mem.world.find(a.as_str())?).ok()?;
+        }
+        let fact = Ground::new(rule.predicate.0, &syms).ok()?;
+        self.mem.book.iter().find(|g| g.fact == fact).map(|g| g.id)
+    }
+
     /// The goals the problem is written with: those not failed, each soft one with its penalty
     /// `max_time + PENALTY_PER_PRIORITY * priority`, `max_time` the time from `now` to the latest deadline
     /// ([`Config::max_time`](super::Config::max_time) when no such goal has one).

@@ -297,6 +297,10 @@ impl Reactor for PlanningReactor<'_> {
         self.recall(cx, goal);
     }
 
+    fn find_goal(&self, timeline: &str, value: &Value) -> Option<GoalId> {
+        self.find(timeline, value)
+    }
+
     fn save(&self, out: &mut Writer<'_>) -> Result<(), SaveError> {
         out.put(&(self.phase == Phase::Suspended))?;
         out.put(&self.mem.book)?;
