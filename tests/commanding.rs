@@ -51,10 +51,22 @@ fn an_e1_file_drives_the_rover_command_after_command() {
     let names: Vec<&str> = c.iter().map(|(_, v)| v.as_str()).collect();
     assert_eq!(
         names,
-        ["PointingTo(h0-0)", "GoingTo(w4-5)", "PointingTo(h35-45)", "TakingPicture(f1)", "Communicating(f1)", "Stop"]
+        [
+            // CINIT: every device to rest, then the PTU parked.
+            "Init",
+            "Init",
+            "Init",
+            "Init",
+            "PointingTo(h0-0)",
+            "GoingTo(w4-5)",
+            "PointingTo(h35-45)",
+            "TakingPicture(f1)",
+            "Communicating(f1)",
+            "Stop"
+        ]
     );
     // Each command starts once the previous one is over: the drive takes 90 s.
-    assert!(c[2].0 >= c[1].0 + 90, "{c:?}");
+    assert!(c[6].0 >= c[5].0 + 90, "{c:?}");
     assert_eq!(out.at, (4, 5));
     assert_eq!(out.pictures, [("f1".to_string(), (4, 5), (35, 45))]);
     assert_eq!(out.sent, ["f1"]);
@@ -303,4 +315,39 @@ fn a_recalled_goal_is_dropped_and_the_plan_is_made_again_without_it() {
         assert_eq!(out.sent, [sent], "{recall}");
         assert!(reports(&out).contains(&(5, 0, "completed".to_string())));
     }
+}
+
+#[test]
+fn cinit_brings_every_device_to_rest_and_clears_a_failure() {
+    let mut s = Scenario::seed();
+    s.goals.clear();
+    s.level = Level::E1;
+    s.ticks = 40;
+    s.faults = vec![gotcha_core::sim::Fault::Fail { device: gotcha_core::sim::device("Camera").unwrap(), nth: 1 }];
+    s.uplinks = vec![(2, sealed("TCFILE 1 E1\nCPTU 90 0\nCCAM 1\n")), (20, sealed("TCFILE 2 E1\nCINIT\n"))];
+    let out = mission::run(&s, |_, _, _| {});
+    let camera: Vec<String> = out
+        .log
+        .iter()
+        .filter_map(|e| match e.event {
+            Event::Observed { timeline, value } if out.timelines[usize::from(timeline.0)] == "Camera" => {
+                Some(value.to_string())
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(camera.last().map(String::as_str), Some("Idle"), "{camera:?}");
+    assert!(camera.iter().any(|v| v == "Failed"), "{camera:?}");
+    let r = reports(&out);
+    assert!(r.contains(&(1, 1, "Failed".to_string())), "{r:?}");
+    // The CINIT completes once the PTU is parked again (90 degrees: 5 s).
+    let completed = out.log.iter().find(|e| e.event == Event::TcCompleted { sequence: 2, index: 0 }).map(|e| e.tick);
+    assert!(completed.is_some_and(|t| t >= 25), "{completed:?} {r:?}");
+    let ptu = out.log.iter().rev().find_map(|e| match e.event {
+        Event::Observed { timeline, value } if out.timelines[usize::from(timeline.0)] == "PTU" => {
+            Some(value.to_string())
+        }
+        _ => None,
+    });
+    assert_eq!(ptu.as_deref(), Some("At(h0-0)"));
 }

@@ -16,6 +16,12 @@ pub trait Device {
     fn command(&mut self, value: &Value, now: Time) -> Result<(), DeviceError>;
     /// Stops what runs, safely (`CLSTP`).
     fn stop(&mut self, now: Time);
+    /// Back to its rest state with its failed state cleared (`CINIT`, the paper's "initialise robot"):
+    /// what runs is stopped, and the next [`Device::state`] reports the rest state, not `Failed`. The
+    /// default stops it, for a device whose failure a stop clears.
+    fn init(&mut self, now: Time) {
+        self.stop(now);
+    }
     /// What the device is doing or where it is at `now`: the activity while it runs, then its rest state
     /// (`At(w4-5)`, `Idle`), or `Failed`. Called once per tick; it MUST be monotonic in `now`. After a
     /// command it accepted, the next call MUST report the activity, even one that takes no time (a PTU

@@ -427,6 +427,23 @@ impl Sim {
     /// Stops what runs on `device`, at once: a drive ends where it has got to along its path (its
     /// battery stays spent), the other activities end where they began.
     pub fn stop(&mut self, device: usize, now: Time) {
+        self.halt(device, now);
+        // The executive's `Stop`, as the C ABI's functional layer receives it.
+        self.record(Record::Command(now, Value::new("Stop", &[]).unwrap_or_default()));
+    }
+
+    /// `device` back to its rest state, its failure cleared (`CINIT`): stopped, then reporting its rest
+    /// state.
+    pub fn init(&mut self, device: usize, now: Time) {
+        self.halt(device, now);
+        if let Some(f) = self.failed.get_mut(device) {
+            *f = false;
+        }
+        self.record(Record::Command(now, Value::new("Init", &[]).unwrap_or_default()));
+    }
+
+    /// Ends what runs on `device` (a drive where it has got to).
+    fn halt(&mut self, device: usize, now: Time) {
         let Some(running) = self.running.get_mut(device) else { return };
         if let (ROBOT_BASE, Some(a)) = (device, running.take())
             && !a.failed
@@ -438,8 +455,6 @@ impl Sim {
             let done = i64::try_from(i128::from(total) * i128::from(elapsed) / i128::from(length)).unwrap_or(0);
             self.at = self.toward(from, to, done.min(total));
         }
-        // The executive's `Stop`, as the C ABI's functional layer receives it.
-        self.record(Record::Command(now, Value::new("Stop", &[]).unwrap_or_default()));
     }
 
     /// Every device stopped at once, as a processor reset leaves them (the rover's motors stop with the
@@ -546,6 +561,12 @@ impl Device for SimDevice<'_> {
     fn stop(&mut self, now: Time) {
         if let Ok(mut sim) = self.sim.try_borrow_mut() {
             sim.stop(self.device, now);
+        }
+    }
+
+    fn init(&mut self, now: Time) {
+        if let Ok(mut sim) = self.sim.try_borrow_mut() {
+            sim.init(self.device, now);
         }
     }
 

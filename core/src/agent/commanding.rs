@@ -5,7 +5,9 @@
 //! - E1 direct commands one after the other, each as a goal on the executive timeline that does it
 //!   (the rover's functional layer, paper Fig. 5: `CMOV X Y` is `GoingTo(wX-Y)` on RobotBase, `CPTU P T`
 //!   `PointingTo(hP-T)` on PTU, `CCAM N` `TakingPicture(fN)` on Camera, `CCOM N` `Communicating(fN)` on
-//!   Communication, `CLSTP` `Stop` on RobotBase, `CINIT` parks the PTU: `PointingTo(h0-0)`), the next
+//!   Communication, `CLSTP` `Stop` on RobotBase, `CINIT` `Init` on every device (stopped, back to its
+//!   rest state, its failure cleared: [`crate::port::Device::init`]) and then the PTU parked,
+//!   `PointingTo(h0-0)`), the next
 //!   once the previous one has its final feedback. The sequence stops at the first command that does not
 //!   complete (refused, failed or dropped): the rest of the file's sequence is not run;
 //! - E2 time-tagged commands at their times (the on-board schedule);
@@ -32,7 +34,7 @@
 //! Planning Reactor then tries its goals again.
 
 use super::checkpoint::{Cold, Reader, SaveError, Writer};
-use super::executive::STOP;
+use super::executive::{INIT, STOP};
 use super::log::{Event, Feedback, TcFailure};
 use super::{Context, Goal, GoalId, HARD_PRIORITY, Reactor, ReactorError, TimelineId};
 use crate::grid::CellName;
@@ -110,12 +112,15 @@ pub(super) enum Item {
     At(Origin, Time, Command),
     /// When `timeline` holds `value` (E3); the commands of one procedure are consecutive.
     When(Origin, Name, Value, Command),
+    /// The second half of a `CINIT` of the E1 sequence, once every device is initialised: the PTU parked
+    /// at h0-0.
+    Park(Origin),
 }
 
 impl Item {
     fn origin(&self) -> Origin {
         match *self {
-            Item::Sequence(o, _) | Item::At(o, ..) | Item::When(o, ..) => o,
+            Item::Sequence(o, _) | Item::At(o, ..) | Item::When(o, ..) | Item::Park(o) => o,
         }
     }
 }
@@ -178,11 +183,13 @@ impl<'a> Commanding<'a> {
         Ok(())
     }
 
-    /// Drops every telecommand still waiting, each told `Aborted`.
+    /// Drops every telecommand still waiting, each told `Aborted` (a `CINIT` waiting for its park: its
+    /// initialisations under way are no longer followed).
     fn abort_program(&mut self, cx: &mut Context<'_>) {
         for item in self.program.iter() {
-            let Origin { sequence, index } = item.origin();
-            cx.event(Event::TcFailed { sequence, index, cause: TcFailure::Aborted });
+            let origin = item.origin();
+            cx.event(Event::TcFailed { sequence: origin.sequence, index: origin.index, cause: TcFailure::Aborted });
+            self.running.retain(|r| r.origin != origin);
         }
         self.program.clear();
     }
@@ -259,7 +266,7 @@ impl<'a> Commanding<'a> {
                         goal.end.1 = d;
                     }
                     let id = cx.post_goal(goal)?;
-                    self.started(cx, origin, id, false);
+                    self.started(cx, origin, id, false, true);
                     continue;
                 }
                 Telecommand::Recall(recall) => {
@@ -294,13 +301,13 @@ impl<'a> Commanding<'a> {
     fn emergency_stop(&mut self, cx: &mut Context<'_>, origin: Origin) -> Result<(), ReactorError> {
         self.abort_program(cx);
         self.set_level(cx, Level::E1, false)?;
-        self.post(cx, (origin, false), &DEVICES, Value::new(STOP, &[])?);
+        self.post(cx, (origin, false, true), &DEVICES, Value::new(STOP, &[])?);
         Ok(())
     }
 
-    /// Telecommand `origin` is under way as `goal`.
-    fn started(&mut self, cx: &mut Context<'_>, origin: Origin, goal: GoalId, sequence: bool) {
-        if !self.running.iter().any(|r| r.origin == origin) {
+    /// Telecommand `origin` is under way as `goal` (`first`: its start is reported with its first goal).
+    fn started(&mut self, cx: &mut Context<'_>, origin: Origin, goal: GoalId, sequence: bool, first: bool) {
+        if first && !self.running.iter().any(|r| r.origin == origin) {
             cx.event(Event::TcStarted { sequence: origin.sequence, index: origin.index });
         }
         if self.running.push(Running { goal, origin, sequence }).is_err() {
@@ -313,6 +320,7 @@ impl<'a> Commanding<'a> {
     fn failed(&mut self, cx: &mut Context<'_>, origin: Origin, cause: TcFailure, sequence: bool) {
         cx.event(Event::TcFailed { sequence: origin.sequence, index: origin.index, cause });
         self.running.retain(|r| r.origin != origin);
+        self.program.retain(|i| *i != Item::Park(origin));
         if sequence {
             let rest = |i: &Item| matches!(i, Item::Sequence(o, _) if o.sequence == origin.sequence);
             for item in self.program.iter().filter(|i| rest(i)) {
@@ -333,9 +341,10 @@ impl<'a> Commanding<'a> {
     ) -> Result<(), ReactorError> {
         let mut arg: String<{ crate::limits::MAX_NAME }> = String::new();
         let (timelines, state): (&[&str], &str) = match command {
+            // Every device to rest, its failure cleared; then (in its turn, `Item::Park`) the PTU parked.
             Command::Init => {
-                arg.push_str("h0-0").map_err(|_| Limit::Name)?;
-                (&["PTU"], "PointingTo")
+                self.program.insert(0, Item::Park(origin)).map_err(|_| Limit::Program)?;
+                (&DEVICES, INIT)
             }
             Command::Move { x, y } => {
                 write!(arg, "{}", CellName('w', (i64::from(x), i64::from(y)))).map_err(|_| Limit::Name)?;
@@ -357,12 +366,14 @@ impl<'a> Commanding<'a> {
             Command::Stop => (&["RobotBase"], STOP),
         };
         let args: &[&str] = if arg.is_empty() { &[] } else { &[arg.as_str()] };
-        self.post(cx, (origin, sequence), timelines, Value::new(state, args)?);
+        self.post(cx, (origin, sequence, true), timelines, Value::new(state, args)?);
         Ok(())
     }
 
-    /// Posts `value` as a goal on each of `timelines`, for telecommand `origin`.
-    fn post(&mut self, cx: &mut Context<'_>, (origin, sequence): (Origin, bool), timelines: &[&str], value: Value) {
+    /// Posts `value` as a goal on each of `timelines`, for telecommand `origin` (`sequence`: the E1
+    /// sequence's; `first`: its first goals, not a `CINIT`'s park).
+    fn post(&mut self, cx: &mut Context<'_>, of: (Origin, bool, bool), timelines: &[&str], value: Value) {
+        let (origin, sequence, first) = of;
         for name in timelines {
             let posted = cx
                 .timelines()
@@ -370,7 +381,7 @@ impl<'a> Commanding<'a> {
                 .ok_or(ReactorError::BadValue)
                 .and_then(|timeline| Ok(cx.post_goal(Goal::new(timeline, value, HARD_PRIORITY))?));
             match posted {
-                Ok(goal) => self.started(cx, origin, goal, sequence),
+                Ok(goal) => self.started(cx, origin, goal, sequence, first),
                 Err(_) => {
                     cx.event(Event::CommandFailed { goal: GoalId(0) });
                     self.failed(cx, origin, TcFailure::Refused, sequence);
@@ -404,8 +415,13 @@ impl<'a> Commanding<'a> {
                     self.program.remove(i);
                     self.issue(cx, (origin, true), command)?;
                 }
+                Item::Park(origin) if !self.running.iter().any(|r| r.sequence) => {
+                    self.program.remove(i);
+                    let park = Value::new("PointingTo", &["h0-0"])?;
+                    self.post(cx, (origin, true, false), &["PTU"], park);
+                }
                 // Later sequence commands wait for the one under way; keep their order.
-                Item::Sequence(..) => break,
+                Item::Sequence(..) | Item::Park(_) => break,
                 _ => i += 1,
             }
         }
@@ -484,7 +500,8 @@ impl Reactor for Commanding<'_> {
             Feedback::Accepted => return,
             Feedback::Achieved => {
                 self.running.swap_remove(at);
-                if !self.running.iter().any(|r| r.origin == origin) {
+                let waits = self.program.contains(&Item::Park(origin));
+                if !waits && !self.running.iter().any(|r| r.origin == origin) {
                     cx.event(Event::TcCompleted { sequence: origin.sequence, index: origin.index });
                 }
                 return;

@@ -13,12 +13,14 @@ pub struct Executive<'a> {
     timeline: TimelineId,
     /// The token being executed, and whether the device was seen doing it.
     current: Option<(GoalId, Value, bool)>,
-    /// A `Stop` goal carried out, to report at the next synchronisation.
+    /// A `Stop` or `Init` goal carried out, to report at the next synchronisation.
     stopped: Option<GoalId>,
 }
 
 /// The goal value that stops a device at once (`CLSTP`, a safe stop).
 pub const STOP: &str = "Stop";
+/// The goal value that brings a device back to its rest state, its failure cleared (`CINIT`).
+pub const INIT: &str = "Init";
 
 impl<'a> Executive<'a> {
     pub fn new(name: &'a str, device: &'a mut dyn Device) -> Self {
@@ -28,6 +30,11 @@ impl<'a> Executive<'a> {
     /// Stops the device at once (`CLSTP`, or the safe stop when autonomy is lowered).
     pub fn stop(&mut self, cx: &mut Context<'_>) {
         self.device.stop(cx.now);
+        self.drop_current(cx);
+    }
+
+    /// The token under way is given up: the device was stopped or initialised.
+    fn drop_current(&mut self, cx: &mut Context<'_>) {
         if let Some((goal, _, _)) = self.current.take() {
             cx.feedback(goal, Feedback::Dropped);
         }
@@ -61,8 +68,13 @@ impl Reactor for Executive<'_> {
     }
 
     fn handle_request(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError> {
-        if goal.value.state.is(STOP) {
-            self.stop(cx);
+        if goal.value.state.is(STOP) || goal.value.state.is(INIT) {
+            if goal.value.state.is(INIT) {
+                self.device.init(cx.now);
+                self.drop_current(cx);
+            } else {
+                self.stop(cx);
+            }
             self.stopped = Some(goal.id);
             return Ok(());
         }

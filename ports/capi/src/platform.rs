@@ -109,6 +109,15 @@ pub struct CDevice {
 }
 
 impl CDevice {
+    /// No activity reported as just started any more (after a stop or an initialisation).
+    fn forget_pending(&self) {
+        if let Ok(mut board) = self.board.try_borrow_mut()
+            && let Some(slot) = board.slots.get_mut(self.index)
+        {
+            slot.pending = false;
+        }
+    }
+
     fn send(&self, value: &Value, now: Time) -> u32 {
         let (Ok(timeline), Ok(text)) = (CText::<24>::of(self.timeline), CText::<96>::display(value)) else {
             return GOTCHA_COMMAND_UNKNOWN;
@@ -135,15 +144,19 @@ impl Device for CDevice {
         }
     }
 
+    fn init(&mut self, now: Time) {
+        // The platform's layer brings the device to rest and clears its fault (`CINIT`).
+        if let Ok(init) = Value::new(gotcha_core::agent::executive::INIT, &[]) {
+            let _ = self.send(&init, now);
+        }
+        self.forget_pending();
+    }
+
     fn stop(&mut self, now: Time) {
         if let Ok(stop) = Value::new(gotcha_core::agent::executive::STOP, &[]) {
             let _ = self.send(&stop, now);
         }
-        if let Ok(mut board) = self.board.try_borrow_mut()
-            && let Some(slot) = board.slots.get_mut(self.index)
-        {
-            slot.pending = false;
-        }
+        self.forget_pending();
     }
 
     fn state(&mut self, _now: Time) -> Value {
