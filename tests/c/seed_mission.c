@@ -228,12 +228,12 @@ static uint32_t be32(const uint8_t *b) {
 }
 
 /* The line's packet (core/src/agent/pus.rs): TM, APID 100, unsegmented, counted from 0 at the load; its
- * length field, PUS-C, service 1 for a file's verdict and 5 for the rest, the line's tick in seconds, and
+ * length field, PUS-C, service 1 for a file's verdict and its telecommands' execution, 5 for the rest, the line's tick in seconds, and
  * the line last before the CRC. */
 void gotcha_platform_packet(const uint8_t *bytes, size_t len) {
     size_t line = strlen(seen.line);
     unsigned sequence = (unsigned)((bytes[2] & 0x3F) << 8 | bytes[3]);
-    int service = (seen.id == 13 || seen.id == 14) ? 1 : 5;
+    int service = (seen.id == 13 || seen.id == 14 || (seen.id >= 22 && seen.id <= 24)) ? 1 : 5;
     int ok = len <= GOTCHA_MAX_PACKET && len >= 21 + line && bytes[0] == 0x08 && bytes[1] == 0x64 &&
              bytes[2] >> 6 == 3 && sequence == (unsigned)seen.packets && (size_t)(bytes[4] << 8 | bytes[5]) + 7 == len &&
              bytes[6] == 0x20 && bytes[7] == service && be32(bytes + 13) == seen.tick &&

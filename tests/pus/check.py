@@ -4,8 +4,8 @@ same run, decoding the packets with an implementation independent of the rover's
 `spacepackets` package. The format checked is the one core/src/agent/pus.rs documents: one packet per
 line, in the same order; TM, APID 100, unsegmented, sequence counts 0, 1, 2 ...; PUS-C, time reference
 status 0, destination 0, a counter per message type; the time field CUC 4+2 of the line's tick; the
-CRC-16; service 1 for the telecommand files' verdicts (request ID of the file, failure code = the line's
-`code`) and service 5 for the rest (severity by event, event ID = the line's `id`); each packet's data
+CRC-16; service 1 for the telecommand files' verdicts and their telecommands' execution (request ID of
+the file, failure code = the line's `code` or its cause's) and service 5 for the rest (severity by event, event ID = the line's `id`); each packet's data
 ending with its line.
 
     check.py DOWNLINK_DIR [--tick SECONDS]
@@ -37,7 +37,10 @@ SEVERITY = {
     **dict.fromkeys(["NoPlan", "ProblemError", "CommandFailed", "CapacityExceeded", "CheckpointFailed"], 3),
     **dict.fromkeys(["ReactorFailed", "PlanInvalid"], 4),
 }
-VERIFICATION = {"TcAccepted": 1, "TcRejected": 2}
+# The service 1 subtype of the telecommand files' verdicts and their telecommands' execution reports.
+VERIFICATION = {"TcAccepted": 1, "TcRejected": 2, "TcStarted": 3, "TcCompleted": 7, "TcFailed": 8}
+# The failure code of a telecommand's execution failure (TM[1,8]), by cause.
+CAUSE_CODE = {"Refused": 0, "Failed": 1, "Dropped": 2, "Aborted": 3}
 
 
 class Mismatch(Exception):
@@ -92,10 +95,11 @@ def check_packet(n, raw, line, fields, tick_us, counters):
     expect("request ID APID", request.tc_packet_id.apid, APID)
     expect("request ID sequence flags", request.tc_psc.seq_flags, SequenceFlags.UNSEGMENTED)
     expect("request ID sequence count (the file's)", request.tc_psc.seq_count, (fields["sequence"] or 0) % 16384)
-    if subtype == 1:
+    if subtype % 2 == 1:
         expect("data after the request ID (the JSON line)", tm.source_data[4:], text)
     else:
-        expect("failure code", report.error_code.val, fields["code"])
+        code = fields["code"] if event == "TcRejected" else CAUSE_CODE[fields["cause"]]
+        expect("failure code", report.error_code.val, code)
         expect("failure data (the JSON line)", report.failure_notice.data, text)
 
 

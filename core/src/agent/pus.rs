@@ -27,6 +27,9 @@
 //! |---|---|---|
 //! | `TcAccepted` | 1,1 successful acceptance verification | request ID |
 //! | `TcRejected` | 1,2 failed acceptance verification | request ID, failure code (16 bits: the reason's code, [`Reason::code`]); the JSON line is the failure data |
+//! | `TcStarted` | 1,3 successful start of execution | request ID |
+//! | `TcCompleted` | 1,7 successful completion of execution | request ID |
+//! | `TcFailed` | 1,8 failed completion of execution | request ID, failure code (16 bits: the cause's, [`TcFailure::code`]: `Refused` 0, `Failed` 1, `Dropped` 2, `Aborted` 3); the JSON line is the failure data |
 //! | `GoalPosted`, `GoalFeedback`, `Observed`, `Dispatched`, `PlanReady`, `Replanning`, `AutonomyChanged`, `Restored`, `ColdStart` | 5,1 informative event | event ID (16 bits: the event's telemetry id, [`Event::id`]) |
 //! | `LatencyExceeded`, `Lost`, `DeadlineMissed` | 5,2 low-severity anomaly | event ID |
 //! | `NoPlan`, `ProblemError`, `CommandFailed`, `CapacityExceeded`, `CheckpointFailed` | 5,3 medium-severity anomaly | event ID |
@@ -36,21 +39,20 @@
 //! control of a telecommand packet carrying it would: 4 bytes, version 0, packet type TC (1), secondary
 //! header flag 1, APID 100 (the file's destination, this controller), sequence flags `11`, sequence count
 //! the file's sequence number modulo 2^14 (0 for a file rejected before its sequence number was read;
-//! the JSON line has the whole number, or `null`).
-//!
-//! The execution reports of each telecommand of a file (1,3 start, 1,7 completion, 1,8 failure) come
-//! when the log has events for them: each is then one arm of [`report`] and one [`Report`] variant.
+//! the JSON line has the whole number, or `null`). A file's telecommands share its request ID: the
+//! execution reports tell them apart by the `index` of their JSON line (PUS has no step field in 1,3,
+//! 1,7 and 1,8).
 
 use super::log::{Entry, Event};
 use super::telemetry::{self, MAX_LINE, TimelineNames};
-#[cfg(doc)]
-use crate::tc::Reason;
 use crate::time::{Duration, Time, UNITS_PER_SECOND};
 use arbitrary_int::{u11, u14};
 use heapless::Vec;
 use spacepackets::ecss::MessageTypeId;
 use spacepackets::ecss::tm::{PusTmCreatorWithReservedSourceData, PusTmSecondaryHeader};
 use spacepackets::{CcsdsPacketIdAndPsc, PacketId, PacketSequenceControl, SequenceFlags, SpHeader};
+#[cfg(doc)]
+use {super::log::TcFailure, crate::tc::Reason};
 
 /// The application process ID of the rover's controller: the source of every packet and the
 /// destination of the telecommand files ([`request_id`]).
@@ -95,6 +97,12 @@ pub enum Report {
     /// TM[1,2]: a telecommand file was rejected (`file`: its sequence number, if it was read), for the
     /// reason of failure code `code`.
     Rejected { file: Option<u32>, code: u16 },
+    /// TM[1,3]: a telecommand of file `file` started.
+    Started { file: u32 },
+    /// TM[1,7]: a telecommand of file `file` completed.
+    Completed { file: u32 },
+    /// TM[1,8]: a telecommand of file `file` did not complete, for the cause of failure code `code`.
+    Failed { file: u32, code: u16 },
     /// TM[5,severity]: an event report.
     Event(Severity),
 }
@@ -105,6 +113,9 @@ impl Report {
         match self {
             Report::Accepted { .. } => (1, 1),
             Report::Rejected { .. } => (1, 2),
+            Report::Started { .. } => (1, 3),
+            Report::Completed { .. } => (1, 7),
+            Report::Failed { .. } => (1, 8),
             Report::Event(severity) => (5, severity as u8),
         }
     }
@@ -116,6 +127,9 @@ pub fn report(event: &Event) -> Report {
     match event {
         Event::TcAccepted { sequence, .. } => Report::Accepted { file: *sequence },
         Event::TcRejected(r) => Report::Rejected { file: r.sequence, code: r.reason.code() },
+        Event::TcStarted { sequence, .. } => Report::Started { file: *sequence },
+        Event::TcCompleted { sequence, .. } => Report::Completed { file: *sequence },
+        Event::TcFailed { sequence, cause, .. } => Report::Failed { file: *sequence, code: cause.code() },
         Event::GoalPosted { .. }
         | Event::GoalFeedback { .. }
         | Event::Observed { .. }
@@ -215,14 +229,20 @@ impl PacketWriter {
 /// The report's fields before the JSON line.
 fn fields(report: Report, event: &Event) -> Vec<u8, MAX_FIELDS> {
     let mut fields = Vec::new();
-    // At most MAX_FIELDS bytes: nothing is cut.
-    let _ = match report {
-        Report::Accepted { file } => fields.extend_from_slice(&request_id(Some(file))),
-        Report::Rejected { file, code } => {
-            fields.extend_from_slice(&request_id(file)).and_then(|()| fields.extend_from_slice(&code.to_be_bytes()))
+    let (file, code) = match report {
+        Report::Accepted { file } | Report::Started { file } | Report::Completed { file } => (Some(file), None),
+        Report::Rejected { file, code } => (file, Some(code)),
+        Report::Failed { file, code } => (Some(file), Some(code)),
+        Report::Event(_) => {
+            let _ = fields.extend_from_slice(&event.id().to_be_bytes());
+            return fields;
         }
-        Report::Event(_) => fields.extend_from_slice(&event.id().to_be_bytes()),
     };
+    // At most MAX_FIELDS bytes: nothing is cut.
+    let _ = fields.extend_from_slice(&request_id(file));
+    if let Some(code) = code {
+        let _ = fields.extend_from_slice(&code.to_be_bytes());
+    }
     fields
 }
 
@@ -231,7 +251,7 @@ mod tests {
     extern crate std;
     use super::*;
     use crate::agent::telemetry::tests::every_event;
-    use crate::agent::{GoalId, TimelineId};
+    use crate::agent::{GoalId, TcFailure, TimelineId};
     use crate::tc::{Kind, Level, Reason, Rejection};
     use crate::value::Value;
     use std::string::String;
@@ -305,11 +325,25 @@ mod tests {
         assert_eq!(source_data(&second)[..6], [0x18, 0x64, 0xC0, 0x07, 0, 2]);
     }
 
+    #[test]
+    fn a_telecommand_is_reported_on_its_file_s_request_id_with_the_cause_of_its_failure() {
+        let mut writer = PacketWriter::new(Duration(1_000_000));
+        let started = packet(&mut writer, 9, Event::TcStarted { sequence: 7, index: 2 });
+        let failed = packet(&mut writer, 12, Event::TcFailed { sequence: 7, index: 2, cause: TcFailure::Dropped });
+        assert_eq!((&started[7..9], &failed[7..9]), (&[1, 3][..], &[1, 8][..]));
+        assert_eq!(source_data(&started)[..4], [0x18, 0x64, 0xC0, 0x07]);
+        assert_eq!(source_data(&failed)[..6], [0x18, 0x64, 0xC0, 0x07, 0, 2]);
+        assert!(source_data(&failed).ends_with(br#""sequence":7,"index":2,"cause":"Dropped"}"#));
+    }
+
     /// The report each event must get, decided event by event (the module's table).
     fn declared(event: &Event) -> (u8, u8) {
         match event {
             Event::TcAccepted { .. } => (1, 1),
             Event::TcRejected(_) => (1, 2),
+            Event::TcStarted { .. } => (1, 3),
+            Event::TcCompleted { .. } => (1, 7),
+            Event::TcFailed { .. } => (1, 8),
             Event::LatencyExceeded { .. } | Event::Lost { .. } | Event::DeadlineMissed { .. } => (5, 2),
             Event::NoPlan
             | Event::ProblemError
@@ -337,15 +371,20 @@ mod tests {
             assert_eq!(u16::from_be_bytes([p[2], p[3]]), 0xC000 | sequence as u16);
             let data = source_data(&p);
             let fields = match event {
-                Event::TcAccepted { sequence, .. } => request_id(Some(*sequence)).to_vec(),
+                Event::TcAccepted { sequence, .. }
+                | Event::TcStarted { sequence, .. }
+                | Event::TcCompleted { sequence, .. } => request_id(Some(*sequence)).to_vec(),
                 Event::TcRejected(r) => [&request_id(r.sequence)[..], &r.reason.code().to_be_bytes()].concat(),
+                Event::TcFailed { sequence, cause, .. } => {
+                    [&request_id(Some(*sequence))[..], &cause.code().to_be_bytes()].concat()
+                }
                 _ => event.id().to_be_bytes().to_vec(),
             };
             assert_eq!(data[..fields.len()], fields[..], "{event:?}");
             let line = telemetry::line(&Entry { tick: 71, event: *event }, &NAMES[..]);
             assert_eq!(&data[fields.len()..], line.as_bytes());
         }
-        assert_eq!(counters.len(), 6, "{counters:?}");
+        assert_eq!(counters.len(), 9, "{counters:?}");
     }
 
     #[test]

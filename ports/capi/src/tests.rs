@@ -582,8 +582,8 @@ fn authentication_is_on_by_default_and_a_crc_file_commands_nothing() {
 }
 
 /// Every telemetry line comes as a space packet too, right after it: a TM packet of APID 100 stamped with
-/// the line's tick, whose data ends with the line, the file verdicts service 1 reports and the rest
-/// service 5's; the sequence count runs from 0 at each load, a reset's too.
+/// the line's tick, whose data ends with the line, the file verdicts and their telecommands' execution
+/// service 1 reports and the rest service 5's; the sequence count runs from 0 at each load, a reset's too.
 #[test]
 fn every_telemetry_line_comes_as_a_space_packet_too_counted_from_each_load() {
     let (m, mut nvm) = (Mem::new(), std::vec![0u8; GOTCHA_CHECKPOINT_SIZE]);
@@ -600,9 +600,29 @@ fn every_telemetry_line_comes_as_a_space_packet_too_counted_from_each_load() {
         assert_eq!(p[..4], [0x08, 0x64, 0xC0 | (count >> 8) as u8, count as u8], "{line}");
         assert_eq!(usize::from(u16::from_be_bytes([p[4], p[5]])), p.len() - 7, "{line}");
         assert_eq!(p[13..19], [tick.to_be_bytes().as_slice(), &[0, 0]].concat(), "{line}: one-second ticks");
-        assert_eq!(p[7], if matches!(id, 13 | 14) { 1 } else { 5 }, "{line}");
+        assert_eq!(p[7], if matches!(id, 13 | 14 | 22..=24) { 1 } else { 5 }, "{line}");
         assert!(p.len() <= GOTCHA_MAX_PACKET && p[..p.len() - 2].ends_with(line.as_bytes()), "{line}");
     }
-    let accepted = lines.iter().position(|l| l.2.contains("TcAccepted")).unwrap();
-    assert_eq!(packets[accepted][7..9], [1, 1]);
+    for (event, message) in [("TcAccepted", [1, 1]), ("TcStarted", [1, 3])] {
+        let at = lines.iter().position(|l| l.2.contains(event)).unwrap_or_else(|| panic!("no {event}"));
+        assert_eq!(packets[at][7..9], message, "{event}");
+    }
+}
+
+#[test]
+fn a_goal_posted_through_the_c_abi_can_be_recalled() {
+    LAYER.with(|l| l.borrow_mut().telemetry.clear());
+    let m = loaded();
+    let mut id = 0u16;
+    let goal = c"Communicating(f1, w4-5, h35-45)";
+    // SAFETY: a loaded controller; NUL-terminated literals; a writable id.
+    unsafe {
+        assert_eq!(gotcha_post_goal(m.0, c"Mission".as_ptr(), goal.as_ptr(), 10, -1, &mut id), gotcha_result::Ok);
+        assert_eq!(gotcha_recall_goal(m.0, id), gotcha_result::Ok);
+        assert_eq!(gotcha_recall_goal(core::ptr::null_mut(), id), gotcha_result::NullPointer);
+        assert_eq!(gotcha_tick(m.0, 16), gotcha_result::Ok);
+    }
+    let dropped = std::format!(r#""goal":{id},"feedback":"Dropped""#);
+    assert_eq!(telemetry_with(&dropped).len(), 1, "{:?}", telemetry_with("GoalFeedback"));
+    assert!(telemetry_with("\"PlanReady\"").is_empty(), "a plan was made for the recalled goal");
 }
