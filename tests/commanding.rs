@@ -351,3 +351,55 @@ fn cinit_brings_every_device_to_rest_and_clears_a_failure() {
     });
     assert_eq!(ptu.as_deref(), Some("At(h0-0)"));
 }
+
+/// The automatic changes of level: (tick, from, to).
+fn lowered(out: &Outcome) -> Vec<(u32, Level, Level)> {
+    out.log
+        .iter()
+        .filter_map(|e| match e.event {
+            Event::AutonomyChanged { from, to, automatic: true } => Some((e.tick, from, to)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_re_plan_that_finds_no_plan_in_the_middle_of_the_mission_lowers_the_autonomy() {
+    let mut s = Scenario::seed();
+    // 30 s into the first drive the battery falls to a few units: the re-plan from there reaches no goal.
+    s.faults = vec![gotcha_core::sim::Fault::BatteryDrop { second: 30, units: 92 }];
+    let out = mission::run(&s, |_, _, _| {});
+    assert!(out.log.iter().any(|e| e.tick < 30 && matches!(e.event, Event::PlanReady { .. })), "a first plan");
+    let no_plan = out.log.iter().find(|e| e.event == Event::NoPlan).map(|e| e.tick);
+    assert!(no_plan.is_some_and(|t| t >= 30), "{no_plan:?}");
+    let l = lowered(&out);
+    assert_eq!(l.len(), 1, "{l:?}");
+    assert!(l[0].0 >= no_plan.unwrap() && (l[0].1, l[0].2) == (Level::E4, Level::E3), "{l:?}");
+}
+
+#[test]
+fn deliberations_that_keep_overrunning_their_latency_lower_the_autonomy() {
+    let mut s = Scenario::seed();
+    // One expansion a tick, a latency of one tick: no deliberation finds a plan in time, and each new
+    // goal starts another one.
+    s.budget = 1;
+    s.config.slice = 1;
+    s.config.latency = 1;
+    for (tick, file, waypoint) in [(3, "f3", "w1-1"), (6, "f4", "w2-2")] {
+        let mut g = s.goals[1].clone();
+        (g.tick, g.file, g.waypoint) = (tick, file.into(), waypoint.into());
+        s.goals.push(g);
+    }
+    s.ticks = 20;
+    let out = mission::run(&s, |_, _, _| {});
+    let overruns: Vec<u32> =
+        out.log.iter().filter(|e| matches!(e.event, Event::LatencyExceeded { .. })).map(|e| e.tick).collect();
+    assert_eq!(overruns.len(), 3, "{overruns:?}");
+    let l = lowered(&out);
+    assert_eq!(l.len(), 1, "{l:?}");
+    assert!(l[0].0 >= overruns[2] && (l[0].1, l[0].2) == (Level::E4, Level::E3), "{l:?} {overruns:?}");
+    assert!(!out.log.iter().any(|e| matches!(e.event, Event::Dispatched { .. })), "nothing dispatched");
+    // The goals were kept, not failed.
+    assert!(!out.log.iter().any(|e| matches!(e.event, Event::GoalFeedback { feedback: Feedback::Failed, .. })));
+    assert_eq!(out.phase, Some(Phase::Suspended));
+}

@@ -28,7 +28,11 @@
 //!
 //! Autonomy policy. A `LEVEL` file sets the level; a change of level drops the telecommands still
 //! waiting (they were written for the old level). The Planning Reactor dispatches only at E4. When it
-//! reports that no plan reaches the hard goals, the level drops on board to E3: the rover is stopped
+//! reports that no plan reaches the hard goals (`NoPlan`, at the first plan or any re-plan), that its
+//! deliberations keep overrunning their latency (`Overrun`, `planning::MAX_OVERRUNS` in a row), or when
+//! it was isolated after a failed synchronisation (its timeline `Failed`), the level drops on board to
+//! E3 (the event before [`Event::AutonomyChanged`] says which: `NoPlan`, `LatencyExceeded`,
+//! `ReactorFailed`): the rover is stopped
 //! (`Stop` on RobotBase), the goals stay in the Planning Reactor's book, and the change is logged
 //! ([`Event::AutonomyChanged`] with `automatic`). Ground raises it again with a `LEVEL E4` file, and the
 //! Planning Reactor then tries its goals again.
@@ -443,7 +447,10 @@ impl Reactor for Commanding<'_> {
 
     fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
         let mission = cx.timelines().find(MISSION).and_then(|t| cx.timelines().value(t));
-        if mission.is_some_and(|v| v.state.is("NoPlan")) && self.level == Level::E4 {
+        // No plan reaches the hard goals, the planner cannot keep up, or the Planning Reactor was
+        // isolated after a failed synchronisation: control goes back to ground.
+        let lost = |v: &Value| v.state.is("NoPlan") || v.state.is("Overrun") || v.is_failed();
+        if mission.is_some_and(lost) && self.level == Level::E4 {
             self.set_level(cx, Level::E3, true)?;
             // The safe stop of the autonomy policy: the rover's motion (a picture or a transmission
             // under way may finish).
@@ -511,5 +518,53 @@ impl Reactor for Commanding<'_> {
             Feedback::Dropped => TcFailure::Dropped,
         };
         self.failed(cx, origin, cause, sequence);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agent::Agent;
+    use crate::time::Duration;
+
+    /// A stand-in for the Planning Reactor: owns Mission, and fails its synchronisation at tick 2.
+    struct Failing;
+
+    impl Reactor for Failing {
+        fn handle_init(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+            let mission = cx.own(MISSION)?;
+            cx.observe(mission, Value::new("Executing", &[])?)?;
+            Ok(())
+        }
+        fn synchronize(&mut self, cx: &mut Context<'_>) -> Result<(), ReactorError> {
+            if cx.tick == 2 { Err(ReactorError::Platform) } else { Ok(()) }
+        }
+        fn handle_request(&mut self, _cx: &mut Context<'_>, _goal: &Goal) -> Result<(), ReactorError> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn an_isolated_planning_reactor_lowers_the_autonomy() {
+        let mailbox = RefCell::new(Mailbox::new());
+        let mut commanding = Commanding::new(&mailbox, Level::E4, Keyring::unauthenticated());
+        let mut planner = Failing;
+        let mut agent = Agent::new(Duration(1_000_000));
+        agent.add(&mut planner).unwrap();
+        agent.add(&mut commanding).unwrap();
+        agent.init().unwrap();
+        for _ in 0..5 {
+            agent.tick(1);
+        }
+        let events: heapless::Vec<(u32, Event), 64> = agent.log.iter().map(|e| (e.tick, e.event)).collect();
+        let failed = events.iter().find(|(_, e)| matches!(e, Event::ReactorFailed { .. })).map(|(t, _)| *t);
+        let lowered = events.iter().find_map(|(t, e)| match e {
+            Event::AutonomyChanged { from: Level::E4, to: Level::E3, automatic: true } => Some(*t),
+            _ => None,
+        });
+        assert_eq!(failed, Some(2), "{events:?}");
+        assert!(lowered.is_some_and(|t| t >= 2), "{events:?}");
+        drop(agent);
+        assert_eq!(commanding.level(), Level::E3);
     }
 }

@@ -1,7 +1,7 @@
 //! Deliberation: the problem of the pending goals written from the real state, grounded and planned in
 //! slices across ticks; the best plan validated and adopted, or no plan.
 
-use super::{Phase, PlanningReactor, StepExec};
+use super::{MAX_OVERRUNS, Phase, PlanningReactor, StepExec};
 use crate::agent::log::{Event, Feedback};
 use crate::agent::world::{Ground, Sym, Written};
 use crate::agent::{Context, is_hard};
@@ -82,8 +82,20 @@ impl PlanningReactor<'_> {
         if !found && waited > self.config.latency && !self.warned {
             self.warned = true;
             cx.event(Event::LatencyExceeded { reactor: 0 });
+            self.overruns = self.overruns.saturating_add(1);
+            if self.overruns >= MAX_OVERRUNS {
+                // Given up for now, the goals kept: the autonomy policy hands control back to ground,
+                // and a return to E4 plans again.
+                self.overruns = 0;
+                self.mem.steps.clear();
+                self.phase = Phase::Overrun;
+                return;
+            }
         }
         if matches!(progress, Progress::Done(_)) || (found && waited >= self.config.latency) {
+            if !self.warned {
+                self.overruns = 0;
+            }
             self.adopt(cx);
         }
     }

@@ -68,6 +68,10 @@ impl Default for Config {
     }
 }
 
+/// Deliberations in a row that may pass their latency without a plan before the reactor gives up
+/// ([`Phase::Overrun`]): a planner that cannot keep up is a reason to hand control back to ground.
+pub const MAX_OVERRUNS: u8 = 3;
+
 /// What the reactor is doing.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
 pub enum Phase {
@@ -80,6 +84,9 @@ pub enum Phase {
     Executing,
     /// The hard goals cannot be planned: nothing is dispatched.
     NoPlan,
+    /// [`MAX_OVERRUNS`] deliberations in a row found no plan within their latency: the reactor stops
+    /// planning (its goals kept, not failed) and the autonomy is lowered, as for `NoPlan`.
+    Overrun,
     /// The autonomy level is below E4: ground commands, the reactor only keeps its world and goals.
     Suspended,
 }
@@ -91,6 +98,7 @@ impl Phase {
             Phase::Waiting | Phase::Deliberating => "Planning",
             Phase::Executing => "Executing",
             Phase::NoPlan => "NoPlan",
+            Phase::Overrun => "Overrun",
             Phase::Suspended => "Suspended",
         }
     }
@@ -163,6 +171,8 @@ pub struct PlanningReactor<'a> {
     /// When the current deliberation began.
     since: Tick,
     warned: bool,
+    /// Deliberations in a row that passed their latency without a plan.
+    overruns: u8,
     /// What the tick start found for synchronisation to act on (it cannot fail or re-plan itself): a
     /// step of the reactor's own started outside its window, a capacity its effects ran out of.
     replan_at_sync: Option<Replan>,
@@ -203,6 +213,7 @@ impl<'a> PlanningReactor<'a> {
             origin,
             since: 0,
             warned: false,
+            overruns: 0,
             replan_at_sync: None,
             failed_at_start: None,
         })

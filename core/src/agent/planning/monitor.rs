@@ -44,7 +44,8 @@ pub(super) struct StepExec {
 impl PlanningReactor<'_> {
     /// Plans again from the real state as soon as no step is running (not while suspended).
     pub(super) fn replan(&mut self, cx: &mut Context<'_>, reason: Replan) {
-        if self.phase == Phase::Suspended {
+        // Below E4, or given up until ground hands control back (the autonomy is lowered next).
+        if matches!(self.phase, Phase::Suspended | Phase::Overrun) {
             return;
         }
         if self.phase != Phase::Waiting {
