@@ -35,7 +35,8 @@
 //! `ReactorFailed`): the rover is stopped
 //! (`Stop` on RobotBase), the goals stay in the Planning Reactor's book, and the change is logged
 //! ([`Event::AutonomyChanged`] with `automatic`). Ground raises it again with a `LEVEL E4` file, and the
-//! Planning Reactor then tries its goals again.
+//! Planning Reactor then tries its goals again: a hard goal told `Failed` when no plan reached it keeps
+//! that as its one final feedback, even if the retry reaches it after all.
 
 use super::checkpoint::{Cold, Reader, SaveError, Writer};
 use super::executive::{INIT, STOP};

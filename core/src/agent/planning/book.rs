@@ -27,6 +27,17 @@ pub struct BookGoal {
     pub told_failed: bool,
 }
 
+impl BookGoal {
+    /// Tells the poster its goal's final `feedback`, unless it was told `Failed` already: a goal has one
+    /// final feedback, and one a retry at E4 achieves after all leaves the book without a second (its
+    /// plan's steps and their results are in the log).
+    fn tell(&self, cx: &mut Context<'_>, feedback: Feedback) {
+        if !self.told_failed {
+            cx.feedback(self.id, feedback);
+        }
+    }
+}
+
 /// The goals the reactor works for, in the order they arrived.
 pub type GoalBook = Vec<BookGoal, MAX_BOOK_GOALS>;
 
@@ -80,8 +91,8 @@ impl PlanningReactor<'_> {
     /// plans again without it.
     pub(super) fn recall(&mut self, cx: &mut Context<'_>, goal: GoalId) {
         if let Some(i) = self.mem.book.iter().position(|g| g.id == goal) {
-            self.mem.book.remove(i);
-            cx.feedback(goal, Feedback::Dropped);
+            let g = self.mem.book.remove(i);
+            g.tell(cx, Feedback::Dropped);
             self.replan(cx, Replan::Goals);
         }
     }
@@ -155,7 +166,7 @@ impl PlanningReactor<'_> {
         let mut i = 0;
         while let Some(g) = self.mem.book.get(i).copied() {
             if self.mem.world.holds(&g.fact) {
-                cx.feedback(g.id, Feedback::Achieved);
+                g.tell(cx, Feedback::Achieved);
                 self.mem.book.remove(i);
             } else {
                 i += 1;
