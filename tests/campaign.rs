@@ -17,17 +17,15 @@ fn a_small_campaign_holds_every_invariant() {
     assert!(lines.iter().any(|l| l.restored > 0), "no mission restarted from its checkpoint");
 }
 
-/// Seeds the campaign once found violating an invariant hold it now: 4465, a hard goal told `Failed`
+/// The seed the campaign once found violating an invariant holds it now: 4465, a hard goal told `Failed`
 /// when no plan reached it, achieved after all when ground raised the level again, got a second final
 /// feedback (`Achieved`); it now leaves the book without one.
 #[test]
-fn the_seeds_that_once_failed_hold_every_invariant() {
-    for seed in [4465] {
-        let line = check::mission(seed);
-        assert!(line.violations.is_empty(), "seed {seed}: {:?}", line.violations);
-        // Told `Failed` once, their final feedback: the retry that reaches them after all says nothing more.
-        assert_eq!(line.hard_achieved, (0, 4), "seed {seed}");
-    }
+fn the_seed_that_once_failed_holds_every_invariant() {
+    let line = check::mission(4465);
+    assert!(line.violations.is_empty(), "{:?}", line.violations);
+    // Told `Failed` once, their final feedback: the retry that reaches them after all says nothing more.
+    assert_eq!(line.hard_achieved, (0, 4));
 }
 
 /// The same seed twice gives the same line, timings aside.
