@@ -1,7 +1,9 @@
 //! Telemetry as CCSDS space packets with PUS-C secondary headers, the form mission control systems
 //! read: each transaction-log [`Entry`] becomes one TM packet ([`PacketWriter::write`]), for the hosted
-//! downlink's `tm.bin` and the C ABI's `gotcha_platform_packet` alike. The `spacepackets` crate writes
-//! the headers and the packet error control; the data ends with the entry's JSON line
+//! downlink's `tm.bin` and the C ABI's `gotcha_platform_packet` alike. The headers and the packet error
+//! control are written here, field by field as the table says (the `spacepackets` crate did it first,
+//! but its proc-macro dependencies doubled the flight core's build time); an independent implementation,
+//! the PyPI `spacepackets` package, decodes them in `tests/pus/`. The data ends with the entry's JSON line
 //! ([`telemetry::line`], the schema of [`super::telemetry`]), so that every packet describes itself.
 //!
 //! # Packet
@@ -46,19 +48,26 @@
 use super::log::{Entry, Event};
 use super::telemetry::{self, MAX_LINE, TimelineNames};
 use crate::time::{Duration, Time, UNITS_PER_SECOND};
-use arbitrary_int::{u11, u14};
 use heapless::Vec;
-use spacepackets::ecss::MessageTypeId;
-use spacepackets::ecss::tm::{PusTmCreatorWithReservedSourceData, PusTmSecondaryHeader};
-use spacepackets::{CcsdsPacketIdAndPsc, PacketId, PacketSequenceControl, SequenceFlags, SpHeader};
 #[cfg(doc)]
 use {super::log::TcFailure, crate::tc::Reason};
 
 /// The application process ID of the rover's controller: the source of every packet and the
 /// destination of the telecommand files ([`request_id`]).
 pub const APID: u16 = 100;
-// Checked at compile time: an APID has 11 bits (2047 is the idle packets').
-const APID_BITS: u11 = u11::new(APID);
+// An APID has 11 bits (2047 is the idle packets').
+const _: () = assert!(APID < 0x7FF);
+
+/// Secondary header flag, in the first 16 bits of the primary header.
+const SECONDARY_HEADER: u16 = 0x0800;
+/// Packet type TC, in the same bits.
+const TC: u16 = 0x1000;
+/// Sequence flags `11` (unsegmented) above the 14-bit sequence count.
+const UNSEGMENTED: u16 = 0xC000;
+/// The 14 bits of a sequence count.
+const COUNT: u16 = 0x3FFF;
+/// PUS version 2 (PUS-C) and spacecraft time reference status 0.
+const PUS_C: u8 = 0x20;
 
 /// The destination ID of every packet: ground.
 pub const DESTINATION: u16 = 0;
@@ -151,9 +160,22 @@ pub fn report(event: &Event) -> Report {
 
 /// The request ID of the telecommand file of sequence number `file` (the module doc says how it is made).
 pub fn request_id(file: Option<u32>) -> [u8; 4] {
-    let count = u14::extract_u32(file.unwrap_or(0), 0);
-    let psc = PacketSequenceControl::new(SequenceFlags::Unsegmented, count);
-    CcsdsPacketIdAndPsc::new(PacketId::new_for_tc(true, APID_BITS), psc).raw().to_be_bytes()
+    let count = (file.unwrap_or(0) & u32::from(COUNT)) as u16;
+    let ([a, b], [c, d]) = ((TC | SECONDARY_HEADER | APID).to_be_bytes(), (UNSEGMENTED | count).to_be_bytes());
+    [a, b, c, d]
+}
+
+/// CRC-16/CCITT-FALSE: polynomial 0x1021, initial value 0xFFFF, no reflection, no final xor; check value
+/// `crc16(b"123456789") == 0x29B1`. Bitwise: packets are a few hundred bytes.
+fn crc16(bytes: &[u8]) -> u16 {
+    let mut crc = 0xFFFF_u16;
+    for &b in bytes {
+        crc ^= u16::from(b) << 8;
+        for _ in 0..8 {
+            crc = if crc & 0x8000 != 0 { (crc << 1) ^ 0x1021 } else { crc << 1 };
+        }
+    }
+    crc
 }
 
 /// `time` as CUC 4+2: whole seconds, then the fraction in 2^-16 s, rounded down (a time before the
@@ -178,7 +200,8 @@ pub struct BufferTooSmall {
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
 pub struct PacketWriter {
     tick_length: Duration,
-    sequence: u14,
+    /// The next packet's sequence count (14 bits).
+    sequence: u16,
     counters: [u16; COUNTERS],
 }
 
@@ -208,21 +231,30 @@ impl PacketWriter {
         let slot = usize::from(subtype.saturating_sub(1)) + if service == 1 { 0 } else { 8 };
         let counter = self.counters.get(slot).copied().unwrap_or(0);
         let time = cuc(Time::ZERO.plus(self.tick_length.times(entry.tick)));
-        let primary = SpHeader::new_for_unseg_tm(APID_BITS, self.sequence, 0);
-        let secondary = PusTmSecondaryHeader::new(MessageTypeId::new(service, subtype), counter, DESTINATION, &time);
-        // The creator writes the headers and the data length, the source data is ours, then its
-        // `finalize` the packet error control.
-        let mut packet =
-            PusTmCreatorWithReservedSourceData::new(out, primary, secondary, data_len, true).map_err(|_| too_small)?;
-        for (byte, value) in packet.source_data_mut().iter_mut().zip(fields.iter().chain(line.as_bytes())) {
+        let len = HEADERS + data_len + CRC;
+        let packet = out.get_mut(..len).ok_or(too_small)?;
+        // The packet data length field is the bytes after the primary header, minus one.
+        let length = u16::try_from(len - 7).map_err(|_| too_small)?;
+        let headers = [
+            &(SECONDARY_HEADER | APID).to_be_bytes()[..],
+            &(UNSEGMENTED | (self.sequence & COUNT)).to_be_bytes(),
+            &length.to_be_bytes(),
+            &[PUS_C, service, subtype],
+            &counter.to_be_bytes(),
+            &DESTINATION.to_be_bytes(),
+            &time,
+        ];
+        let body = headers.into_iter().flatten().chain(fields.iter()).chain(line.as_bytes());
+        for (byte, value) in packet.iter_mut().zip(body) {
             *byte = *value;
         }
-        let len = packet.finalize();
-        self.sequence = self.sequence.wrapping_add(u14::new(1));
+        let (content, crc) = packet.split_at_mut(len - CRC);
+        crc.copy_from_slice(&crc16(content).to_be_bytes());
+        self.sequence = (self.sequence + 1) & COUNT;
         if let Some(c) = self.counters.get_mut(slot) {
             *c = c.wrapping_add(1);
         }
-        out.get(..len).ok_or(too_small)
+        Ok(packet)
     }
 }
 
@@ -258,6 +290,12 @@ mod tests {
     use std::vec::Vec;
 
     const NAMES: [&str; 2] = ["Mission", "RobotBase"];
+
+    #[test]
+    fn the_packet_error_control_is_crc16_ccitt_false() {
+        assert_eq!(crc16(b"123456789"), 0x29B1);
+        assert_eq!(crc16(b""), 0xFFFF);
+    }
 
     /// CRC-16/CCITT-FALSE, bit by bit: the check the packets must pass, written apart from the crate's.
     fn crc16(bytes: &[u8]) -> u16 {
@@ -390,7 +428,7 @@ mod tests {
     #[test]
     fn the_sequence_count_wraps_at_14_bits_and_a_long_line_is_cut() {
         let mut writer = PacketWriter::new(Duration(1_000_000));
-        writer.sequence = u14::new(0x3FFF);
+        writer.sequence = 0x3FFF;
         let observed = Event::Observed { timeline: TimelineId(0), value: Value::default() };
         let names = [String::from("x").repeat(MAX_LINE)];
         let mut out = [0; MAX_PACKET];
