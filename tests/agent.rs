@@ -84,7 +84,7 @@ fn nominal_both_goals_achieved_in_one_plan() {
     assert_eq!(plan.text.lines().count(), dispatched);
     assert!(plan.text.starts_with("0.000: (robotbase_goingto r1 w0-0 w5-2) [70.000]"), "{}", plan.text);
     for (at, value) in &out.commands {
-        let (_, _, start, _) = plan.tokens.iter().find(|(_, v, _, _)| v == value).expect("a token per command");
+        let start = plan.tokens.iter().find(|t| t.value == *value).expect("a token per command").start;
         assert!(start.0 <= *at && *at <= start.1, "{value} at {at} outside [{}, {}]", start.0, start.1);
     }
     // The rover drives from tick 1 (plan time 0) and sends its last file 119-120 s later (the ticks

@@ -78,7 +78,8 @@ fn run_with(loaded: Loaded, name: &str, station_dir: Option<&Path>) -> Run {
     }
     assert!(!out.log.iter().any(|e| e.event == gotcha_core::agent::Event::PlanInvalid), "a plan failed validation");
     let telemetry = read_telemetry(&downlink);
-    assert_eq!(telemetry.len(), out.log.len(), "one line per log entry");
+    let tokens = out.plans.iter().map(|p| p.tokens.len()).sum::<usize>();
+    assert_eq!(telemetry.len(), out.log.len() + tokens, "one line per log entry and per adopted plan's token");
     Run { loaded, out, telemetry, downlink }
 }
 
@@ -111,6 +112,23 @@ fn the_nominal_seed_mission_achieves_both_goals() {
     let plan = fs::read_to_string(r.downlink.join("plan-1.txt")).unwrap();
     assert!(plan.starts_with("0.000: (robotbase_goingto r1 w0-0 w5-2) [70.000]"), "{plan}");
     assert!(r.observed("RobotBase").contains(&"\"At(w4-5)\"".to_string()));
+    // And token by token in telemetry, right after the entries of the tick that adopted it.
+    let ready = r.telemetry.iter().position(|l| l["event"] == "PlanReady").unwrap();
+    let tick = &r.telemetry[ready]["tick"];
+    let first = r.telemetry.iter().position(|l| l["event"] == "PlanToken").unwrap();
+    assert!(r.telemetry[ready..first].iter().all(|l| l["tick"] == *tick && l["event"] != "PlanToken"));
+    let tokens: Vec<&Value> = r.telemetry[first..].iter().take_while(|l| l["event"] == "PlanToken").collect();
+    assert_eq!(tokens.len(), plan.lines().count());
+    assert_eq!(tokens.len(), r.telemetry.iter().filter(|l| l["event"] == "PlanToken").count(), "one plan");
+    let planned = &r.out.plans[0].tokens[0];
+    let seconds = |key: &str| tokens[0][key].as_f64().map(|s| (s * 1e6).round() as i64);
+    assert_eq!(
+        (&tokens[0]["id"], &tokens[0]["step"], &tokens[0]["timeline"], &tokens[0]["value"]),
+        (&json!(25), &json!(0), &json!("RobotBase"), &json!("GoingTo(w5-2)"))
+    );
+    let windows = ["start_min", "start_max", "end_min", "end_max"].map(seconds);
+    let (start, end) = (planned.start, planned.end);
+    assert_eq!(windows, [start.0, start.1, end.0, end.1].map(|t| Some(t.0)));
 }
 
 #[test]
@@ -386,8 +404,8 @@ impl Station for SlowWriter {
     fn downlink(&mut self, tick: u32, entries: &[gotcha_core::agent::log::Entry], timelines: &[String]) {
         self.link.downlink(tick, entries, timelines);
     }
-    fn plan(&mut self, number: usize, plan: &PlanRecord) {
-        self.link.plan(number, plan);
+    fn plan(&mut self, tick: u32, number: usize, plan: &PlanRecord, timelines: &[String]) {
+        self.link.plan(tick, number, plan, timelines);
     }
 }
 

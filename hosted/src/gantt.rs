@@ -48,7 +48,7 @@ pub fn svg(out: &Outcome, title: &str) -> String {
     let seconds = |t: Time| t.0 as f64 / 1e6;
     // Up to the last thing that happened or was planned to, and a little more.
     let last_event = out.log.iter().filter(|e| !matches!(e.event, Event::Observed { .. })).map(|e| e.tick).max();
-    let last_plan = out.plans.iter().flat_map(|p| p.tokens.iter().map(|t| seconds(t.3.0)));
+    let last_plan = out.plans.iter().flat_map(|p| p.tokens.iter().map(|t| seconds(t.end.0)));
     let horizon = last_plan.fold(f64::from(last_event.unwrap_or(0)), f64::max).max(10.0) + 10.0;
     let horizon = horizon.min(out.ticks.len().max(1) as f64);
     let scale = (1000.0 / horizon).max(1.0);
@@ -88,7 +88,7 @@ pub fn svg(out: &Outcome, title: &str) -> String {
     let _ = writeln!(s, r#"<text x="{:.1}" y="{:.1}" text-anchor="end">seconds</text>"#, x(horizon), axis + 30.0);
     // Planned: every adopted plan's tokens.
     for (n, plan) in out.plans.iter().enumerate() {
-        for (timeline, value, start, end) in &plan.tokens {
+        for gotcha_core::agent::planning::PlanToken { timeline, value, start, end, .. } in &plan.tokens {
             let Some(y) = row_y(out.timeline(*timeline)) else { continue };
             let (from, to) = (x(seconds(start.0)), x(seconds(end.1)));
             let (planned_from, planned_to) = (x(seconds(start.0)), x(seconds(end.0)));

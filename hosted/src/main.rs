@@ -308,8 +308,8 @@ impl gotcha_hosted::mission::Station for Ground {
         }
     }
 
-    fn plan(&mut self, number: usize, plan: &gotcha_hosted::mission::PlanRecord) {
-        self.link.plan(number, plan);
+    fn plan(&mut self, tick: u32, number: usize, plan: &gotcha_hosted::mission::PlanRecord, timelines: &[String]) {
+        self.link.plan(tick, number, plan, timelines);
         if !self.quiet {
             println!("\nplan {number}, time 0 at {} s:", gotcha_core::plan::Seconds(plan.origin.0));
             print!("{}", plan.text);

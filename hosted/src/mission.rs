@@ -11,7 +11,7 @@ use crate::boxed;
 use gotcha_core::agent::commanding::Mailbox;
 use gotcha_core::agent::controller::{self, Parsed, Reactors, Texts};
 use gotcha_core::agent::log::Entry;
-use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanningMemory};
+use gotcha_core::agent::planning::{Config, Phase, PlanObserver, PlanToken, PlanningMemory};
 use gotcha_core::agent::{
     Agent, Context, Event, Feedback, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId, is_hard, telemetry,
 };
@@ -179,11 +179,9 @@ pub struct PlanRecord {
     pub origin: Time,
     /// In IPC format: `0.000: (robotbase_goingto r1 w0-0 w5-2) [70.000]`.
     pub text: String,
-    pub tokens: Vec<PlannedToken>,
+    /// Its tokens with their windows in agent time, as the downlink reports them.
+    pub tokens: Vec<PlanToken>,
 }
-
-/// A step's token and windows (agent time): timeline, value, start window, end window.
-pub type PlannedToken = (TimelineId, Value, (Time, Time), (Time, Time));
 
 /// Keeps every adopted plan where the tick loop can read it between ticks.
 struct Recorder<'a>(&'a RefCell<Vec<PlanRecord>>);
@@ -192,17 +190,14 @@ impl PlanObserver for Recorder<'_> {
     fn plan_adopted(&mut self, origin: Time, domain: &Domain<'_>, mem: &PlanningMemory) {
         use gotcha_core::plan::Seconds;
         let mut record = PlanRecord { origin, ..PlanRecord::default() };
-        let abs = |t: Time| origin.plus(Duration(t.0));
-        for (i, step) in mem.plan.steps.iter().enumerate() {
+        for step in &mem.plan.steps {
             let name = domain.actions.name(usize::from(step.action)).unwrap_or("?");
             let args: Vec<&str> = step.args.iter().map(|&o| mem.object_name(o)).collect();
             let line =
                 format!("{}: ({name} {}) [{}]\n", Seconds(step.start.0), args.join(" "), Seconds(step.duration.0));
             record.text.push_str(&line);
-            if let (Some((timeline, value)), Some(w)) = (mem.token(i), mem.window(i)) {
-                record.tokens.push((timeline, value, (abs(w.start.0), abs(w.start.1)), (abs(w.end.0), abs(w.end.1))));
-            }
         }
+        record.tokens = mem.tokens(origin).collect();
         self.0.borrow_mut().push(record);
     }
 }
@@ -224,8 +219,8 @@ pub trait Station {
     }
     /// After each tick, with the entries it logged (`timelines`: names by id).
     fn downlink(&mut self, tick: Tick, entries: &[Entry], timelines: &[String]);
-    /// After [`Station::downlink`], each plan adopted during that tick, numbered from 1.
-    fn plan(&mut self, _number: usize, _plan: &PlanRecord) {}
+    /// After [`Station::downlink`], each plan adopted during tick `tick`, numbered from 1.
+    fn plan(&mut self, _tick: Tick, _number: usize, _plan: &PlanRecord, _timelines: &[String]) {}
 }
 
 /// A closure as a station that only listens.
@@ -418,7 +413,7 @@ fn boot(
         ground.station.downlink(t, entries, &out.timelines);
         for plan in adopted.borrow().iter().skip(out.plans.len() - plans_before) {
             out.plans.push(plan.clone());
-            ground.station.plan(out.plans.len(), plan);
+            ground.station.plan(t, out.plans.len(), plan, &out.timelines);
         }
     }
     // What the recovery logged when no tick followed it.

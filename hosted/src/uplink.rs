@@ -8,7 +8,7 @@
 //! | `inbox/` | files to uplink; ground drops `*.tc` files here |
 //! | `accepted/` | files the rover accepted, moved out of the inbox after the tick that logged the verdict |
 //! | `rejected/` | files it rejected, each with `NAME.reason` beside it (line, reason, sequence number) |
-//! | `downlink/telemetry.jsonl` | every log entry as one JSON line, as it happens (schema: `gotcha_core::agent::telemetry`) |
+//! | `downlink/telemetry.jsonl` | every log entry as one JSON line, as it happens, and after a tick that adopted a plan its tokens (schema: `gotcha_core::agent::telemetry`) |
 //! | `downlink/tm.bin` | the same entries as CCSDS space packets with PUS-C headers, one per JSON line and in their order, concatenated (format: `gotcha_core::agent::pus`) |
 //! | `downlink/plan-N.txt` | each adopted plan, in IPC format |
 //! | `downlink/gantt.svg` | the timelines, planned against executed ([`crate::gantt`]) |
@@ -23,6 +23,7 @@
 use crate::mission::{PlanRecord, Station};
 use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::pus::{MAX_PACKET, PacketWriter};
+use gotcha_core::agent::telemetry::{PlanEntry, Record};
 use gotcha_core::agent::{Event, Tick, telemetry};
 use gotcha_core::limits::MAX_TC_FILE;
 use gotcha_core::tc::auth::MacTrailer;
@@ -202,12 +203,12 @@ impl Downlink {
         Ok(Downlink { dir: dir.to_path_buf(), telemetry, packets, writer: PacketWriter::new(crate::mission::TICK) })
     }
 
-    /// Appends a tick's entries, one JSON line each ([`telemetry::json`], whose module documents the
-    /// schema) and one space packet each ([`PacketWriter::write`]).
+    /// Appends a tick's entries (or an adopted plan's tokens), one JSON line each ([`telemetry::json`],
+    /// whose module documents the schema) and one space packet each ([`PacketWriter::write`]).
     ///
     /// # Errors
     /// Writing fails.
-    pub fn entries(&mut self, entries: &[Entry], timelines: &[String]) -> io::Result<()> {
+    pub fn entries<R: Record>(&mut self, entries: &[R], timelines: &[String]) -> io::Result<()> {
         let mut packet = [0; MAX_PACKET];
         for e in entries {
             writeln!(self.telemetry, "{}", telemetry::json(e, timelines))?;
@@ -281,9 +282,12 @@ impl Station for Link {
         }
     }
 
-    fn plan(&mut self, number: usize, plan: &PlanRecord) {
+    fn plan(&mut self, tick: Tick, number: usize, plan: &PlanRecord, timelines: &[String]) {
         let written = self.downlink.write(&format!("plan-{number}.txt"), &plan.text).map(|_| ());
         self.keep("plan", written);
+        let tokens: Vec<PlanEntry> = plan.tokens.iter().map(|&token| PlanEntry { tick, token }).collect();
+        let sent = self.downlink.entries(&tokens, timelines);
+        self.keep("telemetry", sent);
     }
 }
 

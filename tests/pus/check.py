@@ -26,12 +26,12 @@ from spacepackets.ecss.tm import PusTm
 
 APID = 100
 TIME_LEN = 6  # CUC 4+2, no P-field
-MAX_LINE = 255  # longer lines are sent cut: {"tick":..,"id":..,"truncated":true}
+MAX_LINE = 315  # longer lines are sent cut: {"tick":..,"id":..,"truncated":true}
 
 # The service 5 subtype (severity) of every event that is not a file's verdict.
 SEVERITY = {
     **dict.fromkeys(
-        ["GoalPosted", "GoalFeedback", "Observed", "Dispatched", "PlanReady", "Replanning",
+        ["GoalPosted", "GoalFeedback", "Observed", "Dispatched", "PlanReady", "PlanToken", "Replanning",
          "AutonomyChanged", "Restored", "ColdStart"], 1),
     **dict.fromkeys(["LatencyExceeded", "Lost", "DeadlineMissed"], 2),
     **dict.fromkeys(["NoPlan", "ProblemError", "CommandFailed", "CapacityExceeded", "CheckpointFailed"], 3),

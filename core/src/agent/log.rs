@@ -96,7 +96,8 @@ impl Replan {
     }
 }
 
-/// One logged transaction. Ids are explicit and never reused: telemetry decoders key on them.
+/// One logged transaction. Ids are explicit and never reused: telemetry decoders key on them (25 is a
+/// plan token's, which is not logged: [`super::telemetry::PLAN_TOKEN`]).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[repr(u16)]
 #[non_exhaustive]

@@ -361,6 +361,14 @@ impl<'r> Agent<'r> {
         }
     }
 
+    /// Each token of the plans in force (the Planning Reactor's), for the downlink of a tick that logged
+    /// `PlanReady` ([`telemetry::PlanEntry`]).
+    pub fn plan_tokens(&self, mut visit: impl FnMut(&planning::PlanToken)) {
+        for slot in self.slots.iter().filter(|s| !s.failed) {
+            slot.reactor.plan_tokens(&mut visit);
+        }
+    }
+
     /// Withdraws the pending goal on `timeline` with `value` (still queued, or as its owner knows it), if
     /// there is one.
     pub fn recall_value(&mut self, timeline: TimelineId, value: &Value) {

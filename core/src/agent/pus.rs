@@ -1,5 +1,5 @@
 //! Telemetry as CCSDS space packets with PUS-C secondary headers, the form mission control systems
-//! read: each transaction-log [`Entry`] becomes one TM packet ([`PacketWriter::write`]), for the hosted
+//! read: each transaction-log [`Entry`] (and each token of an adopted plan) becomes one TM packet ([`PacketWriter::write`]), for the hosted
 //! downlink's `tm.bin` and the C ABI's `gotcha_platform_packet` alike. The headers and the packet error
 //! control are written here, field by field as the table says (the `spacepackets` crate did it first,
 //! but its proc-macro dependencies doubled the flight core's build time); an independent implementation,
@@ -32,7 +32,7 @@
 //! | `TcStarted` | 1,3 successful start of execution | request ID |
 //! | `TcCompleted` | 1,7 successful completion of execution | request ID |
 //! | `TcFailed` | 1,8 failed completion of execution | request ID, failure code (16 bits: the cause's, [`TcFailure::code`]: `Refused` 0, `Failed` 1, `Dropped` 2, `Aborted` 3); the JSON line is the failure data |
-//! | `GoalPosted`, `GoalFeedback`, `Observed`, `Dispatched`, `PlanReady`, `Replanning`, `AutonomyChanged`, `Restored`, `ColdStart` | 5,1 informative event | event ID (16 bits: the event's telemetry id, [`Event::id`]) |
+//! | `GoalPosted`, `GoalFeedback`, `Observed`, `Dispatched`, `PlanReady`, `PlanToken` (each token of an adopted plan, [`super::telemetry::PlanEntry`]), `Replanning`, `AutonomyChanged`, `Restored`, `ColdStart` | 5,1 informative event | event ID (16 bits: the event's telemetry id, [`Event::id`]) |
 //! | `LatencyExceeded`, `Lost`, `DeadlineMissed` | 5,2 low-severity anomaly | event ID |
 //! | `NoPlan`, `ProblemError`, `CommandFailed`, `CapacityExceeded`, `CheckpointFailed` | 5,3 medium-severity anomaly | event ID |
 //! | `ReactorFailed`, `PlanInvalid` | 5,4 high-severity anomaly | event ID |
@@ -45,12 +45,15 @@
 //! execution reports tell them apart by the `index` of their JSON line (PUS has no step field in 1,3,
 //! 1,7 and 1,8).
 
-use super::log::{Entry, Event};
-use super::telemetry::{self, MAX_LINE, TimelineNames};
+use super::log::Event;
+use super::telemetry::{self, MAX_LINE, Record, TimelineNames};
 use crate::time::{Duration, Time, UNITS_PER_SECOND};
 use heapless::Vec;
 #[cfg(doc)]
-use {super::log::TcFailure, crate::tc::Reason};
+use {
+    super::log::{Entry, TcFailure},
+    crate::tc::Reason,
+};
 
 /// The application process ID of the rover's controller: the source of every packet and the
 /// destination of the telecommand files ([`request_id`]).
@@ -211,26 +214,27 @@ impl PacketWriter {
         PacketWriter { tick_length, ..PacketWriter::default() }
     }
 
-    /// Writes `entry`'s packet at the start of `out` (timelines named by `names`, as in its JSON line)
+    /// Writes `record`'s packet at the start of `out` (timelines named by `names`, as in its JSON line)
     /// and returns it; the counts advance.
     ///
     /// # Errors
     /// [`BufferTooSmall`]: nothing is counted.
-    pub fn write<'o, N: TimelineNames + ?Sized>(
+    pub fn write<'o, R: Record, N: TimelineNames + ?Sized>(
         &mut self,
-        entry: &Entry,
+        record: &R,
         names: &N,
         out: &'o mut [u8],
     ) -> Result<&'o [u8], BufferTooSmall> {
-        let report = report(&entry.event);
-        let fields = fields(report, &entry.event);
-        let line = telemetry::line(entry, names);
+        // A plan's token is an informative event report, as `PlanReady`.
+        let report = record.event().map_or(Report::Event(Severity::Informative), report);
+        let fields = fields(report, record.id());
+        let line = telemetry::line(record, names);
         let data_len = fields.len() + line.len();
         let too_small = BufferTooSmall { needed: HEADERS + data_len + CRC };
         let (service, subtype) = report.message_type();
         let slot = usize::from(subtype.saturating_sub(1)) + if service == 1 { 0 } else { 8 };
         let counter = self.counters.get(slot).copied().unwrap_or(0);
-        let time = cuc(Time::ZERO.plus(self.tick_length.times(entry.tick)));
+        let time = cuc(Time::ZERO.plus(self.tick_length.times(record.tick())));
         let len = HEADERS + data_len + CRC;
         let packet = out.get_mut(..len).ok_or(too_small)?;
         // The packet data length field is the bytes after the primary header, minus one.
@@ -259,14 +263,14 @@ impl PacketWriter {
 }
 
 /// The report's fields before the JSON line.
-fn fields(report: Report, event: &Event) -> Vec<u8, MAX_FIELDS> {
+fn fields(report: Report, id: u16) -> Vec<u8, MAX_FIELDS> {
     let mut fields = Vec::new();
     let (file, code) = match report {
         Report::Accepted { file } | Report::Started { file } | Report::Completed { file } => (Some(file), None),
         Report::Rejected { file, code } => (file, Some(code)),
         Report::Failed { file, code } => (Some(file), Some(code)),
         Report::Event(_) => {
-            let _ = fields.extend_from_slice(&event.id().to_be_bytes());
+            let _ = fields.extend_from_slice(&id.to_be_bytes());
             return fields;
         }
     };
@@ -282,6 +286,7 @@ fn fields(report: Report, event: &Event) -> Vec<u8, MAX_FIELDS> {
 mod tests {
     extern crate std;
     use super::*;
+    use crate::agent::log::Entry;
     use crate::agent::telemetry::tests::every_event;
     use crate::agent::{GoalId, TcFailure, TimelineId};
     use crate::tc::{Kind, Level, Reason, Rejection};
@@ -320,6 +325,24 @@ mod tests {
         assert_eq!(crc16(body).to_be_bytes(), crc, "packet error control");
         assert_eq!(usize::from(u16::from_be_bytes([p[4], p[5]])), p.len() - 7, "packet data length");
         &body[HEADERS..]
+    }
+
+    #[test]
+    fn a_plan_token_is_an_informative_event_report_counted_with_the_events() {
+        use crate::agent::planning::PlanToken;
+        use crate::agent::telemetry::PlanEntry;
+        let mut writer = PacketWriter::new(Duration(1_000_000));
+        let _ = packet(&mut writer, 9, Event::PlanReady { steps: 1, metric: crate::num::Fixed::ONE });
+        let value = Value::parse("GoingTo(w5-2)").unwrap();
+        let (start, end) = ((Time(10_000_000), Time(12_000_000)), (Time(80_000_000), Time(90_000_000)));
+        let entry = PlanEntry { tick: 9, token: PlanToken { step: 0, timeline: TimelineId(1), value, start, end } };
+        let mut out = [0; MAX_PACKET];
+        let p = writer.write(&entry, &NAMES[..], &mut out).unwrap();
+        // Sequence count 1; TM[5,1], its counter 1 (after PlanReady's).
+        assert_eq!((&p[2..4], &p[7..11]), (&[0xC0, 0x01][..], &[5, 1, 0, 1][..]));
+        let data = source_data(p);
+        assert_eq!(data[..2], 25u16.to_be_bytes());
+        assert_eq!(&data[2..], telemetry::line(&entry, &NAMES[..]).as_bytes());
     }
 
     #[test]

@@ -3,6 +3,7 @@
 
 use super::checkpoint::{Cold, Reader, SaveError, Writer};
 use super::log::{Event, Feedback, Log};
+use super::planning::PlanToken;
 use super::{AgentError, Goal, GoalId, Tick, Timeline, TimelineId, Timelines};
 use crate::limits::{Limit, MAX_MESSAGES, MAX_SUBSCRIPTIONS};
 use crate::time::{Duration, Time};
@@ -78,6 +79,8 @@ pub trait Reactor {
     fn find_goal(&self, _timeline: &str, _value: &Value) -> Option<GoalId> {
         None
     }
+    /// Each token of the plan it has in force, for downlink (only the Planning Reactor plans).
+    fn plan_tokens(&self, _visit: &mut dyn FnMut(&PlanToken)) {}
     /// What became of a goal it posted (every post gets `Accepted` or `Rejected`, then at most one of
     /// `Achieved`, `Dropped`, `Failed`).
     fn handle_feedback(&mut self, _cx: &mut Context<'_>, _goal: GoalId, _feedback: Feedback) {}

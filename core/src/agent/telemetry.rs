@@ -1,4 +1,4 @@
-//! Telemetry: each transaction-log [`Entry`] as one JSON line ([`json`], [`line`]) or as one line of
+//! Telemetry: each transaction-log [`Entry`] (and each token of an adopted plan) as one JSON line ([`json`], [`line`]) or as one line of
 //! text ([`text`]), from the one schema of [`Event::name`] and [`Event::fields`]. The hosted downlink
 //! (`telemetry.jsonl`), the C ABI (`gotcha_platform_telemetry`), `gotcha run` and the bare-metal images
 //! all write through here; the space packets of [`super::pus`] carry the same lines.
@@ -40,13 +40,21 @@
 //! | 22 | `TcStarted` | `sequence` (number: the file's), `index` (number: the telecommand's, 0-based in file order) |
 //! | 23 | `TcCompleted` | `sequence` (number), `index` (number) |
 //! | 24 | `TcFailed` | `sequence` (number), `index` (number), `cause` (`"Refused"`, `"Failed"`, `"Dropped"`, `"Aborted"`) |
+//! | 25 | `PlanToken` | `step` (number: the step's in the plan, as `Dispatched` names it), `timeline` (string), `value` (string), `start_min`, `start_max`, `end_min`, `end_max` (numbers: its windows in seconds of agent time, up to 6 decimals) |
+//!
+//! `PlanToken` is not a logged event ([`PlanEntry`]): after a tick that logged `PlanReady`, the downlink
+//! sends the tokens of the plan in force, one line each in step order, after the tick's entries (none when
+//! the plan was dropped in the same tick).
 //!
 //! # Text
 //! `   71  RobotBase      At(w5-2)`, `    0  goal 1 posted by ground on Mission: Communicating(...)`:
 //! the tick right-aligned in 5 columns, two spaces, one sentence per event.
 
 use super::log::{Entry, Event, Field};
-use super::{TimelineId, Timelines};
+use super::planning::PlanToken;
+use super::{Tick, TimelineId, Timelines};
+use crate::num::Fixed;
+use crate::time::Time;
 use core::fmt::{self, Write};
 #[cfg(doc)]
 use {
@@ -77,38 +85,122 @@ fn name_of<N: TimelineNames + ?Sized>(names: &N, id: TimelineId) -> &str {
     names.timeline_name(id).unwrap_or("?")
 }
 
-/// `entry` as its JSON line (without the newline), to write with `write!`.
-pub fn json<'a, N: TimelineNames + ?Sized>(entry: &'a Entry, names: &'a N) -> Json<'a, N> {
-    Json { entry, names }
+/// What telemetry reports, each in the one schema of this module: a logged [`Entry`], or a token of an
+/// adopted plan ([`PlanEntry`]), which the log does not hold (a plan has up to `MAX_PLAN_STEPS` tokens,
+/// the log 32 entries) but the downlink reads from the Planning Reactor after a tick that logged
+/// `PlanReady` ([`super::Agent::plan_tokens`]).
+pub trait Record {
+    /// The tick it belongs to.
+    fn tick(&self) -> Tick;
+    /// Its telemetry id, never reused.
+    fn id(&self) -> u16;
+    /// Its stable name, the JSON line's `event`.
+    fn name(&self) -> &'static str;
+    /// Calls `visit` with each field, name and value, in their telemetry order; stops at its first error.
+    fn fields<E>(&self, visit: impl FnMut(&'static str, Field<'_>) -> Result<(), E>) -> Result<(), E>;
+    /// Writes its sentence of [`text`], timelines named by `name`.
+    fn sentence<'n>(&self, f: &mut fmt::Formatter<'_>, name: &dyn Fn(TimelineId) -> &'n str) -> fmt::Result;
+    /// The logged event it is, if it is one.
+    fn event(&self) -> Option<&Event>;
 }
 
-/// Bytes of the longest JSON line sent whole (the longest event, a file rejected for too many
-/// telecommands, takes 215 with the flight limits).
-pub const MAX_LINE: usize = 255;
+impl Record for Entry {
+    fn tick(&self) -> Tick {
+        self.tick
+    }
+    fn id(&self) -> u16 {
+        self.event.id()
+    }
+    fn name(&self) -> &'static str {
+        self.event.name()
+    }
+    fn fields<E>(&self, visit: impl FnMut(&'static str, Field<'_>) -> Result<(), E>) -> Result<(), E> {
+        self.event.fields(visit)
+    }
+    fn sentence<'n>(&self, f: &mut fmt::Formatter<'_>, name: &dyn Fn(TimelineId) -> &'n str) -> fmt::Result {
+        sentence(&self.event, f, name)
+    }
+    fn event(&self) -> Option<&Event> {
+        Some(&self.event)
+    }
+}
 
-/// `entry`'s JSON line ([`json`]) in a fixed buffer, or, when it has more than [`MAX_LINE`] bytes,
+/// The telemetry id of a [`PlanEntry`]: after the events' ([`Event::id`]), never one of theirs.
+pub const PLAN_TOKEN: u16 = 25;
+
+/// A token of the plan adopted in tick `tick`, as telemetry reports it (id [`PLAN_TOKEN`]).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct PlanEntry {
+    pub tick: Tick,
+    pub token: PlanToken,
+}
+
+impl Record for PlanEntry {
+    fn tick(&self) -> Tick {
+        self.tick
+    }
+    fn id(&self) -> u16 {
+        PLAN_TOKEN
+    }
+    fn name(&self) -> &'static str {
+        "PlanToken"
+    }
+    fn fields<E>(&self, mut visit: impl FnMut(&'static str, Field<'_>) -> Result<(), E>) -> Result<(), E> {
+        let PlanToken { step, timeline, value, start, end } = &self.token;
+        let seconds = |t: Time| Field::Number(Fixed::from_raw(t.0));
+        visit("step", Field::Unsigned(u32::from(*step)))?;
+        visit("timeline", Field::Timeline(*timeline))?;
+        visit("value", Field::Value(value))?;
+        visit("start_min", seconds(start.0))?;
+        visit("start_max", seconds(start.1))?;
+        visit("end_min", seconds(end.0))?;
+        visit("end_max", seconds(end.1))
+    }
+    fn sentence<'n>(&self, f: &mut fmt::Formatter<'_>, name: &dyn Fn(TimelineId) -> &'n str) -> fmt::Result {
+        let PlanToken { step, timeline, value, start, end } = &self.token;
+        let s = |t: Time| Fixed::from_raw(t.0);
+        let (timeline, start, end) = (name(*timeline), (s(start.0), s(start.1)), (s(end.0), s(end.1)));
+        write!(f, "plan step {step} on {timeline}: {value}, ")?;
+        write!(f, "start {}..{} s, end {}..{} s", start.0, start.1, end.0, end.1)
+    }
+    fn event(&self) -> Option<&Event> {
+        None
+    }
+}
+
+/// `record` as its JSON line (without the newline), to write with `write!`.
+pub fn json<'a, R: Record, N: TimelineNames + ?Sized>(record: &'a R, names: &'a N) -> Json<'a, R, N> {
+    Json { record, names }
+}
+
+/// Bytes of the longest JSON line sent whole: every line of a plan token, whatever its names and times
+/// (the longest, 315 bytes, has names of `MAX_NAME` characters and the extreme times), and every event's
+/// (the longest, a file rejected for too many telecommands, takes 215 with the flight limits).
+pub const MAX_LINE: usize = 315;
+
+/// `record`'s JSON line ([`json`]) in a fixed buffer, or, when it has more than [`MAX_LINE`] bytes,
 /// `{"tick":12,"id":4,"truncated":true}`: a parser still gets a closed object and knows it was cut.
-pub fn line<N: TimelineNames + ?Sized>(entry: &Entry, names: &N) -> heapless::String<MAX_LINE> {
+pub fn line<R: Record, N: TimelineNames + ?Sized>(record: &R, names: &N) -> heapless::String<MAX_LINE> {
     let mut line = heapless::String::new();
-    if write!(line, "{}", json(entry, names)).is_err() {
+    if write!(line, "{}", json(record, names)).is_err() {
         line.clear();
         // Fits: a cut line has at most 47 bytes.
-        let _ = write!(line, "{{\"tick\":{},\"id\":{},\"truncated\":true}}", entry.tick, entry.event.id());
+        let _ = write!(line, "{{\"tick\":{},\"id\":{},\"truncated\":true}}", record.tick(), record.id());
     }
     line
 }
 
-/// An entry as a JSON line ([`json`]).
-pub struct Json<'a, N: ?Sized> {
-    entry: &'a Entry,
+/// A record as a JSON line ([`json`]).
+pub struct Json<'a, R, N: ?Sized> {
+    record: &'a R,
     names: &'a N,
 }
 
-impl<N: TimelineNames + ?Sized> fmt::Display for Json<'_, N> {
+impl<R: Record, N: TimelineNames + ?Sized> fmt::Display for Json<'_, R, N> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let Entry { tick, event } = self.entry;
-        write!(f, "{{\"tick\":{tick},\"id\":{},\"event\":\"{}\"", event.id(), event.name())?;
-        event.fields(|key, value| {
+        let r = self.record;
+        write!(f, "{{\"tick\":{},\"id\":{},\"event\":\"{}\"", r.tick(), r.id(), r.name())?;
+        r.fields(|key, value| {
             write!(f, ",\"{key}\":")?;
             match value {
                 Field::Unsigned(n) => write!(f, "{n}"),
@@ -160,72 +252,76 @@ impl<W: Write> Write for Escape<W> {
     }
 }
 
-/// `entry` as a line of text (without the newline), to write with `write!`: `   71  RobotBase      At(w5-2)`.
-pub fn text<'a, N: TimelineNames + ?Sized>(entry: &'a Entry, names: &'a N) -> Text<'a, N> {
-    Text { entry, names }
+/// `record` as a line of text (without the newline), to write with `write!`: `   71  RobotBase      At(w5-2)`.
+pub fn text<'a, R: Record, N: TimelineNames + ?Sized>(record: &'a R, names: &'a N) -> Text<'a, R, N> {
+    Text { record, names }
 }
 
-/// An entry as a line of text ([`text`]).
-pub struct Text<'a, N: ?Sized> {
-    entry: &'a Entry,
+/// A record as a line of text ([`text`]).
+pub struct Text<'a, R, N: ?Sized> {
+    record: &'a R,
     names: &'a N,
 }
 
-impl<N: TimelineNames + ?Sized> fmt::Display for Text<'_, N> {
+impl<R: Record, N: TimelineNames + ?Sized> fmt::Display for Text<'_, R, N> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let name = |t| name_of(self.names, t);
-        write!(f, "{:5}  ", self.entry.tick)?;
-        match self.entry.event {
-            Event::GoalPosted { goal, timeline, value, from } => {
-                let who = if from.is_some() { "reactor" } else { "ground" };
-                write!(f, "goal {} posted by {who} on {}: {value}", goal.0, name(timeline))
-            }
-            Event::GoalFeedback { goal, feedback } => write!(f, "goal {} {}", goal.0, feedback.name()),
-            Event::Observed { timeline, value } => write!(f, "{:<14} {value}", name(timeline)),
-            Event::Dispatched { step, goal, timeline, value } => {
-                write!(f, "dispatch step {step} as goal {} to {}: {value}", goal.0, name(timeline))
-            }
-            Event::PlanReady { steps, metric } => write!(f, "plan ready: {steps} steps, metric {metric}"),
-            Event::Replanning { reason } => write!(f, "re-planning: {}", reason.name()),
-            Event::NoPlan => f.write_str("NO PLAN for the hard goals"),
-            Event::ReactorFailed { reactor } => write!(f, "reactor {reactor} failed and was isolated"),
-            Event::LatencyExceeded { reactor } => write!(f, "reactor {reactor} exceeded its latency"),
-            Event::Lost { entries } => write!(f, "{entries} log entries lost"),
-            Event::ProblemError => f.write_str("the problem could not be written or grounded"),
-            Event::PlanInvalid => f.write_str("the validator refused the plan"),
-            Event::TcAccepted { sequence, kind } => write!(f, "telecommand file {sequence} ({kind}) accepted"),
-            Event::TcRejected(r) => {
-                f.write_str("telecommand file ")?;
-                if let Some(s) = r.sequence {
-                    write!(f, "{s} ")?;
-                }
-                write!(f, "rejected ({}): {r}", r.reason.name())
-            }
-            Event::AutonomyChanged { from, to, automatic } => {
-                let by = if automatic { "on board (no plan reaches the hard goals)" } else { "by ground" };
-                write!(f, "autonomy level {from} -> {to} {by}")
-            }
-            Event::CommandFailed { goal } => write!(f, "the telecommand of goal {} could not be run", goal.0),
-            Event::DeadlineMissed { goal } => write!(f, "goal {} would be achieved after its deadline", goal.0),
-            Event::CapacityExceeded { limit } => {
-                write!(f, "capacity exceeded on board: {} = {}", limit.name(), limit.capacity())
-            }
-            Event::Restored { generation, saved } => {
-                write!(f, "restarted from checkpoint {generation}, written after tick {saved}")
-            }
-            Event::ColdStart { reason } => write!(f, "cold start, no checkpoint restored: {}", reason.name()),
-            Event::TcStarted { sequence, index } => write!(f, "telecommand {index} of file {sequence} started"),
-            Event::TcCompleted { sequence, index } => write!(f, "telecommand {index} of file {sequence} completed"),
-            Event::TcFailed { sequence, index, cause } => {
-                write!(f, "telecommand {index} of file {sequence} failed: {}", cause.name())
-            }
-            Event::CheckpointFailed { reason, slot } => write!(
-                f,
-                "checkpoint not written: {} (slots of {slot} bytes; MAX_CHECKPOINT = {} holds every checkpoint)",
-                reason.name(),
-                crate::limits::MAX_CHECKPOINT
-            ),
+        write!(f, "{:5}  ", self.record.tick())?;
+        self.record.sentence(f, &|t| name_of(self.names, t))
+    }
+}
+
+/// `event`'s sentence, timelines named by `name`.
+fn sentence<'n>(event: &Event, f: &mut fmt::Formatter<'_>, name: &dyn Fn(TimelineId) -> &'n str) -> fmt::Result {
+    match *event {
+        Event::GoalPosted { goal, timeline, value, from } => {
+            let who = if from.is_some() { "reactor" } else { "ground" };
+            write!(f, "goal {} posted by {who} on {}: {value}", goal.0, name(timeline))
         }
+        Event::GoalFeedback { goal, feedback } => write!(f, "goal {} {}", goal.0, feedback.name()),
+        Event::Observed { timeline, value } => write!(f, "{:<14} {value}", name(timeline)),
+        Event::Dispatched { step, goal, timeline, value } => {
+            write!(f, "dispatch step {step} as goal {} to {}: {value}", goal.0, name(timeline))
+        }
+        Event::PlanReady { steps, metric } => write!(f, "plan ready: {steps} steps, metric {metric}"),
+        Event::Replanning { reason } => write!(f, "re-planning: {}", reason.name()),
+        Event::NoPlan => f.write_str("NO PLAN for the hard goals"),
+        Event::ReactorFailed { reactor } => write!(f, "reactor {reactor} failed and was isolated"),
+        Event::LatencyExceeded { reactor } => write!(f, "reactor {reactor} exceeded its latency"),
+        Event::Lost { entries } => write!(f, "{entries} log entries lost"),
+        Event::ProblemError => f.write_str("the problem could not be written or grounded"),
+        Event::PlanInvalid => f.write_str("the validator refused the plan"),
+        Event::TcAccepted { sequence, kind } => write!(f, "telecommand file {sequence} ({kind}) accepted"),
+        Event::TcRejected(r) => {
+            f.write_str("telecommand file ")?;
+            if let Some(s) = r.sequence {
+                write!(f, "{s} ")?;
+            }
+            write!(f, "rejected ({}): {r}", r.reason.name())
+        }
+        Event::AutonomyChanged { from, to, automatic } => {
+            let by = if automatic { "on board (no plan reaches the hard goals)" } else { "by ground" };
+            write!(f, "autonomy level {from} -> {to} {by}")
+        }
+        Event::CommandFailed { goal } => write!(f, "the telecommand of goal {} could not be run", goal.0),
+        Event::DeadlineMissed { goal } => write!(f, "goal {} would be achieved after its deadline", goal.0),
+        Event::CapacityExceeded { limit } => {
+            write!(f, "capacity exceeded on board: {} = {}", limit.name(), limit.capacity())
+        }
+        Event::Restored { generation, saved } => {
+            write!(f, "restarted from checkpoint {generation}, written after tick {saved}")
+        }
+        Event::ColdStart { reason } => write!(f, "cold start, no checkpoint restored: {}", reason.name()),
+        Event::TcStarted { sequence, index } => write!(f, "telecommand {index} of file {sequence} started"),
+        Event::TcCompleted { sequence, index } => write!(f, "telecommand {index} of file {sequence} completed"),
+        Event::TcFailed { sequence, index, cause } => {
+            write!(f, "telecommand {index} of file {sequence} failed: {}", cause.name())
+        }
+        Event::CheckpointFailed { reason, slot } => write!(
+            f,
+            "checkpoint not written: {} (slots of {slot} bytes; MAX_CHECKPOINT = {} holds every checkpoint)",
+            reason.name(),
+            crate::limits::MAX_CHECKPOINT
+        ),
     }
 }
 
@@ -397,7 +493,7 @@ pub(super) mod tests {
     #[test]
     fn every_event_kind_is_covered_and_named_after_its_variant() {
         let events: Vec<Event> = every_event().into_iter().map(|(e, ..)| e).collect();
-        for id in 1..=17 {
+        for id in 1..PLAN_TOKEN {
             let e = events.iter().find(|e| e.id() == id).unwrap_or_else(|| panic!("event {id} not covered"));
             assert!(format!("{e:?}").starts_with(e.name()), "{e:?}");
         }
@@ -410,6 +506,37 @@ pub(super) mod tests {
         for r in Reason::ALL {
             assert_eq!(r.name(), format!("{r:?}"));
         }
+    }
+
+    fn token(step: u16, value: Value, start: (i64, i64), end: (i64, i64)) -> PlanToken {
+        let (start, end) = ((Time(start.0), Time(start.1)), (Time(end.0), Time(end.1)));
+        PlanToken { step, timeline: TimelineId(1), value, start, end }
+    }
+
+    #[test]
+    fn a_plan_token_has_its_line_after_the_events_ids_and_its_sentence() {
+        assert!(every_event().iter().all(|(e, ..)| e.id() < PLAN_TOKEN));
+        let token = token(2, v("GoingTo(w5-2)"), (70_000_000, 75_500_000), (140_000_000, 152_250_001));
+        let entry = PlanEntry { tick: 70, token };
+        assert_eq!(
+            json(&entry, &NAMES[..]).to_string(),
+            r#"{"tick":70,"id":25,"event":"PlanToken","step":2,"timeline":"RobotBase","value":"GoingTo(w5-2)","start_min":70,"start_max":75.5,"end_min":140,"end_max":152.250001}"#
+        );
+        assert_eq!(
+            text(&entry, &NAMES[..]).to_string(),
+            "   70  plan step 2 on RobotBase: GoingTo(w5-2), start 70..75.5 s, end 140..152.250001 s"
+        );
+    }
+
+    #[test]
+    fn the_longest_plan_token_line_is_sent_whole() {
+        let long = "n".repeat(crate::limits::MAX_NAME);
+        let value = Value::new(&long, &[long.as_str(); crate::limits::MAX_VALUE_ARGS]).unwrap();
+        let names = [long.clone(), long];
+        let token = token(u16::MAX, value, (i64::MIN, i64::MIN), (i64::MIN, i64::MIN));
+        let entry = PlanEntry { tick: Tick::MAX, token };
+        assert_eq!(json(&entry, &names[..]).to_string().len(), MAX_LINE);
+        assert_eq!(line(&entry, &names[..]).as_str(), json(&entry, &names[..]).to_string());
     }
 
     /// The kind of a field's JSON value: `u` number, `b` bool, `s` string, `0` null.

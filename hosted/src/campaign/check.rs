@@ -191,8 +191,10 @@ fn violations(generated: &Mission, out: &Outcome, verdicts: &[Option<bool>]) -> 
             // Stops end activities (a re-plan, CLSTP): they have no token.
             continue;
         }
-        let planned =
-            out.plans.iter().any(|p| p.tokens.iter().any(|(_, v, (lo, hi), _)| v == value && lo <= at && at <= hi));
+        let planned = out
+            .plans
+            .iter()
+            .any(|p| p.tokens.iter().any(|t| t.value == *value && t.start.0 <= *at && *at <= t.start.1));
         if !planned && level_at(out, *at, generated.scenario.level) == Level::E4 {
             found.push(format!("2: {value} at {} s outside its token's start window", at.0 / TICK.0));
         }

@@ -54,14 +54,14 @@
 // A hardware fault; nothing started. Any other return value is read as a fault too.
 #define GOTCHA_COMMAND_FAULT 3
 
-// Bytes of one telemetry line, its NUL included (the longest event, a file rejected for too many
-// telecommands, takes 216 with the flight limits). A line that does not fit is sent as
+// Bytes of one telemetry line, its NUL included (the longest, a plan token with names of the longest
+// and extreme times, takes 316). A line that does not fit is sent as
 // `{"tick":12,"id":4,"truncated":true}`.
-#define GOTCHA_TELEMETRY_LINE 256
+#define GOTCHA_TELEMETRY_LINE 316
 
 // Bytes of the longest space packet `gotcha_platform_packet` gets: 19 of headers, 6 of report fields,
 // a JSON line (`GOTCHA_TELEMETRY_LINE` without its NUL), 2 of CRC.
-#define GOTCHA_MAX_PACKET 282
+#define GOTCHA_MAX_PACKET 342
 
 // Telemetry id of a load error (`gotcha_load`): the file and why, outside gotcha-core's event ids.
 #define GOTCHA_EVENT_LOAD_ERROR 256
@@ -368,7 +368,8 @@ extern uint32_t gotcha_platform_command(const char *timeline,
                                         int64_t now_us);
 
 // REQUIRED. One telemetry event of tick `tick`: `id` is its number (the `Event` ids of
-// gotcha-core, never reused, or `GOTCHA_EVENT_LOAD_ERROR`), `json` a one-line JSON object,
+// gotcha-core, never reused, 25 for a token of the plan adopted in the tick, or
+// `GOTCHA_EVENT_LOAD_ERROR`), `json` a one-line JSON object,
 // NUL-terminated, valid only during the call: `{"tick":71,"id":3,"event":"Observed",...}`, then the
 // event's fields, each always present with one JSON type or `null` (the schema: gotcha-core's
 // `core/src/agent/telemetry.rs`, the same lines as the ground downlink's `telemetry.jsonl`), or

@@ -45,7 +45,9 @@
 //!   `gotcha_platform_telemetry` as one JSON line with its event id, then to `gotcha_platform_packet` as
 //!   one CCSDS space packet with a PUS-C secondary header (`gotcha_core::agent::pus`); a telecommand
 //!   file's verdict (`TcAccepted`, `TcRejected`), a goal's fate (`GoalFeedback`) and the checkpoint's
-//!   (`Restored`, `ColdStart`, `CheckpointFailed`) come that way. A load error is a JSON line only.
+//!   (`Restored`, `ColdStart`, `CheckpointFailed`) come that way. After a tick that logged `PlanReady`,
+//!   each token of the plan in force follows the same way (`PlanToken`, id 25: step, timeline, value
+//!   and its start and end windows), so ground sees every adopted plan. A load error is a JSON line only.
 //!
 //! # Result codes
 //! In bands: `0` ok; `1xx` what planning and execution came to during a tick (not a failure of the
@@ -63,7 +65,8 @@ use controller::{Access, Handle, Setup, State};
 use core::ffi::{c_char, c_void};
 use gotcha_core::agent::controller::{LoadError, Texts};
 use gotcha_core::agent::pus::PacketWriter;
-use gotcha_core::agent::{Agent, AgentError, Event, Goal};
+use gotcha_core::agent::telemetry::{PlanEntry, Record};
+use gotcha_core::agent::{Agent, AgentError, Event, Goal, Timelines};
 use gotcha_core::limits::{Limit, MAX_CHECKPOINT, MAX_TC_FILE};
 use gotcha_core::pddl::ErrorKind;
 use gotcha_core::tc::{Keyring, Level};
@@ -761,25 +764,38 @@ pub unsafe extern "C" fn gotcha_tick(ctl: *mut gotcha_mem, budget: u32) -> gotch
 }
 
 /// Sends every entry of the agent's log to `gotcha_platform_telemetry`, then as a space packet to
-/// `gotcha_platform_packet`; the most severe outcome among them.
+/// `gotcha_platform_packet`, and after a `PlanReady` the tokens of the plan in force the same way; the
+/// most severe outcome among them.
 fn emit(agent: &mut Agent<'static>, packets: &mut PacketWriter) -> gotcha_result {
     let mut worst = gotcha_result::Ok;
-    let mut buffer = [0; telemetry::GOTCHA_MAX_PACKET];
+    let mut adopted = None;
     while let Some(entry) = agent.log.pop() {
         let code = outcome(&entry.event);
         if severity(code) > severity(worst) {
             worst = code;
         }
-        let (id, line) = telemetry::render(&entry, agent.timelines());
-        // SAFETY: a NUL-terminated buffer of this frame; the integrator's function follows its contract.
-        unsafe { gotcha_platform_telemetry(entry.tick, id, line.as_ptr()) };
-        let packet = telemetry::packet(packets, &entry, agent.timelines(), &mut buffer);
-        if !packet.is_empty() {
-            // SAFETY: `packet.len()` bytes of this frame; the integrator's function follows its contract.
-            unsafe { gotcha_platform_packet(packet.as_ptr(), packet.len()) };
+        if let Event::PlanReady { .. } = entry.event {
+            adopted = Some(entry.tick);
         }
+        send(&entry, agent.timelines(), packets);
+    }
+    if let Some(tick) = adopted {
+        agent.plan_tokens(|&token| send(&PlanEntry { tick, token }, agent.timelines(), packets));
     }
     worst
+}
+
+/// `record` to `gotcha_platform_telemetry` and to `gotcha_platform_packet`.
+fn send<R: Record>(record: &R, timelines: &Timelines, packets: &mut PacketWriter) {
+    let (id, line) = telemetry::render(record, timelines);
+    // SAFETY: a NUL-terminated buffer of this frame; the integrator's function follows its contract.
+    unsafe { gotcha_platform_telemetry(record.tick(), id, line.as_ptr()) };
+    let mut buffer = [0; telemetry::GOTCHA_MAX_PACKET];
+    let packet = telemetry::packet(packets, record, timelines, &mut buffer);
+    if !packet.is_empty() {
+        // SAFETY: `packet.len()` bytes of this frame; the integrator's function follows its contract.
+        unsafe { gotcha_platform_packet(packet.as_ptr(), packet.len()) };
+    }
 }
 
 /// What an event means for `gotcha_tick`'s result.

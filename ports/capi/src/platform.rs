@@ -41,7 +41,8 @@ unsafe extern "C" {
     pub fn gotcha_platform_command(timeline: *const c_char, value: *const c_char, now_us: i64) -> u32;
 
     /// REQUIRED. One telemetry event of tick `tick`: `id` is its number (the `Event` ids of
-    /// gotcha-core, never reused, or `GOTCHA_EVENT_LOAD_ERROR`), `json` a one-line JSON object,
+    /// gotcha-core, never reused, 25 for a token of the plan adopted in the tick, or
+    /// `GOTCHA_EVENT_LOAD_ERROR`), `json` a one-line JSON object,
     /// NUL-terminated, valid only during the call: `{"tick":71,"id":3,"event":"Observed",...}`, then the
     /// event's fields, each always present with one JSON type or `null` (the schema: gotcha-core's
     /// `core/src/agent/telemetry.rs`, the same lines as the ground downlink's `telemetry.jsonl`), or

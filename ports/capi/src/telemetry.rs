@@ -5,18 +5,17 @@
 //! one space packet for `gotcha_platform_packet` (`gotcha_core::agent::pus`).
 
 use crate::text::CText;
-use gotcha_core::agent::log::Entry;
 use gotcha_core::agent::pus::{self, PacketWriter};
-use gotcha_core::agent::telemetry::{self, TimelineNames};
+use gotcha_core::agent::telemetry::{self, Record, TimelineNames};
 
-/// Bytes of one telemetry line, its NUL included (the longest event, a file rejected for too many
-/// telecommands, takes 216 with the flight limits). A line that does not fit is sent as
+/// Bytes of one telemetry line, its NUL included (the longest, a plan token with names of the longest
+/// and extreme times, takes 316). A line that does not fit is sent as
 /// `{"tick":12,"id":4,"truncated":true}`.
-pub const GOTCHA_TELEMETRY_LINE: usize = 256;
+pub const GOTCHA_TELEMETRY_LINE: usize = 316;
 
 /// Bytes of the longest space packet `gotcha_platform_packet` gets: 19 of headers, 6 of report fields,
 /// a JSON line (`GOTCHA_TELEMETRY_LINE` without its NUL), 2 of CRC.
-pub const GOTCHA_MAX_PACKET: usize = 282;
+pub const GOTCHA_MAX_PACKET: usize = 342;
 
 // The core cuts the lines and sizes the packets: the header's numbers are its.
 const _: () = assert!(GOTCHA_TELEMETRY_LINE == telemetry::MAX_LINE + 1 && GOTCHA_MAX_PACKET == pus::MAX_PACKET);
@@ -24,28 +23,29 @@ const _: () = assert!(GOTCHA_TELEMETRY_LINE == telemetry::MAX_LINE + 1 && GOTCHA
 /// Telemetry id of a load error (`gotcha_load`): the file and why, outside gotcha-core's event ids.
 pub const GOTCHA_EVENT_LOAD_ERROR: u16 = 0x100;
 
-/// `entry` as a JSON line, and its telemetry id.
-pub fn render<N: TimelineNames + ?Sized>(entry: &Entry, timelines: &N) -> (u16, CText<GOTCHA_TELEMETRY_LINE>) {
+/// `record` (a log entry, a plan's token) as a JSON line, and its telemetry id.
+pub fn render<R: Record, N: TimelineNames + ?Sized>(record: &R, timelines: &N) -> (u16, CText<GOTCHA_TELEMETRY_LINE>) {
     // A line of at most MAX_LINE bytes, without NUL: it fits.
-    let line = CText::of(&telemetry::line(entry, timelines)).unwrap_or(CText::EMPTY);
-    (entry.event.id(), line)
+    let line = CText::of(&telemetry::line(record, timelines)).unwrap_or(CText::EMPTY);
+    (record.id(), line)
 }
 
-/// `entry` as its space packet, written into `out` by the controller's `writer`.
-pub fn packet<'o, N: TimelineNames + ?Sized>(
+/// `record` as its space packet, written into `out` by the controller's `writer`.
+pub fn packet<'o, R: Record, N: TimelineNames + ?Sized>(
     writer: &mut PacketWriter,
-    entry: &Entry,
+    record: &R,
     timelines: &N,
     out: &'o mut [u8; GOTCHA_MAX_PACKET],
 ) -> &'o [u8] {
     // MAX_PACKET bytes hold every packet: never empty.
-    writer.write(entry, timelines, out).unwrap_or_default()
+    writer.write(record, timelines, out).unwrap_or_default()
 }
 
 #[cfg(test)]
 mod tests {
     extern crate std;
     use super::*;
+    use gotcha_core::agent::log::Entry;
     use gotcha_core::agent::{Event, GoalId, TimelineId};
     use gotcha_core::limits::{MAX_NAME, MAX_VALUE_ARGS};
     use gotcha_core::tc::{Reason, Rejection};

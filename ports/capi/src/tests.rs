@@ -443,6 +443,40 @@ fn the_seed_mission_achieves_both_goals_through_the_c_abi() {
     assert!(battery < 100);
 }
 
+/// Each adopted plan is downlinked token by token right after the entries of the tick that adopted it,
+/// as many as `PlanReady` has steps, in step order; each step dispatched later is its token, on the same
+/// timeline with the same value, in the tick of an agent time inside its start window.
+#[test]
+fn each_adopted_plan_is_downlinked_token_by_token_after_its_tick() {
+    let since = LAYER.with(|l| l.borrow().telemetry.len());
+    let m = loaded();
+    start_seed_mission(&m);
+    run(&m, 0, 300, || achieved(since, 1) && achieved(since, 2));
+    let lines: Vec<(u32, u16, serde_json::Value)> = LAYER.with(|l| {
+        l.borrow().telemetry[since..].iter().map(|(t, id, j)| (*t, *id, serde_json::from_str(j).unwrap())).collect()
+    });
+    let (mut plans, mut dispatched) = (0, 0);
+    for (i, (tick, _, ready)) in lines.iter().enumerate().filter(|(_, l)| l.1 == 5) {
+        plans += 1;
+        let steps = ready["steps"].as_u64().unwrap() as usize;
+        let first = i + lines[i..].iter().position(|l| l.0 != *tick || l.1 == 25).unwrap();
+        let tokens = &lines[first..first + steps];
+        for (step, (t, id, token)) in tokens.iter().enumerate() {
+            assert_eq!((*t, *id, token["step"].as_u64()), (*tick, 25, Some(step as u64)), "{token}");
+        }
+        assert!(lines.get(first + steps).is_none_or(|l| l.0 > *tick), "tokens after the tick's entries");
+        let next = lines[first..].iter().position(|l| l.1 == 5).map_or(lines.len(), |n| first + n);
+        for (at, _, d) in lines[first + steps..next].iter().filter(|l| l.1 == 4) {
+            let token = &tokens[d["step"].as_u64().unwrap() as usize].2;
+            assert_eq!((&token["timeline"], &token["value"]), (&d["timeline"], &d["value"]), "{d}");
+            let (min, max) = (token["start_min"].as_f64().unwrap(), token["start_max"].as_f64().unwrap());
+            assert!(min <= f64::from(*at) && f64::from(*at) <= max, "{d} at {at} s outside {token}");
+            dispatched += 1;
+        }
+    }
+    assert!(plans > 0 && dispatched > 0, "{plans} plans, {dispatched} dispatches");
+}
+
 /// Stops the rover as a processor reset at tick `tick` does; where its base then is.
 fn reset_rover(tick: i64) -> (i64, i64) {
     LAYER.with(|l| {

@@ -127,6 +127,19 @@ pub struct PlanningMemory {
 // SAFETY: every field is Zeroable or a heapless container of integers, `Value`s and `Option`s with a tag.
 unsafe impl crate::Zeroable for PlanningMemory {}
 
+/// A token of an adopted plan as ground sees it: the step's number in the plan, the timeline that shows
+/// it and its value, and its flexible windows in agent time.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct PlanToken {
+    pub step: u16,
+    pub timeline: TimelineId,
+    pub value: Value,
+    /// Earliest and latest start.
+    pub start: (Time, Time),
+    /// Earliest and latest end.
+    pub end: (Time, Time),
+}
+
 /// Told of every plan the reactor adopts (to downlink it, draw it, log it), with the reactor's memory
 /// to read it from: [`PlanningMemory::plan`], [`PlanningMemory::window`], [`PlanningMemory::token`].
 pub trait PlanObserver {
@@ -148,6 +161,24 @@ impl PlanningMemory {
     /// Step `i`'s timeline and value (`None`: a step no timeline shows).
     pub fn token(&self, i: usize) -> Option<(TimelineId, Value)> {
         self.steps.get(i).and_then(|s| s.timeline.map(|t| (t, s.value)))
+    }
+
+    /// The tokens of the plan in memory, adopted with its time 0 at `origin` (agent time), in step order
+    /// (a step no timeline shows has none).
+    pub fn tokens(&self, origin: Time) -> impl Iterator<Item = PlanToken> + '_ {
+        let at = move |t: Time| origin.plus(Duration(t.0));
+        (0..self.steps.len()).filter_map(move |i| {
+            let ((timeline, value), w) = (self.token(i)?, self.window(i)?);
+            // At most MAX_PLAN_STEPS steps: the number fits.
+            let step = u16::try_from(i).ok()?;
+            Some(PlanToken {
+                step,
+                timeline,
+                value,
+                start: (at(w.start.0), at(w.start.1)),
+                end: (at(w.end.0), at(w.end.1)),
+            })
+        })
     }
 }
 
@@ -310,6 +341,13 @@ impl Reactor for PlanningReactor<'_> {
 
     fn find_goal(&self, timeline: &str, value: &Value) -> Option<GoalId> {
         self.find(timeline, value)
+    }
+
+    fn plan_tokens(&self, visit: &mut dyn FnMut(&PlanToken)) {
+        // Only a plan in force: one dropped in the same tick may be half overwritten by the next search.
+        if self.phase == Phase::Executing {
+            self.mem.tokens(self.origin).for_each(|t| visit(&t));
+        }
     }
 
     fn save(&self, out: &mut Writer<'_>) -> Result<(), SaveError> {
