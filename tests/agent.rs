@@ -137,15 +137,39 @@ fn a_goal_injected_mid_execution_joins_the_new_plan() {
 }
 
 #[test]
-fn a_soft_goal_the_battery_cannot_afford_is_dropped() {
+fn a_soft_goal_the_battery_cannot_afford_stays_pending_and_is_tried_again_after_the_plan() {
     // w0-0 -> w4-5 costs 9 units; any tour with w5-2 costs at least 11.
     let mut s = Scenario::seed();
     s.battery = 10;
     let out = run(&s);
     assert_eq!(feedback(&out, out.goals[0]), ACHIEVED);
-    assert_eq!(feedback(&out, out.goals[1]), [Feedback::Accepted, Feedback::Dropped]);
+    // Left out by the first plan, and by the second, made from w4-5 once G1 is achieved (1 unit left):
+    // pending, with no final feedback, and the reactor idle rather than planning for it every tick.
+    assert_eq!(feedback(&out, out.goals[1]), [Feedback::Accepted]);
+    let deferred = ticks(&out, |e| *e == Event::GoalDeferred { goal: out.goals[1] });
+    let plans = ticks(&out, |e| matches!(e, Event::PlanReady { .. }));
+    assert_eq!(deferred, plans, "each plan leaves it out");
+    assert_eq!(plans.len(), 2);
+    let achieved = ticks(&out, |e| *e == Event::GoalFeedback { goal: out.goals[0], feedback: Feedback::Achieved });
+    assert!(plans[1] >= achieved[0], "the second plan after G1: {plans:?}, {achieved:?}");
+    assert_eq!(out.phase, Some(Phase::Idle));
     assert_eq!(drives(&out), ["GoingTo(w4-5)"]);
     assert_eq!(out.sent, ["f1"]);
+}
+
+#[test]
+fn a_soft_goal_left_out_is_dropped_once_its_deadline_passes() {
+    let mut s = Scenario::seed();
+    s.battery = 10;
+    s.goals[1].deadline = Some(150);
+    let out = run(&s);
+    assert_eq!(feedback(&out, out.goals[0]), ACHIEVED);
+    assert_eq!(feedback(&out, out.goals[1]), [Feedback::Accepted, Feedback::Dropped]);
+    let dropped = ticks(&out, |e| *e == Event::GoalFeedback { goal: out.goals[1], feedback: Feedback::Dropped });
+    // Pending until 150 s (one-second ticks), dropped in the first tick after.
+    assert_eq!(dropped, [151]);
+    assert!(count(&out, |e| *e == Event::GoalDeferred { goal: out.goals[1] }) >= 1);
+    assert_eq!(count(&out, |e| *e == Event::DeadlineMissed { goal: out.goals[1] }), 0);
 }
 
 #[test]

@@ -23,7 +23,7 @@ use std::path::Path;
 type Field = (&'static str, &'static [&'static str]);
 
 /// The documented fields of each event, in order.
-const SCHEMA: [(u16, &str, &[Field]); 24] = [
+const SCHEMA: [(u16, &str, &[Field]); 25] = [
     (1, "GoalPosted", &[("goal", N), ("timeline", S), ("value", S), ("from", S), ("reactor", N_OR_NULL)]),
     (2, "GoalFeedback", &[("goal", N), ("feedback", S)]),
     (3, "Observed", &[("timeline", S), ("value", S)]),
@@ -48,6 +48,7 @@ const SCHEMA: [(u16, &str, &[Field]); 24] = [
     (22, "TcStarted", &[("sequence", N), ("index", N)]),
     (23, "TcCompleted", &[("sequence", N), ("index", N)]),
     (24, "TcFailed", &[("sequence", N), ("index", N), ("cause", S)]),
+    (26, "GoalDeferred", &[("goal", N)]),
 ];
 const N: &[&str] = &["number"];
 const S: &[&str] = &["string"];
@@ -168,6 +169,7 @@ fn flight_entry(entry: &Entry) -> flight::agent::log::Entry {
         }
         G::CommandFailed { goal: g } => F::CommandFailed { goal: goal(g) },
         G::DeadlineMissed { goal: g } => F::DeadlineMissed { goal: goal(g) },
+        G::GoalDeferred { goal: g } => F::GoalDeferred { goal: goal(g) },
         G::Restored { generation, saved } => F::Restored { generation, saved },
         G::TcStarted { sequence, index } => F::TcStarted { sequence, index },
         G::TcCompleted { sequence, index } => F::TcCompleted { sequence, index },

@@ -31,7 +31,7 @@ MAX_LINE = 315  # longer lines are sent cut: {"tick":..,"id":..,"truncated":true
 # The service 5 subtype (severity) of every event that is not a file's verdict.
 SEVERITY = {
     **dict.fromkeys(
-        ["GoalPosted", "GoalFeedback", "Observed", "Dispatched", "PlanReady", "PlanToken", "Replanning",
+        ["GoalPosted", "GoalFeedback", "GoalDeferred", "Observed", "Dispatched", "PlanReady", "PlanToken", "Replanning",
          "AutonomyChanged", "Restored", "ColdStart"], 1),
     **dict.fromkeys(["LatencyExceeded", "Lost", "DeadlineMissed"], 2),
     **dict.fromkeys(["NoPlan", "ProblemError", "CommandFailed", "CapacityExceeded", "CheckpointFailed"], 3),

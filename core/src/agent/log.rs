@@ -213,6 +213,11 @@ pub enum Event {
         index: u16,
         cause: TcFailure,
     } = 24,
+    /// The plan adopted leaves this soft goal out: it stays pending, planned for again at every later
+    /// re-plan until its deadline passes (then `Dropped`).
+    GoalDeferred {
+        goal: GoalId,
+    } = 26,
 }
 
 /// The value of one field of an event, as telemetry writes it.
@@ -268,6 +273,7 @@ impl Event {
             Event::TcStarted { .. } => "TcStarted",
             Event::TcCompleted { .. } => "TcCompleted",
             Event::TcFailed { .. } => "TcFailed",
+            Event::GoalDeferred { .. } => "GoalDeferred",
         }
     }
 
@@ -325,7 +331,9 @@ impl Event {
                 visit("to", Name(to.as_str()))?;
                 visit("automatic", Bool(*automatic))
             }
-            Event::CommandFailed { goal: g } | Event::DeadlineMissed { goal: g } => visit("goal", goal(*g)),
+            Event::CommandFailed { goal: g } | Event::DeadlineMissed { goal: g } | Event::GoalDeferred { goal: g } => {
+                visit("goal", goal(*g))
+            }
             Event::CapacityExceeded { limit } => {
                 visit("limit", Name(limit.name()))?;
                 visit("capacity", Unsigned(u32::try_from(limit.capacity()).unwrap_or(u32::MAX)))
@@ -440,6 +448,8 @@ mod tests {
             Event::TcStarted { .. } => 22,
             Event::TcCompleted { .. } => 23,
             Event::TcFailed { .. } => 24,
+            // 25: a plan token's (telemetry::PLAN_TOKEN), not an event.
+            Event::GoalDeferred { .. } => 26,
         }
     }
 
@@ -472,6 +482,7 @@ mod tests {
             (Event::TcStarted { sequence: 1, index: 0 }, 22),
             (Event::TcCompleted { sequence: 1, index: 0 }, 23),
             (Event::TcFailed { sequence: 1, index: 0, cause: TcFailure::Aborted }, 24),
+            (Event::GoalDeferred { goal: g }, 26),
         ];
         // `id` reads the discriminant through a pointer: check it against the declaration, and the
         // declaration against the ids ground was given.

@@ -32,7 +32,7 @@
 //! | `TcStarted` | 1,3 successful start of execution | request ID |
 //! | `TcCompleted` | 1,7 successful completion of execution | request ID |
 //! | `TcFailed` | 1,8 failed completion of execution | request ID, failure code (16 bits: the cause's, [`TcFailure::code`]: `Refused` 0, `Failed` 1, `Dropped` 2, `Aborted` 3); the JSON line is the failure data |
-//! | `GoalPosted`, `GoalFeedback`, `Observed`, `Dispatched`, `PlanReady`, `PlanToken` (each token of an adopted plan, [`super::telemetry::PlanEntry`]), `Replanning`, `AutonomyChanged`, `Restored`, `ColdStart` | 5,1 informative event | event ID (16 bits: the event's telemetry id, [`Event::id`]) |
+//! | `GoalPosted`, `GoalFeedback`, `GoalDeferred`, `Observed`, `Dispatched`, `PlanReady`, `PlanToken` (each token of an adopted plan, [`super::telemetry::PlanEntry`]), `Replanning`, `AutonomyChanged`, `Restored`, `ColdStart` | 5,1 informative event | event ID (16 bits: the event's telemetry id, [`Event::id`]) |
 //! | `LatencyExceeded`, `Lost`, `DeadlineMissed` | 5,2 low-severity anomaly | event ID |
 //! | `NoPlan`, `ProblemError`, `CommandFailed`, `CapacityExceeded`, `CheckpointFailed` | 5,3 medium-severity anomaly | event ID |
 //! | `ReactorFailed`, `PlanInvalid` | 5,4 high-severity anomaly | event ID |
@@ -144,6 +144,7 @@ pub fn report(event: &Event) -> Report {
         Event::TcFailed { sequence, cause, .. } => Report::Failed { file: *sequence, code: cause.code() },
         Event::GoalPosted { .. }
         | Event::GoalFeedback { .. }
+        | Event::GoalDeferred { .. }
         | Event::Observed { .. }
         | Event::Dispatched { .. }
         | Event::PlanReady { .. }

@@ -41,6 +41,7 @@
 //! | 23 | `TcCompleted` | `sequence` (number), `index` (number) |
 //! | 24 | `TcFailed` | `sequence` (number), `index` (number), `cause` (`"Refused"`, `"Failed"`, `"Dropped"`, `"Aborted"`) |
 //! | 25 | `PlanToken` | `step` (number: the step's in the plan, as `Dispatched` names it), `timeline` (string), `value` (string), `start_min`, `start_max`, `end_min`, `end_max` (numbers: its windows in seconds of agent time, up to 6 decimals) |
+//! | 26 | `GoalDeferred` | `goal` (number: a soft goal the adopted plan leaves out, still pending) |
 //!
 //! `PlanToken` is not a logged event ([`PlanEntry`]): after a tick that logged `PlanReady`, the downlink
 //! sends the tokens of the plan in force, one line each in step order, after the tick's entries (none when
@@ -125,7 +126,7 @@ impl Record for Entry {
     }
 }
 
-/// The telemetry id of a [`PlanEntry`]: after the events' ([`Event::id`]), never one of theirs.
+/// The telemetry id of a [`PlanEntry`], which no event's ([`Event::id`]) takes.
 pub const PLAN_TOKEN: u16 = 25;
 
 /// A token of the plan adopted in tick `tick`, as telemetry reports it (id [`PLAN_TOKEN`]).
@@ -304,6 +305,9 @@ fn sentence<'n>(event: &Event, f: &mut fmt::Formatter<'_>, name: &dyn Fn(Timelin
         }
         Event::CommandFailed { goal } => write!(f, "the telecommand of goal {} could not be run", goal.0),
         Event::DeadlineMissed { goal } => write!(f, "goal {} would be achieved after its deadline", goal.0),
+        Event::GoalDeferred { goal } => {
+            write!(f, "goal {} left out of the plan, planned for again at the next re-plan", goal.0)
+        }
         Event::CapacityExceeded { limit } => {
             write!(f, "capacity exceeded on board: {} = {}", limit.name(), limit.capacity())
         }
@@ -351,7 +355,7 @@ pub(super) mod tests {
         let rejection = |sequence| Rejection { line: 4, reason: Reason::BadCrc, sequence };
         let limit = crate::limits::MAX_TELECOMMANDS;
         let too_many = format!("line 35: too many telecommands (capacity exceeded: MAX_TELECOMMANDS = {limit})");
-        let all: [(Event, &str, &str); 28] = [
+        let all: [(Event, &str, &str); 29] = [
             (
                 Event::GoalPosted { goal: g, timeline: mission, value: goal, from: None },
                 r#""event":"GoalPosted","goal":1,"timeline":"Mission","value":"Communicating(f1, w4-5, h35-45)","from":"ground","reactor":null"#,
@@ -476,6 +480,11 @@ pub(super) mod tests {
                 r#""event":"TcFailed","sequence":7,"index":3,"cause":"Aborted""#,
                 "telecommand 3 of file 7 failed: Aborted",
             ),
+            (
+                Event::GoalDeferred { goal: GoalId(2) },
+                r#""event":"GoalDeferred","goal":2"#,
+                "goal 2 left out of the plan, planned for again at the next re-plan",
+            ),
         ];
         let fill = |s: &str| s.replace("TOO_MANY", &too_many);
         all.into_iter().map(|(e, json, text)| (e, fill(json), fill(text))).collect()
@@ -493,7 +502,7 @@ pub(super) mod tests {
     #[test]
     fn every_event_kind_is_covered_and_named_after_its_variant() {
         let events: Vec<Event> = every_event().into_iter().map(|(e, ..)| e).collect();
-        for id in 1..PLAN_TOKEN {
+        for id in (1..PLAN_TOKEN).chain([26]) {
             let e = events.iter().find(|e| e.id() == id).unwrap_or_else(|| panic!("event {id} not covered"));
             assert!(format!("{e:?}").starts_with(e.name()), "{e:?}");
         }
@@ -515,7 +524,7 @@ pub(super) mod tests {
 
     #[test]
     fn a_plan_token_has_its_line_after_the_events_ids_and_its_sentence() {
-        assert!(every_event().iter().all(|(e, ..)| e.id() < PLAN_TOKEN));
+        assert!(every_event().iter().all(|(e, ..)| e.id() != PLAN_TOKEN));
         let token = token(2, v("GoingTo(w5-2)"), (70_000_000, 75_500_000), (140_000_000, 152_250_001));
         let entry = PlanEntry { tick: 70, token };
         assert_eq!(

@@ -1,5 +1,6 @@
 //! The goal book: the goals the reactor works for, admitted from requests, recalled, written into the
-//! problem (the soft ones with their penalties), bounded by their deadlines, leaving once achieved.
+//! problem (the soft ones with their penalties), bounded by their deadlines, leaving once achieved (a
+//! soft goal a plan leaves out stays, planned for again at each re-plan, until its deadline passes).
 
 use super::deliberation::Achieved;
 use super::{PENALTY_PER_PRIORITY, Phase, PlanningReactor};
@@ -159,6 +160,27 @@ impl PlanningReactor<'_> {
             return false;
         }
         true
+    }
+
+    /// The soft goals the plan in force leaves out whose deadline has passed leave the book, dropped
+    /// (those it plans for are held to their deadline by the network: [`Self::bound_deadlines`]).
+    pub(super) fn leave_expired(&mut self, cx: &mut Context<'_>) {
+        let left_out = |r: &Self, g: &BookGoal| match r.phase {
+            Phase::Idle => true,
+            Phase::Executing => r.achiever(&g.fact) == Achieved::No,
+            // A plan is being made, or none can be: the next adoption decides.
+            _ => false,
+        };
+        let mut i = 0;
+        while let Some(g) = self.mem.book.get(i).copied() {
+            let expired = g.deadline.is_some_and(|d| d < cx.now);
+            if expired && !g.failed && !is_hard(g.priority) && left_out(self, &g) {
+                g.tell(cx, Feedback::Dropped);
+                self.mem.book.remove(i);
+            } else {
+                i += 1;
+            }
+        }
     }
 
     /// The goals whose fact holds leave the book, achieved.

@@ -151,7 +151,7 @@ impl PlanningReactor<'_> {
         }
     }
 
-    /// Takes the best plan found: drops the soft goals it leaves out, builds its network, prepares its
+    /// Takes the best plan found: tells which soft goals it leaves out, builds its network, prepares its
     /// steps' tokens.
     fn adopt(&mut self, cx: &mut Context<'_>) {
         let mem = &mut *self.mem;
@@ -172,13 +172,11 @@ impl PlanningReactor<'_> {
             self.no_plan(cx);
             return;
         }
-        let mut i = 0;
-        while let Some(g) = self.mem.book.get(i).copied() {
-            if !g.failed && !is_hard(g.priority) && self.achiever(&g.fact) == Achieved::No {
-                cx.feedback(g.id, Feedback::Dropped);
-                self.mem.book.remove(i);
-            } else {
-                i += 1;
+        // The soft goals it leaves out stay pending: a later re-plan may reach them (resources back,
+        // another goal achieved), until their deadline passes ([`Self::leave_expired`]).
+        for g in self.mem.book.iter().filter(|g| !g.failed && !is_hard(g.priority)) {
+            if self.achiever(&g.fact) == Achieved::No {
+                cx.event(Event::GoalDeferred { goal: g.id });
             }
         }
         self.origin = cx.now.plus(cx.tick_length);

@@ -75,7 +75,8 @@ pub const MAX_OVERRUNS: u8 = 3;
 /// What the reactor is doing.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
 pub enum Phase {
-    /// No goals.
+    /// No goal to plan for now: none, or only soft goals the last plan (of no step) left out, tried
+    /// again at the next re-plan.
     #[default]
     Idle,
     /// Will plan as soon as no step is running.

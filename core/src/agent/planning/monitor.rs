@@ -316,12 +316,17 @@ impl PlanningReactor<'_> {
             reason = reason.or(self.check_bounds(cx.now)?);
         }
         self.leave_achieved(cx);
+        self.leave_expired(cx);
         match reason {
             Some(r) if self.phase != Phase::Idle && self.phase != Phase::NoPlan => self.replan(cx, r),
             _ => {}
         }
         if self.phase == Phase::Executing && self.mem.steps.iter().all(|s| s.exec == Exec::Done) {
-            self.phase = if self.mem.book.iter().any(|g| !g.failed) { Phase::Waiting } else { Phase::Idle };
+            // Goals still pending after a plan that did something are planned for again from where it
+            // left the world; after a plan of no step (every goal left is a soft one it left out), only
+            // a new reason to re-plan tries them again.
+            let pending = self.mem.book.iter().any(|g| !g.failed);
+            self.phase = if pending && !self.mem.steps.is_empty() { Phase::Waiting } else { Phase::Idle };
         }
         if self.phase == Phase::Waiting && !self.running() {
             self.deliberate(cx);
