@@ -241,13 +241,15 @@ fn deadlines_bound_the_achieving_steps() {
     let sent = out.commands.iter().find(|(_, v)| v.to_string() == "Communicating(f1)").map(|(t, _)| t.0);
     assert!(sent.is_some_and(|t| t + 5_000_000 <= 300_000_000));
 
-    // G1 (hard) by 60 s cannot be met: no plan, nothing dispatched, the autonomy goes down.
+    // G1 (hard) by 60 s cannot be met: the search, bounded by the latest deadline, finds no plan; nothing
+    // is dispatched, the autonomy goes down.
     let mut s = Scenario::seed();
     s.goals[0].deadline = Some(60);
     s.goals.truncate(1);
     s.ticks = 30;
     let out = run(&s);
-    assert_eq!(count(&out, |e| *e == Event::DeadlineMissed { goal: out.goals[0] }), 1);
+    assert_eq!(count(&out, |e| *e == Event::NoPlan), 1);
+    assert_eq!(count(&out, |e| matches!(e, Event::PlanReady { .. })), 0);
     assert_eq!(feedback(&out, out.goals[0]), [Feedback::Accepted, Feedback::Failed]);
     assert_eq!(count(&out, |e| matches!(e, Event::Dispatched { .. })), 0);
 }

@@ -238,6 +238,8 @@ pub struct Planner {
     /// Replays and heuristic evaluations the local search has made.
     local_work: u32,
     finished: Progress,
+    /// No plan may end later than this (`None`: unbounded).
+    horizon: Option<Time>,
     pub expanded: u32,
     pub generated: u32,
 }
@@ -280,6 +282,7 @@ impl Planner {
             local_credit: 0,
             local_work: 0,
             finished: Progress::Searching,
+            horizon: None,
             expanded: 0,
             generated: 0,
         }
@@ -290,6 +293,16 @@ impl Planner {
     /// # Errors
     /// The [`Limit`] a preparation step ran out of.
     pub fn start(&mut self, task: &Task) -> Result<(), Limit> {
+        self.start_within(task, None)
+    }
+
+    /// Starts a search on `task` for plans that end by `horizon` (`None`: any plan); a branch is cut as
+    /// soon as its makespan bound passes it.
+    ///
+    /// # Errors
+    /// The [`Limit`] a preparation step ran out of.
+    pub fn start_within(&mut self, task: &Task, horizon: Option<Time>) -> Result<(), Limit> {
+        self.horizon = horizon;
         self.best = None;
         self.sweep = Local::Idle;
         self.local_credit = 0;
@@ -456,6 +469,9 @@ impl Planner {
             return (None, missed);
         }
         sol.makespan = self.state.makespan();
+        if self.beyond(sol.makespan) {
+            return (None, missed);
+        }
         sol.metric = self.metric(task);
         let better = sol.metric < beat.0 || (sol.metric == beat.0 && flow(&sol) < beat.1);
         (better.then_some(sol), missed)
@@ -808,12 +824,21 @@ impl Planner {
     /// Whether a node whose completions all have makespan at least `makespan` and pay at least
     /// `forgone` in penalties cannot beat the best solution.
     fn pruned(&self, task: &Task, makespan: Time, forgone: Fixed) -> bool {
-        self.best.as_ref().is_some_and(|best| self.cannot_beat(task, makespan, forgone, (best.metric, false)))
+        self.beyond(makespan)
+            || self.best.as_ref().is_some_and(|best| self.cannot_beat(task, makespan, forgone, (best.metric, false)))
+    }
+
+    /// Whether a makespan passes the horizon.
+    fn beyond(&self, makespan: Time) -> bool {
+        self.horizon.is_some_and(|h| makespan > h)
     }
 
     /// Whether such completions all score worse than `beat.0` (or equal to it, unless `beat.1` allows
     /// ties).
     fn cannot_beat(&self, task: &Task, makespan: Time, forgone: Fixed, beat: (Fixed, bool)) -> bool {
+        if self.beyond(makespan) {
+            return true;
+        }
         if task.metric.per_time < Fixed::ZERO {
             return false; // maximising time: no bound
         }
@@ -824,7 +849,7 @@ impl Planner {
     /// Records node `n`, whose state is loaded and reaches the goals, if it beats the best solution.
     fn record(&mut self, task: &Task, n: u32) {
         let metric = self.metric(task);
-        if self.best.as_ref().is_some_and(|b| b.metric <= metric) {
+        if self.beyond(self.state.makespan()) || self.best.as_ref().is_some_and(|b| b.metric <= metric) {
             return;
         }
         let mut sol = Solution { steps: Vec::new(), makespan: self.state.makespan(), metric };

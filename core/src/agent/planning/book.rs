@@ -110,12 +110,21 @@ impl PlanningReactor<'_> {
         self.mem.book.iter().find(|g| g.fact == fact).map(|g| g.id)
     }
 
+    /// How far from `now` the plan may reach: to the latest deadline when every goal planned for has
+    /// one, else [`Config::horizon`](super::Config::horizon). It is the penalties' `max_time` too: no plan
+    /// is longer, so leaving a soft goal out always costs more than any plan that reaches it.
+    pub(super) fn horizon(&self, now: Time) -> Duration {
+        let planned = || self.mem.book.iter().filter(|g| !g.failed);
+        if planned().next().is_none() || planned().any(|g| g.deadline.is_none()) {
+            return self.config.horizon;
+        }
+        planned().filter_map(|g| g.deadline).max().map_or(Duration::ZERO, |d| d.since(now).max(Duration::ZERO))
+    }
+
     /// The goals the problem is written with: those not failed, each soft one with its penalty
-    /// `max_time + PENALTY_PER_PRIORITY * priority`, `max_time` the time from `now` to the latest deadline
-    /// ([`Config::max_time`](super::Config::max_time) when no such goal has one).
+    /// `max_time + PENALTY_PER_PRIORITY * priority`, `max_time` the [`Self::horizon`] from `now`.
     pub(super) fn problem_goals(&self, now: Time) -> Vec<ProblemGoal, MAX_BOOK_GOALS> {
-        let deadline = self.mem.book.iter().filter(|g| !g.failed).filter_map(|g| g.deadline).max();
-        let max_time = deadline.map_or(self.config.max_time, |d| d.since(now));
+        let max_time = self.horizon(now);
         let mut goals: Vec<ProblemGoal, MAX_BOOK_GOALS> = Vec::new();
         for g in self.mem.book.iter().filter(|g| !g.failed) {
             let penalty = (!is_hard(g.priority)).then(|| {

@@ -32,6 +32,8 @@ impl PlanningReactor<'_> {
     pub(super) fn deliberate(&mut self, cx: &mut Context<'_>) {
         let now = cx.now;
         let goals = self.problem_goals(now);
+        // Plan time 0 is the next tick's start ([`Self::adopt`]): the horizon counts from there.
+        let horizon = Time(self.horizon(now).0.saturating_sub(cx.tick_length.0).max(0));
         if goals.is_empty() {
             self.phase = Phase::Idle;
             return;
@@ -57,7 +59,7 @@ impl PlanningReactor<'_> {
                         _ => None,
                     })
                 })
-                .and_then(|()| mem.planner.start(&mem.task).map_err(Some))
+                .and_then(|()| mem.planner.start_within(&mem.task, Some(horizon)).map_err(Some))
         };
         if let Err(limit) = grounded {
             if let Some(limit) = limit {

@@ -37,7 +37,7 @@ use crate::value::Value;
 use heapless::{String, Vec};
 
 /// The penalty of a soft goal the plan leaves out, per point of priority, on top of `max_time` (paper
-/// section 4.3: `penalty(g) = max_time + 50 * p`).
+/// section 4.3: `penalty(g) = max_time + 50 * p`, `max_time` the planning horizon: [`Config::horizon`]).
 pub const PENALTY_PER_PRIORITY: i64 = 50;
 
 /// How the reactor deliberates and how much slack its plans get.
@@ -49,9 +49,11 @@ pub struct Config {
     pub look_ahead: u32,
     /// Planner expansions per deliberation step.
     pub slice: u32,
-    /// `max_time` of the penalty `max_time + PENALTY_PER_PRIORITY * priority` when no pending goal has a
-    /// deadline.
-    pub max_time: Duration,
+    /// How far ahead a plan may reach when a pending goal has no deadline: no plan ends later, so this
+    /// `max_time` of the penalties `max_time + PENALTY_PER_PRIORITY * priority` keeps each larger than
+    /// any plan's makespan (paper section 4.3). With a deadline on every pending goal, the latest one
+    /// is both.
+    pub horizon: Duration,
     /// How far past the makespan the windows of a plan without deadlines reach.
     pub slack: Duration,
 }
@@ -62,7 +64,8 @@ impl Default for Config {
             latency: 2,
             look_ahead: 1_000_000,
             slice: 64,
-            max_time: Duration::from_millis(100_000),
+            // Two hours: twenty drives across a 20x20 grid, with their pictures and transmissions.
+            horizon: Duration::from_millis(7_200_000),
             slack: Duration::from_millis(60_000),
         }
     }
