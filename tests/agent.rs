@@ -301,16 +301,16 @@ fn a_step_late_past_its_tolerance_is_awaited_and_the_new_plan_starts_where_it_en
 
 #[test]
 fn a_problem_too_large_to_write_names_the_capacity_it_ran_out_of() {
-    // Sixteen goals (as many as the book holds) at distinct waypoints and headings: the problem text (the
-    // path and `ptu_time` tables grow with the square of the places) outgrows MAX_PROBLEM_TEXT, sized for
-    // the campaign's twelve, and ground is told which capacity.
+    // Twenty goals at distinct waypoints and headings: the problem fits MAX_PROBLEM_TEXT (sized for
+    // them) but the grounded facts (a picture and a transmission of each file at each place and
+    // heading, with the square of the places) outgrow MAX_FACTS, and ground is told which capacity.
     let mut s = Scenario::seed();
     s.map = gotcha_core::sim::Map::open(20, 20).unwrap();
     let first = s.goals[0].clone();
-    s.goals = (0..16)
+    s.goals = (0..20)
         .map(|i| mission::GoalAt {
             file: format!("f{}", i + 1),
-            waypoint: format!("w{}-{}", i + 1, 19 - i),
+            waypoint: format!("w{}-{}", i, 19 - i),
             heading: format!("h{}-{}", 10 * i, 5 * i),
             priority: 5,
             ..first.clone()
@@ -320,6 +320,6 @@ fn a_problem_too_large_to_write_names_the_capacity_it_ran_out_of() {
     let out = run(&s);
     let errors = ticks(&out, |e| *e == Event::ProblemError);
     assert!(!errors.is_empty(), "the problem fits: make it larger");
-    let limit = gotcha_core::limits::Limit::ProblemText;
+    let limit = gotcha_core::limits::Limit::Facts;
     assert_eq!(ticks(&out, |e| *e == Event::CapacityExceeded { limit }), errors);
 }

@@ -107,6 +107,12 @@ struct Capacities {
     model_rules: usize,
     model_atoms: usize,
     problem_text: usize,
+    book_goals: usize,
+    world_objects: usize,
+    world_facts: usize,
+    world_values: usize,
+    world_timed: usize,
+    checkpoint: usize,
 }
 
 /// The flight profile.
@@ -147,6 +153,12 @@ const FLIGHT: Capacities = Capacities {
     model_rules: 16,
     model_atoms: 32,
     problem_text: 6144,
+    book_goals: 16,
+    world_objects: 64,
+    world_facts: 128,
+    world_values: 64,
+    world_timed: 16,
+    checkpoint: 9216,
 };
 
 /// The ground profile.
@@ -186,7 +198,15 @@ const GROUND: Capacities = Capacities {
     log: 64,
     model_rules: 32,
     model_atoms: 64,
-    problem_text: 32768,
+    problem_text: 131072,
+    book_goals: 64,
+    // A world symbol is a `u8` (`agent::world::Sym`).
+    world_objects: 256,
+    world_facts: 2048,
+    world_values: 1024,
+    world_timed: 64,
+    // The largest ground checkpoint is 52217 bytes.
+    checkpoint: 65536,
 };
 
 const CAPACITIES: Capacities = match PROFILE {
@@ -286,15 +306,16 @@ pub const MAX_VALUE_ARGS: usize = 4;
 /// Entries of the agent's transaction log, a ring the host drains every tick.
 pub const MAX_LOG: usize = CAPACITIES.log;
 /// Goals the Planning Reactor keeps at once, pending and in the plan.
-pub const MAX_BOOK_GOALS: usize = 16;
+pub const MAX_BOOK_GOALS: usize = CAPACITIES.book_goals;
 /// Objects the Planning Reactor's world knows (every waypoint, heading and file it has seen).
-pub const MAX_WORLD_OBJECTS: usize = 64;
+pub const MAX_WORLD_OBJECTS: usize = CAPACITIES.world_objects;
+const _: () = assert!(MAX_WORLD_OBJECTS <= 256, "a world symbol is a u8");
 /// Facts of the Planning Reactor's world (the real state).
-pub const MAX_WORLD_FACTS: usize = 128;
+pub const MAX_WORLD_FACTS: usize = CAPACITIES.world_facts;
 /// Numeric values of the Planning Reactor's world.
-pub const MAX_WORLD_VALUES: usize = 64;
+pub const MAX_WORLD_VALUES: usize = CAPACITIES.world_values;
 /// Timed facts of the world (communication windows), at absolute times.
-pub const MAX_WORLD_TIMED: usize = 16;
+pub const MAX_WORLD_TIMED: usize = CAPACITIES.world_timed;
 /// Lines of a domain's Planning Reactor model (`crate::agent::model`).
 pub const MAX_MODEL_RULES: usize = CAPACITIES.model_rules;
 /// Atoms of all rules of a model together.
@@ -303,8 +324,8 @@ pub const MAX_MODEL_ATOMS: usize = CAPACITIES.model_atoms;
 pub const MAX_TC_FILE: usize = 4096;
 /// Telecommands waiting to run: E1 sequences, the E2 schedule, armed E3 procedures.
 pub const MAX_PROGRAM: usize = 32;
-/// Bytes of a generated PDDL problem (the seed mission's is about 2 KB; the ground profile's 32 KiB holds
-/// the fault campaign's twelve goals at distinct places, about 24 KB).
+/// Bytes of a generated PDDL problem (the seed mission's is about 2 KB; the ground profile's 128 KiB holds
+/// twenty goals at distinct places of a 20x20 grid: the fault campaign's twelve take about 24 KB).
 pub const MAX_PROBLEM_TEXT: usize = CAPACITIES.problem_text;
 /// Keys provisioned to authenticate telecommand files (`crate::tc::auth`), revoked ones included.
 pub const MAX_KEYS: usize = 4;
@@ -314,9 +335,9 @@ pub const MAX_TELECOMMANDS: usize = 32;
 /// Bytes of each of the two slots of the non-volatile memory that holds the checkpoint
 /// (`crate::agent::checkpoint`): room for its header and the largest payload, every kept container full
 /// (a world of `MAX_WORLD_OBJECTS` objects, `MAX_WORLD_FACTS` facts, ..., `MAX_BOOK_GOALS` goals,
-/// `MAX_PROGRAM` armed procedures with the longest names); a test builds that checkpoint. The same in
-/// every profile: what is kept has one size.
-pub const MAX_CHECKPOINT: usize = 9216;
+/// `MAX_PROGRAM` armed procedures with the longest names); a test builds that checkpoint. The ground
+/// profile's world and book are larger, and so is its checkpoint.
+pub const MAX_CHECKPOINT: usize = CAPACITIES.checkpoint;
 /// Cells along each side of the simulated rover's grid map (`crate::sim`): one row is a `u32` bitset.
 pub const MAX_MAP_SIDE: usize = 32;
 /// Communication visibility windows of the simulated rover (two timed facts each in the world).

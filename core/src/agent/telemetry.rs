@@ -463,7 +463,7 @@ pub(super) mod tests {
             (
                 Event::CheckpointFailed { reason: SaveError::TooLarge, slot: 4096 },
                 r#""event":"CheckpointFailed","reason":"TooLarge","slot":4096"#,
-                "checkpoint not written: TooLarge (slots of 4096 bytes; MAX_CHECKPOINT = 9216 holds every checkpoint)",
+                "checkpoint not written: TooLarge (slots of 4096 bytes; MAX_CHECKPOINT = SLOT_BYTES holds every checkpoint)",
             ),
             (
                 Event::TcStarted { sequence: 7, index: 2 },
@@ -486,7 +486,8 @@ pub(super) mod tests {
                 "goal 2 left out of the plan, planned for again at the next re-plan",
             ),
         ];
-        let fill = |s: &str| s.replace("TOO_MANY", &too_many);
+        let checkpoint = crate::limits::MAX_CHECKPOINT.to_string();
+        let fill = |s: &str| s.replace("TOO_MANY", &too_many).replace("SLOT_BYTES", &checkpoint);
         all.into_iter().map(|(e, json, text)| (e, fill(json), fill(text))).collect()
     }
 
