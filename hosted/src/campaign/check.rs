@@ -266,11 +266,14 @@ fn goal_value(file: &str, at: Cell, ptu: Cell) -> Value {
     Value::new("Communicating", &[file, &w, &h]).unwrap_or_default()
 }
 
-/// The autonomy level in force at `at`: the start level, changed by each `AutonomyChanged` up to its tick.
+/// The autonomy level in force when a command was issued at `at`: the start level, changed by each
+/// `AutonomyChanged` of the ticks before. Commands go out at the start of a tick, before the files of the
+/// tick are read: a drive an E1 file started in the tick a `LEVEL E4` file arrived was issued at E1
+/// (campaign seed 9774).
 fn level_at(out: &Outcome, at: Time, start: Level) -> Level {
     out.log
         .iter()
-        .take_while(|e| i64::from(e.tick).saturating_mul(TICK.0) <= at.0)
+        .take_while(|e| i64::from(e.tick).saturating_mul(TICK.0) < at.0)
         .filter_map(|e| if let Event::AutonomyChanged { to, .. } = e.event { Some(to) } else { None })
         .last()
         .unwrap_or(start)
