@@ -4,22 +4,13 @@
 
 mod common;
 
-use common::{read, s};
-use gotcha_core::ground::Grounder;
-use gotcha_core::pddl::{Domain, Problem};
+use common::{s, seed_task};
 use gotcha_core::plan::search::{Planner, Progress, Solution};
-use gotcha_core::task::Task;
 use gotcha_core::time::Time;
 
 /// The seed mission's best plan when the search, exhausted, keeps none ending after `horizon`.
 fn best_within(horizon: Option<Time>) -> Option<Solution> {
-    let (dsrc, psrc) = (read("domains/rover/domain.pddl"), read("domains/rover/seed.pddl"));
-    let mut d = Box::new(Domain::new());
-    d.parse(&dsrc).unwrap();
-    let mut p = Box::new(Problem::new());
-    p.parse(&psrc, &d).unwrap();
-    let mut task = Box::new(Task::new());
-    Grounder::new().ground(&d, &p, &mut task).unwrap();
+    let task = seed_task();
     let mut planner = Box::new(Planner::new());
     planner.start_within(&task, horizon).unwrap();
     while !matches!(planner.step(&task, 64), Progress::Done(_)) {}

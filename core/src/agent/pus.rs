@@ -303,18 +303,6 @@ mod tests {
         assert_eq!(crc16(b""), 0xFFFF);
     }
 
-    /// CRC-16/CCITT-FALSE, bit by bit: the check the packets must pass, written apart from the crate's.
-    fn crc16(bytes: &[u8]) -> u16 {
-        let mut crc = 0xFFFF_u16;
-        for &b in bytes {
-            crc ^= u16::from(b) << 8;
-            for _ in 0..8 {
-                crc = if crc & 0x8000 != 0 { (crc << 1) ^ 0x1021 } else { crc << 1 };
-            }
-        }
-        crc
-    }
-
     fn packet(writer: &mut PacketWriter, tick: u32, event: Event) -> Vec<u8> {
         let mut out = [0; MAX_PACKET];
         writer.write(&Entry { tick, event }, &NAMES[..], &mut out).unwrap().to_vec()

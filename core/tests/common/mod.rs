@@ -18,9 +18,8 @@ pub fn s(x: i64) -> Time {
     Time(x * 1_000_000)
 }
 
-/// The on-board seed mission's task and a plan of it: the first plan found when `first`, else the
-/// polished best once the search is exhausted.
-pub fn seed_plan(first: bool) -> (Box<Task>, Solution) {
+/// The on-board seed mission, grounded.
+pub fn seed_task() -> Box<Task> {
     let (dsrc, psrc) = (read("domains/rover/domain.pddl"), read("domains/rover/seed.pddl"));
     let mut d = Box::new(Domain::new());
     d.parse(&dsrc).unwrap();
@@ -29,6 +28,13 @@ pub fn seed_plan(first: bool) -> (Box<Task>, Solution) {
     let mut task = Box::new(Task::new());
     let mut grounder = Box::new(Grounder::new());
     grounder.ground(&d, &p, &mut task).unwrap();
+    task
+}
+
+/// The on-board seed mission's task and a plan of it: the first plan found when `first`, else the
+/// polished best once the search is exhausted.
+pub fn seed_plan(first: bool) -> (Box<Task>, Solution) {
+    let task = seed_task();
     let mut planner = Box::new(Planner::new());
     planner.start(&task).unwrap();
     loop {

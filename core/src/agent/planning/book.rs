@@ -122,9 +122,8 @@ impl PlanningReactor<'_> {
     }
 
     /// The goals the problem is written with: those not failed, each soft one with its penalty
-    /// `max_time + PENALTY_PER_PRIORITY * priority`, `max_time` the [`Self::horizon`] from `now`.
-    pub(super) fn problem_goals(&self, now: Time) -> Vec<ProblemGoal, MAX_BOOK_GOALS> {
-        let max_time = self.horizon(now);
+    /// `max_time + PENALTY_PER_PRIORITY * priority`, `max_time` the [`Self::horizon`].
+    pub(super) fn problem_goals(&self, max_time: Duration) -> Vec<ProblemGoal, MAX_BOOK_GOALS> {
         let mut goals: Vec<ProblemGoal, MAX_BOOK_GOALS> = Vec::new();
         for g in self.mem.book.iter().filter(|g| !g.failed) {
             let penalty = (!is_hard(g.priority)).then(|| {

@@ -31,9 +31,10 @@ impl PlanningReactor<'_> {
     /// Writes, parses and grounds the problem of the pending goals, and starts the planner.
     pub(super) fn deliberate(&mut self, cx: &mut Context<'_>) {
         let now = cx.now;
-        let goals = self.problem_goals(now);
+        let max_time = self.horizon(now);
+        let goals = self.problem_goals(max_time);
         // Plan time 0 is the next tick's start ([`Self::adopt`]): the horizon counts from there.
-        let horizon = Time(self.horizon(now).0.saturating_sub(cx.tick_length.0).max(0));
+        let horizon = Time(max_time.0.saturating_sub(cx.tick_length.0).max(0));
         if goals.is_empty() {
             self.phase = Phase::Idle;
             return;
