@@ -374,7 +374,7 @@ fn run_mission(options: &cli::Run) -> ExitCode {
         out.level.map_or("?", |l| l.as_str())
     );
     println!(
-        "{} ticks in {:.3} s wall; worst tick {:.3} ms with deliberation, {:.3} ms without",
+        "{} ticks in {:.3} s wall; worst tick {:.3} ms of processor time with deliberation, {:.3} ms without",
         out.ticks.len(),
         wall.as_secs_f64(),
         worst(true).as_secs_f64() * 1e3,

@@ -26,7 +26,7 @@ use gotcha_core::value::Value;
 use std::cell::RefCell;
 use std::collections::VecDeque;
 use std::fmt::Write;
-use std::time::Instant;
+use std::time::Duration as Elapsed;
 
 pub const DOMAIN: &str = include_str!("../../domains/rover/domain.pddl");
 pub const INITIAL: &str = include_str!("../../domains/rover/initial.pddl");
@@ -250,8 +250,8 @@ pub struct Outcome {
     pub phase: Option<Phase>,
     /// The autonomy level at the end.
     pub level: Option<Level>,
-    /// Wall time and deliberation steps of each tick.
-    pub ticks: Vec<(std::time::Duration, u32)>,
+    /// Processor time (of the simulation thread) and deliberation steps of each tick.
+    pub ticks: Vec<(Elapsed, u32)>,
     /// The last problem the Planning Reactor wrote.
     pub problem: String,
     /// Every plan it adopted, in order.
@@ -330,7 +330,7 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
         from = until.saturating_add(reset.down.max(1)).min(scenario.ticks);
         out.resets.push((until, from));
         // Down: no tick runs (the ticks' costs stay indexed by tick).
-        out.ticks.resize(from as usize, (std::time::Duration::ZERO, 0));
+        out.ticks.resize(from as usize, (Elapsed::ZERO, 0));
     }
     let s = sim.borrow();
     out.at = s.at;
@@ -399,9 +399,9 @@ fn boot(
                 let _ = mailbox.borrow_mut().submit(file);
             }
         }
-        let started = Instant::now();
+        let started = thread_cpu_time();
         let report = agent.tick(scenario.budget);
-        out.ticks.push((started.elapsed(), report.steps));
+        out.ticks.push((thread_cpu_time().saturating_sub(started), report.steps));
         let first = out.log.len();
         while let Some(e) = agent.log.pop() {
             out.log.push(e);
@@ -551,4 +551,16 @@ pub fn replay(scenario: &Scenario, outcome: &Outcome) -> Vec<Entry> {
 /// One log entry as a line: `   71  RobotBase      At(w5-2)` ([`telemetry::text`]).
 pub fn describe(entry: &Entry, timelines: &[String]) -> String {
     telemetry::text(entry, timelines).to_string()
+}
+
+/// The processor time this thread has used: a tick's cost measured with it does not grow with
+/// whatever else the machine runs (a campaign beside a build, two shards on two cores).
+fn thread_cpu_time() -> Elapsed {
+    let mut now = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `now` is a valid timespec for the call to write; the clock exists on every Linux.
+    let status = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut now) };
+    if status != 0 {
+        return Elapsed::ZERO;
+    }
+    Elapsed::new(u64::try_from(now.tv_sec).unwrap_or(0), u32::try_from(now.tv_nsec).unwrap_or(0))
 }
