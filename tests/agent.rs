@@ -299,27 +299,50 @@ fn a_step_late_past_its_tolerance_is_awaited_and_the_new_plan_starts_where_it_en
     assert_eq!(drives(&out), ["GoingTo(w5-2)", "GoingTo(w4-5)"]);
 }
 
-#[test]
-fn a_problem_too_large_to_write_names_the_capacity_it_ran_out_of() {
-    // Twenty goals at distinct waypoints and headings: the problem fits MAX_PROBLEM_TEXT (sized for
-    // them) but the grounded facts (a picture and a transmission of each file at each place and
-    // heading, with the square of the places) outgrow MAX_FACTS, and ground is told which capacity.
+/// The seed mission on an open 20x20 grid with `n` soft goals, each at its own waypoint and heading,
+/// and battery enough for the tour.
+fn many_goals(n: usize) -> Scenario {
     let mut s = Scenario::seed();
     s.map = gotcha_core::sim::Map::open(20, 20).unwrap();
+    s.battery = 1000;
     let first = s.goals[0].clone();
-    s.goals = (0..20)
+    s.goals = (0..n)
         .map(|i| mission::GoalAt {
             file: format!("f{}", i + 1),
-            waypoint: format!("w{}-{}", i, 19 - i),
-            heading: format!("h{}-{}", 10 * i, 5 * i),
+            waypoint: format!("w{}-{}", i % 20, (7 * i + i / 20) % 20),
+            heading: format!("h{}-{}", 4 * i, i % 90),
             priority: 5,
             ..first.clone()
         })
         .collect();
+    s
+}
+
+#[test]
+fn twenty_goals_on_a_twenty_by_twenty_grid_are_all_achieved() {
+    // Goal relevance keeps the grounded task to the pictures the goals name (20, not every file at
+    // every place and heading of the problem: 20 x 21 x 21), so the ground profile plans them at once.
+    let mut s = many_goals(20);
+    s.ticks = 6000;
+    let out = run(&s);
+    assert_eq!(out.achieved(false), (20, 20));
+    assert_eq!(count(&out, |e| matches!(e, Event::CapacityExceeded { .. })), 0);
+    let first = out.log.iter().find_map(|e| match e.event {
+        Event::PlanReady { steps, .. } => Some(steps),
+        _ => None,
+    });
+    assert!(first.is_some_and(|steps| steps >= 60), "the first plan holds every goal: {first:?} steps");
+}
+
+#[test]
+fn a_problem_too_large_to_write_names_the_capacity_it_ran_out_of() {
+    // Sixty goals at distinct waypoints: the path planner's values for every pair of them outgrow the
+    // ground profile's MAX_PROBLEM_TEXT, and ground is told which capacity.
+    let mut s = many_goals(60);
     s.ticks = 20;
     let out = run(&s);
     let errors = ticks(&out, |e| *e == Event::ProblemError);
     assert!(!errors.is_empty(), "the problem fits: make it larger");
-    let limit = gotcha_core::limits::Limit::Facts;
+    let limit = gotcha_core::limits::Limit::ProblemText;
     assert_eq!(ticks(&out, |e| *e == Event::CapacityExceeded { limit }), errors);
 }

@@ -47,7 +47,8 @@ fn seed_folds_path_planner_values_into_constants() {
     let (ds, ps) = (read("domains/rover/domain.pddl"), read("domains/rover/seed.pddl"));
     let (d, p, t) = grounded(&ds, &ps);
     let t = t.unwrap();
-    // 3 waypoints fully connected: 6 moves; 6 PTU moves; pictures and sends: 2 files x 3 waypoints x 3 headings.
+    // 3 waypoints fully connected: 6 moves; 6 PTU moves; pictures and sends only of the two goals' files
+    // at their places and headings (goal relevance: not 2 files x 3 waypoints x 3 headings).
     let count = |name: &str| t.actions.iter().filter(|a| a.schema == d.actions.find(name).unwrap() as u8).count();
     assert_eq!(
         (
@@ -56,7 +57,7 @@ fn seed_folds_path_planner_values_into_constants() {
             count("camera_takingpicture"),
             count("communication_communicating")
         ),
-        (6, 6, 18, 18)
+        (6, 6, 2, 2)
     );
     assert_eq!(t.vars.len(), 1, "only the battery changes; path-planner values are static");
     let go = find(&t, &d, &p, "robotbase_goingto", &["r1", "w0-0", "w4-5"]);
@@ -145,4 +146,33 @@ fn timed_literals_make_a_predicate_dynamic_and_are_sorted() {
     assert_eq!(times, ["150 true", "200 false"]);
     let go = &t.actions[0];
     assert_eq!(go.pre[1].of(&t.lits), &[t.timed[0].lit], "over all (visible) is a condition on the timed fact");
+}
+
+/// A lock (required, taken and given back by the same action, and changed by nothing else) makes no
+/// action relevant by giving it back; a predicate that another action takes is no lock.
+#[test]
+fn goal_relevance_discounts_giving_back_only_a_true_lock() {
+    let domain = |spoil: &str| {
+        format!(
+            "(define (domain locks) (:requirements :strips :typing :durative-actions)
+      (:types thing) (:predicates (free) (done ?x - thing) (spoiled))
+      (:durative-action work :parameters (?x - thing) :duration (= ?duration 5)
+        :condition (at start (free))
+        :effect (and (at start (not (free))) (at end (free)) (at end (done ?x)))) {spoil})"
+        )
+    };
+    let works = |t: &Task, d: &Domain<'_>, p: &Problem<'_>| -> Vec<String> {
+        let work = d.actions.find("work").unwrap() as u8;
+        let of = |a: &GroundAction| p.object_name(d, a.args.of(&t.args)[0]).to_string();
+        t.actions.iter().filter(|a| a.schema == work).map(of).collect()
+    };
+    let lock = domain("");
+    let problem = "(define (problem p) (:domain locks) (:objects a b - thing) (:init (free)) (:goal (done a)))";
+    let (d, p, t) = grounded(&lock, problem);
+    assert_eq!(works(&t.unwrap(), &d, &p), ["a"], "work b only gives the lock back");
+    let taken = domain("(:action spoil :parameters () :precondition (and) :effect (and (spoiled) (not (free))))");
+    let problem = "(define (problem p) (:domain locks) (:objects a b - thing) (:init (free))
+      (:goal (and (spoiled) (free))))";
+    let (d, p, t) = grounded(&taken, problem);
+    assert_eq!(works(&t.unwrap(), &d, &p), ["a", "b"], "giving `free` back after `spoil` serves the goal");
 }

@@ -200,3 +200,25 @@ fn a_second_fuse_needs_a_second_match_when_one_light_is_too_short() {
     // One hand: the mends cannot overlap, and 5 + 5 s of mending does not fit one 8 s light.
     assert_eq!(r.plan.steps.iter().filter(|s| s.action == 0).count(), 2, "{}", r.text);
 }
+
+/// Goal relevance (the grounder keeps only what can serve the goals) loses no plan: each domain below
+/// is solvable only through an action that serves the goal indirectly (`tests/ground.rs` has the locks).
+#[test]
+fn goal_relevance_keeps_every_action_a_plan_needs() {
+    // A negative condition makes the action that deletes its atom relevant.
+    let gate = "(define (domain gate) (:requirements :strips :negative-preconditions)
+      (:predicates (blocked) (through))
+      (:action unblock :parameters () :precondition (and) :effect (not (blocked)))
+      (:action pass :parameters () :precondition (not (blocked)) :effect (through)))";
+    let problem = "(define (problem p) (:domain gate) (:init (blocked)) (:goal (through)))";
+    let r = plan(gate, problem, false).unwrap();
+    assert_eq!(r.plan.steps.len(), 2, "{}", r.text);
+    // A numeric condition makes the actions that change its fluent relevant.
+    let fuel = "(define (domain fuel) (:requirements :strips :fluents)
+      (:predicates (arrived)) (:functions (fuel))
+      (:action refuel :parameters () :precondition (and) :effect (increase (fuel) 5))
+      (:action fly :parameters () :precondition (>= (fuel) 5) :effect (arrived)))";
+    let problem = "(define (problem p) (:domain fuel) (:init (= (fuel) 0)) (:goal (arrived)))";
+    let r = plan(fuel, problem, false).unwrap();
+    assert_eq!(r.plan.steps.len(), 2, "{}", r.text);
+}

@@ -5,28 +5,29 @@
 //! (`ports/cortex-m4`, `ports/leon3`) with its painted stack high-water mark, the plan validator included.
 //! It is sized for what the Planning Reactor generates on board (only the relevant objects, paper section
 //! 4.2), with the largest case being **four goals pending at once at distinct places**
-//! (`domains/rover/online-g4.pddl`: 218 facts, 240 ground actions, 1564 ground arguments, 1644
-//! literals, a 16-step plan of 33 time points, a 3.3 KB problem text); the seed mission (two goals) grounds
-//! to 48 facts and 48 actions, a fifth of that. From that case:
+//! (`domains/rover/online-g4.pddl`: a 16-step plan of 33 time points, a 3.3 KB problem text). Grounding
+//! keeps only the instances relevant to the goals (`ground::relevance`), so that case grounds to 26 facts
+//! and 48 actions (220 ground arguments, 300 literals; 218 facts and 240 actions before the relevance
+//! analysis), five goals at once (`p01-g5`) to 31 and 70, the seed mission to 16 and 16. From that case:
 //!
-//! - grounding: 256 facts and 256 ground actions (4 goals: 218 and 240), 2048 ground arguments and
-//!   literals (1564, 1644), 256 numeric conditions and effects (IPC rovers-time 5 to 7 need more than
-//!   128), 128 linear expressions, 32 state variables;
+//! - grounding: 256 facts and 256 ground actions, 2048 ground arguments and literals, 256 numeric
+//!   conditions and effects (IPC rovers-time 5 to 7 need more than 128), 128 linear expressions, 32
+//!   state variables, 64 relevance patterns;
 //! - problem: 64 objects (`MAX_WORLD_OBJECTS`: a generated problem has no more than the world), 192
 //!   initial facts and 128 initial values (4 goals: 34 and 63; IPC rovers 7: 96 facts), 1024 terms;
 //!   domain: 128 parameters, conditions, effects and expression nodes, 512 terms (the rover domain uses
 //!   38, 14, 16, 7 and 52);
-//! - search: 256 nodes and 1024 open-list entries. The seed search (53 expanded, 296 generated) is
+//! - search: 256 nodes and 1024 open-list entries. The seed search (53 expanded, 263 generated) is
 //!   exhausted well within them and finds what the ground profile finds; for four goals the open list
-//!   fills after 120 expansions and the best plan so far stands (`Outcome::LimitReached`: the same metric
-//!   the ground profile reaches there);
+//!   fills after 134 expansions and the best plan so far stands (`Outcome::LimitReached`: metric 243,
+//!   where the ground profile's exhausted search reaches 203);
 //! - plan and network: 24 plan steps and 40 time points (19 durative steps; 4 goals: 16 steps, 33
 //!   points), whose 8 N^2 distance matrix is 12.8 KiB; validator: 256 atoms and 128 fluents;
 //! - agent: a 32-entry log (the busiest tick of the seed mission logs 12), models of 16 rules and 32
 //!   atoms, a 6 KiB problem text.
 //!
-//! What no longer fits: the GOTCHA missions of five goals at once (`p01-g5`: 381 facts, 420 actions,
-//! `MAX_FACTS`), the IPC-2002 rovers instances 8 to 10 (`MAX_GROUND_ACTIONS`; 1 to 7 fit), the
+//! What no longer fits: the IPC-2002 rovers-time instances 8 to 12 (`MAX_GROUND_ACTIONS`; 1 to 7 fit, and
+//! rovers-time-simple 1 to 12), both rovers suites from instance 13 (`MAX_INIT_FACTS`), the
 //! standalone `p00-seed` grid. The ground profile ([`Profile::Ground`], package `gotcha-core-ground`) holds every benchmark file, including
 //! the standalone `p00-seed` files that list a fully connected 49-waypoint grid (7074 initial facts and
 //! values); the hosted tools and the benchmark use it. Running out of any capacity is a [`Limit`] in a
@@ -89,6 +90,7 @@ struct Capacities {
     problem_terms: usize,
     problem_exprs: usize,
     facts: usize,
+    relevant: usize,
     vars: usize,
     ground_args: usize,
     ground_actions: usize,
@@ -135,6 +137,7 @@ const FLIGHT: Capacities = Capacities {
     problem_terms: 1024,
     problem_exprs: 64,
     facts: 256,
+    relevant: 64,
     vars: 32,
     ground_args: 2048,
     ground_actions: 256,
@@ -181,6 +184,7 @@ const GROUND: Capacities = Capacities {
     problem_terms: 32768,
     problem_exprs: 256,
     facts: 16384,
+    relevant: 1024,
     vars: 1024,
     ground_args: 65535,
     ground_actions: 32768,
@@ -246,6 +250,9 @@ pub const MAX_PROBLEM_EXPRS: usize = CAPACITIES.problem_exprs;
 
 /// Ground facts (non-static atoms) of a task.
 pub const MAX_FACTS: usize = CAPACITIES.facts;
+/// Atom patterns the grounder's relevance analysis holds (`ground::relevance`): about three per goal of
+/// the rover domain. Past it the analysis keeps every action instance, which is sound but grounds more.
+pub const MAX_RELEVANT: usize = CAPACITIES.relevant;
 /// Numeric state variables (non-static ground fluents) of a task.
 pub const MAX_VARS: usize = CAPACITIES.vars;
 /// Arguments of all ground facts, variables and actions of a task.

@@ -1,5 +1,5 @@
-//! The default (flight) profile holds what limits.rs promises (the on-board problems up to four goals at
-//! once, IPC-2002 rovers 1 to 7), and says which limit a bigger file hits.
+//! The default (flight) profile holds what limits.rs promises (the on-board problems up to five goals at
+//! once, IPC-2002 rovers-time 1 to 7 and rovers-time-simple 1 to 12), and says which limit a bigger file hits.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 use gotcha_core::ground::{GroundError, Grounder};
@@ -32,33 +32,40 @@ fn parse(domain: &str, problem: &str) -> Result<(), Failure> {
 }
 
 #[test]
-fn default_profile_fits_the_on_board_problems_and_rovers_up_to_7() {
-    for suite in ["rovers-time", "rovers-time-simple"] {
-        for i in 1..=7 {
+fn default_profile_fits_the_on_board_problems_and_small_rovers() {
+    for (suite, last) in [("rovers-time", 7), ("rovers-time-simple", 12)] {
+        for i in 1..=last {
             let dir = format!("tests/bench/ipc2002/{suite}");
             parse(&format!("{dir}/domain.pddl"), &format!("{dir}/instances/instance-{i}.pddl"))
                 .unwrap_or_else(|e| panic!("{suite} {i}: {e:?}"));
         }
     }
-    for p in ["domains/rover/seed.pddl", "domains/rover/online-g4.pddl"] {
+    for p in [
+        "domains/rover/seed.pddl",
+        "domains/rover/online-g4.pddl",
+        "tests/bench/gotcha/p01-g5.pddl",
+        "tests/bench/gotcha/p01-g5-hard.pddl",
+    ] {
         parse("domains/rover/domain.pddl", p).unwrap_or_else(|e| panic!("{p}: {e:?}"));
     }
 }
 
-/// What no longer fits the flight profile since it was sized for the 256 KiB images (limits.rs): the
-/// GOTCHA five-goal missions, IPC rovers 8 to 10, the full 49-waypoint seed grid. Each says its limit.
+/// What no longer fits the flight profile since it was sized for the 256 KiB images (limits.rs): IPC
+/// rovers-time 8 to 12 (ground actions) and both rovers suites from 13 (initial facts), the full
+/// 49-waypoint seed grid. Each says its limit.
 #[test]
 fn bigger_problems_need_the_large_profile_and_say_which_limit() {
-    for p in ["tests/bench/gotcha/p01-g5.pddl", "tests/bench/gotcha/p01-g5-hard.pddl"] {
-        let err = parse("domains/rover/domain.pddl", p).unwrap_err();
-        assert!(matches!(err, Failure::Ground(GroundError::LimitReached(Limit::Facts))), "{p}: {err:?}");
-    }
-    for suite in ["rovers-time", "rovers-time-simple"] {
-        for i in 8..=10 {
+    for (suite, first) in [("rovers-time", 8), ("rovers-time-simple", 13)] {
+        for i in first..=20 {
             let dir = format!("tests/bench/ipc2002/{suite}");
             let err = parse(&format!("{dir}/domain.pddl"), &format!("{dir}/instances/instance-{i}.pddl")).unwrap_err();
-            let Failure::Ground(GroundError::LimitReached(limit)) = err else { panic!("{suite} {i}: {err:?}") };
-            assert!(matches!(limit, Limit::GroundActions | Limit::NumConditions), "{suite} {i}: {limit:?}");
+            let limit = match err {
+                Failure::Ground(GroundError::LimitReached(limit)) => limit,
+                Failure::Parse(PddlError { kind: ErrorKind::Capacity(limit), .. }) => limit,
+                _ => panic!("{suite} {i}: {err:?}"),
+            };
+            let expected = if i < 13 { Limit::GroundActions } else { Limit::InitFacts };
+            assert_eq!(limit, expected, "{suite} {i}");
         }
     }
 }
@@ -93,7 +100,7 @@ fn four_goals_at_once_plan_in_the_default_profile() {
     p.parse(&psrc, &d).unwrap();
     let mut task = Box::new(Task::new());
     Grounder::new().ground(&d, &p, &mut task).unwrap();
-    assert_eq!((task.facts.len(), task.actions.len()), (218, 240));
+    assert_eq!((task.facts.len(), task.actions.len()), (26, 48), "goal relevance: no picture no goal names");
     let mut planner = Box::new(Planner::new());
     planner.start(&task).unwrap();
     while !matches!(planner.step(&task, 64), Progress::Done(_)) {}

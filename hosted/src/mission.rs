@@ -383,11 +383,19 @@ fn boot(
     agent.recover(&mut nvm, texts.fingerprint());
     out.timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
     let plans_before = out.plans.len();
+    // Goals that arrive while the agent's queue is full wait for the next tick, as a platform would.
+    let mut arrived: VecDeque<&GoalAt> = VecDeque::new();
     for t in ticks {
-        for g in scenario.goals.iter().filter(|g| arrives(g.tick, t, &out.resets)) {
-            let id = agent.post_goal(goal_of(mission, g)).expect("room for the goal");
+        arrived.extend(scenario.goals.iter().filter(|g| arrives(g.tick, t, &out.resets)));
+        while let Some(g) = arrived.front() {
+            let id = match agent.post_goal(goal_of(mission, g)) {
+                Ok(id) => id,
+                Err(gotcha_core::agent::AgentError::LimitReached(Limit::Messages)) => break,
+                Err(e) => panic!("the Mission timeline takes goals: {e:?}"),
+            };
             out.goals.push(id);
             out.mission.push(MissionGoal { id, value: goal_of(mission, g).value, priority: g.priority });
+            arrived.pop_front();
         }
         let sent = scenario.uplinks.iter().filter(|(at, _)| arrives(*at, t, &out.resets));
         ground.waiting.extend(sent.map(|(_, text)| text.as_bytes().to_vec()));

@@ -98,13 +98,15 @@ fn check_points_at_the_error_in_a_tab_indented_file() {
 #[test]
 fn a_grounding_capacity_error_is_a_sentence_with_the_limit_and_its_value() {
     let dir = scratch("ground");
-    // Every pair of objects is a reachable fact: more pairs than the profile's facts.
+    // Every pair of objects is a reachable fact, and every pairing serves the goal: more pairs than the
+    // profile's facts.
     let n = (Limit::Facts.capacity() as f64).sqrt() as usize + 1;
-    let domain = "(define (domain pairs) (:requirements :typing) (:types thing) (:predicates (paired ?a ?b - thing))
-  (:action pair :parameters (?a ?b - thing) :precondition () :effect (paired ?a ?b)))";
+    let domain =
+        "(define (domain pairs) (:requirements :typing) (:types thing) (:predicates (paired ?a ?b - thing) (done))
+  (:action pair :parameters (?a ?b - thing) :precondition () :effect (and (paired ?a ?b) (done))))";
     let objects: Vec<String> = (0..n).map(|i| format!("o{i}")).collect();
     let problem = format!(
-        "(define (problem many) (:domain pairs) (:objects {} - thing) (:init) (:goal (paired o0 o1)))",
+        "(define (problem many) (:domain pairs) (:objects {} - thing) (:init) (:goal (done)))",
         objects.join(" ")
     );
     std::fs::write(dir.join("domain.pddl"), domain).unwrap();

@@ -338,6 +338,10 @@ impl<'r> Agent<'r> {
         if self.timelines.0.get(usize::from(goal.timeline.0)).is_none() {
             return Err(AgentError::UnknownTimeline);
         }
+        // A goal refused for room takes no id: ids stay consecutive.
+        if self.queue.is_full() {
+            return Err(Limit::Messages.into());
+        }
         self.next_goal = self.next_goal.wrapping_add(1);
         goal.id = GoalId(self.next_goal);
         self.queue.push(goal).map_err(|_| Limit::Messages)?;

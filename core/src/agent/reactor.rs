@@ -199,6 +199,9 @@ impl Context<'_> {
     /// # Errors
     /// The agent's queue is full.
     pub fn post_goal(&mut self, mut goal: Goal) -> Result<GoalId, AgentError> {
+        if self.outbox.is_full() {
+            return Err(Limit::Messages.into());
+        }
         *self.next_goal = self.next_goal.wrapping_add(1);
         goal.id = GoalId(*self.next_goal);
         self.outbox.push(Message::Goal(goal, self.reactor)).map_err(|_| Limit::Messages)?;

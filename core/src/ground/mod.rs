@@ -2,14 +2,19 @@
 //!
 //! 1. Predicates and functions no effect and no timed literal changes are *static*: their atoms are looked
 //!    up in `:init` while instantiating and never become facts or variables.
-//! 2. Relaxed reachability: starting from the initial facts and the timed literals, action instances
-//!    whose positive conditions are all reachable add their effects, until nothing new is reached.
-//!    Parameters are bound one at a time, and each static condition is tested as soon as its parameters
-//!    are bound, so `(connected ?from ?to)` prunes the moves of a grid before the rest is looked at.
-//! 3. The reachable instances become ground actions, with every numeric expression folded into a
+//! 2. Relevance ([`relevance`]): a backward analysis of the lifted domain from the goals keeps only
+//!    instances that can matter to them, so a picture at a place and heading no goal names is never
+//!    grounded.
+//! 3. Relaxed reachability: starting from the initial facts and the timed literals, relevant action
+//!    instances whose positive conditions are all reachable add their effects, until nothing new is
+//!    reached. Parameters are bound one at a time, and each static condition is tested as soon as its
+//!    parameters are bound, so `(connected ?from ?to)` prunes the moves of a grid before the rest is
+//!    looked at.
+//! 4. The reachable instances become ground actions, with every numeric expression folded into a
 //!    [`Linear`](crate::task::Linear) over the variables and `?duration`.
 
 mod linear;
+mod relevance;
 
 use crate::hash::{HashIndex, hash_words};
 use crate::limits::*;
@@ -18,6 +23,7 @@ use crate::pddl::ast::*;
 use crate::task::{self, GroundAction, Lit, NumCondition, NumEffect, NumOp, Sign, Task, TimedFact};
 use heapless::Vec;
 use linear::{Lin, NonLinear};
+use relevance::Relevance;
 
 /// Why a task could not be grounded.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -102,6 +108,7 @@ pub struct Grounder {
     value_index: HashIndex<VALUE_SLOTS>,
     dynamic_predicates: [bool; MAX_PREDICATES],
     dynamic_functions: [bool; MAX_FUNCTIONS],
+    relevance: Relevance,
 }
 
 impl Default for Grounder {
@@ -137,6 +144,7 @@ impl Grounder {
             value_index: HashIndex::new(),
             dynamic_predicates: [false; MAX_PREDICATES],
             dynamic_functions: [false; MAX_FUNCTIONS],
+            relevance: Relevance::new(),
         }
     }
 
@@ -158,6 +166,7 @@ impl Grounder {
 
     fn run(&mut self, domain: &Domain<'_>, problem: &Problem<'_>, task: &mut Task) -> Result<(), GroundError> {
         self.index(domain, problem)?;
+        self.relevance.analyse(domain, problem, &self.dynamic_predicates);
         let mut cx = Cx { domain, problem, g: self, task };
         cx.initial_state()?;
         // Each pass but the last reaches at least one new fact, so the loop ends within MAX_FACTS passes.
@@ -234,7 +243,8 @@ impl Grounder {
     }
 }
 
-// SAFETY: hash indexes (empty when zero) and bool arrays.
+// SAFETY: hash indexes (empty when zero), bool arrays and the relevance analysis (an empty
+// pattern list, bool arrays).
 unsafe impl crate::Zeroable for Grounder {}
 
 fn set(flags: &mut [bool], index: u8) {
@@ -509,6 +519,9 @@ impl Cx<'_, '_> {
     }
 
     fn visit(&mut self, pass: Pass, schema: u8, action: &Action, binding: &[ObjectId]) -> Result<(), GroundError> {
+        if !self.g.relevance.wants(self.domain, schema, action, binding) {
+            return Ok(());
+        }
         match pass {
             Pass::Reach => {
                 for e in action.effects.of(&self.domain.effects) {
