@@ -26,7 +26,8 @@ fn suites() -> Vec<(PathBuf, Vec<PathBuf>)> {
         suites.push((dir.join("domain.pddl"), problems));
     }
     let gotcha = bench().join("gotcha");
-    let problems = ["p00-seed", "p00-seed-hard", "p01-g5", "p01-g5-hard"].map(|p| gotcha.join(format!("{p}.pddl")));
+    let problems = ["p00-seed", "p00-seed-hard", "p01-g5", "p01-g5-hard", "p02-g10", "p03-g20"]
+        .map(|p| gotcha.join(format!("{p}.pddl")));
     suites.push((gotcha.join("domain.pddl"), problems.to_vec()));
     let hard = ["p00-seed-hard", "p01-g5-hard"].map(|p| gotcha.join(format!("{p}.pddl")));
     suites.push((gotcha.join("domain-nopref.pddl"), hard.to_vec()));
@@ -72,7 +73,7 @@ fn every_bench_file_parses_and_round_trips() {
             problems_checked += 1;
         }
     }
-    assert_eq!(problems_checked, 80 + 4 + 2);
+    assert_eq!(problems_checked, 80 + 6 + 2);
 }
 
 #[test]

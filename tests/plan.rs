@@ -222,3 +222,17 @@ fn goal_relevance_keeps_every_action_a_plan_needs() {
     let r = plan(fuel, problem, false).unwrap();
     assert_eq!(r.plan.steps.len(), 2, "{}", r.text);
 }
+
+#[test]
+fn the_generated_ten_and_twenty_goal_missions_plan_validly() {
+    // 20x20 grid, half the goals soft, communication windows as timed literals (tests/bench/gotcha).
+    let domain = read("tests/bench/gotcha/domain.pddl");
+    for (problem, goals) in [("p02-g10", 10), ("p03-g20", 20)] {
+        let r = plan(&domain, &read(&format!("tests/bench/gotcha/{problem}.pddl")), true).unwrap();
+        // Every hard goal is met (the validator's verdict) and soft ones too (half the goals are hard);
+        // each goal achieved costs a picture and a transmission.
+        let achieved = goals - r.violated;
+        assert!(r.plan.steps.len() >= 2 * achieved, "{problem}: {}", r.text);
+        assert!(achieved > goals / 2, "{problem}: only {achieved} of {goals} goals:\n{}", r.text);
+    }
+}

@@ -146,8 +146,9 @@ mod tests {
         assert_eq!(best.get("gotcha", "p00-seed-hard").map(|k| k.value), Some(fixed("97")));
         assert_eq!(best.get("gotcha", "p01-g5").map(|k| k.value), Some(fixed("342")));
         assert_eq!(best.get("gotcha", "p01-g5-hard").map(|k| k.value), Some(fixed("219")));
+        assert_eq!(best.get("gotcha", "p03-g20").map(|k| k.value), Some(fixed("1960")));
         // The planners table is not a best-known row.
-        assert_eq!(best.problems.len(), 4, "{:?}", best.problems);
+        assert_eq!(best.problems.len(), 6, "{:?}", best.problems);
     }
 
     #[test]

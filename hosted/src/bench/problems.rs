@@ -112,16 +112,16 @@ mod tests {
     }
 
     #[test]
-    fn discovers_the_84_problems_in_order() {
+    fn discovers_the_86_problems_in_order() {
         let cases = discover(&bench_dir()).unwrap();
-        assert_eq!(cases.len(), 84);
+        assert_eq!(cases.len(), 86);
         let first = cases.iter().find(|c| c.suite == "rovers-time").unwrap();
         assert_eq!(first.name, "instance-1");
         let names: Vec<&str> = cases.iter().filter(|c| c.suite == "satellite-time").map(|c| c.instance()).collect();
         let expected: Vec<String> = (1..=20).map(|n| n.to_string()).collect();
         assert_eq!(names, expected);
         let gotcha: Vec<&str> = cases.iter().filter(|c| c.suite == "gotcha").map(|c| c.name.as_str()).collect();
-        assert_eq!(gotcha, ["p00-seed", "p00-seed-hard", "p01-g5", "p01-g5-hard"]);
+        assert_eq!(gotcha, ["p00-seed", "p00-seed-hard", "p01-g5", "p01-g5-hard", "p02-g10", "p03-g20"]);
         assert!(cases.iter().filter(|c| c.suite == "gotcha").all(|c| c.domain.ends_with("gotcha/domain.pddl")));
     }
 }
