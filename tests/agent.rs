@@ -346,3 +346,37 @@ fn a_problem_too_large_to_write_names_the_capacity_it_ran_out_of() {
     let limit = gotcha_core::limits::Limit::ProblemText;
     assert_eq!(ticks(&out, |e| *e == Event::CapacityExceeded { limit }), errors);
 }
+
+#[test]
+fn goals_beyond_the_batch_are_planned_after_a_batch_the_plan_leaves_out() {
+    // Two goals planned at a time. The two most urgent (the highest priority) are soft and out of reach,
+    // w6-6 walled in: their plan does nothing and leaves them out. The next plan takes the two goals no
+    // plan has tried yet, reachable, and achieves them; the walled-in ones stay pending, deferred.
+    let mut s = Scenario::seed();
+    s.config.batch = 2;
+    s.map.block((5, 6));
+    s.map.block((6, 5));
+    let first = s.goals[0].clone();
+    let goal = |file: &str, waypoint: &str, priority| mission::GoalAt {
+        file: file.into(),
+        waypoint: waypoint.into(),
+        priority,
+        ..first.clone()
+    };
+    s.goals = vec![goal("f1", "w6-6", 9), goal("f2", "w6-6", 9), goal("f3", "w4-5", 5), goal("f4", "w5-2", 5)];
+    let out = run(&s);
+    assert_eq!(out.achieved(false), (2, 4));
+    for (i, achieved) in [(0, false), (1, false), (2, true), (3, true)] {
+        let fate = feedback(&out, out.goals[i]);
+        let expected = if achieved { vec![Feedback::Accepted, Feedback::Achieved] } else { vec![Feedback::Accepted] };
+        assert_eq!(fate, expected, "goal {i}");
+    }
+    let deferred = |e: &Event| matches!(e, Event::GoalDeferred { goal } if *goal == out.goals[0]);
+    assert!(count(&out, deferred) >= 1);
+    let plans: Vec<u16> = out
+        .log
+        .iter()
+        .filter_map(|e| if let Event::PlanReady { steps, .. } = e.event { Some(steps) } else { None })
+        .collect();
+    assert_eq!(plans.first(), Some(&0), "the first batch's plan does nothing: {plans:?}");
+}

@@ -110,6 +110,7 @@ struct Capacities {
     model_atoms: usize,
     problem_text: usize,
     book_goals: usize,
+    batch_goals: usize,
     world_objects: usize,
     world_facts: usize,
     world_values: usize,
@@ -152,11 +153,16 @@ const FLIGHT: Capacities = Capacities {
     state_atoms: 256,
     state_fluents: 128,
     time_points: 40,
-    log: 32,
+    // Twelve goals posted in one tick log about 30 entries (each posted and accepted, the observations,
+    // the plan of the first batch; a twelve-goal E4 file logs 25 in its tick, then 16). More would not
+    // leave the images their stack reserve.
+    log: 40,
     model_rules: 16,
     model_atoms: 32,
     problem_text: 6144,
     book_goals: 16,
+    // The case the plan and network capacities are sized for: four goals, 16 steps, 33 time points.
+    batch_goals: 4,
     world_objects: 64,
     world_facts: 128,
     world_values: 64,
@@ -204,6 +210,7 @@ const GROUND: Capacities = Capacities {
     model_atoms: 64,
     problem_text: 131072,
     book_goals: 64,
+    batch_goals: 64,
     // A world symbol is a `u8` (`agent::world::Sym`).
     world_objects: 256,
     world_facts: 2048,
@@ -314,6 +321,10 @@ pub const MAX_VALUE_ARGS: usize = 4;
 pub const MAX_LOG: usize = CAPACITIES.log;
 /// Goals the Planning Reactor keeps at once, pending and in the plan.
 pub const MAX_BOOK_GOALS: usize = CAPACITIES.book_goals;
+/// Goals the Planning Reactor plans in detail at once by default (`Config::batch`): the others wait in
+/// the book for the next plan. On board four, the case the plan and network capacities are sized for,
+/// so twelve pending goals are three plans of four; on the ground every goal of the book.
+pub const MAX_BATCH_GOALS: usize = CAPACITIES.batch_goals;
 /// Objects the Planning Reactor's world knows (every waypoint, heading and file it has seen).
 pub const MAX_WORLD_OBJECTS: usize = CAPACITIES.world_objects;
 const _: () = assert!(MAX_WORLD_OBJECTS <= 256, "a world symbol is a u8");

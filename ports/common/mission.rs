@@ -1,4 +1,4 @@
-//! The seed mission both bare-metal images run, end to end through the whole agent, as `gotcha run` does
+//! The missions both bare-metal images run, end to end through the whole agent, as `gotcha run` does
 //! on the host (`hosted/src/mission.rs`), assembled by the same builder
 //! (`gotcha_core::agent::controller`): the Planning Reactor (the rover domain, initial state, timeline
 //! mapping and reactor model embedded from `domains/rover/`), the five executive reactors over the core's
@@ -9,6 +9,9 @@
 //! `tests/c/seed_mission.c` and the host's `authenticated` scenario do); the Commanding reactor posts
 //! its goals G1 `Communicating(f1, w4-5, h35-45)` priority 10 and G2 `Communicating(f2, w5-2, h55-45)`
 //! priority 8 on the Mission timeline, and the mission runs until both are `Achieved` or [`MAX_TICKS`].
+//! Then the twelve goals of `domains/rover/tc/e4-twelve-goals-authenticated.tc` are uplinked at once, more
+//! than the flight profile plans in detail at a time (`MAX_BATCH_GOALS`), until all are achieved or
+//! [`MAX_TWELVE_TICKS`] more ticks.
 //! Every plan the reactor adopts is printed in IPC format with its FNV-1a
 //! 64 hash, which `ports/run-images` compares with the host's. Included by each port with `#[path]`
 //! (no crate of its own, so the ports stay out of the main workspace and share no build state).
@@ -42,7 +45,7 @@ use gotcha_core::task::Task;
 use gotcha_core::tc::{Key, Keyring, Level};
 use gotcha_core::time::Duration;
 use gotcha_core::timeline::Mapping;
-use gotcha_core::limits::MAX_CHECKPOINT;
+use gotcha_core::limits::{MAX_BATCH_GOALS, MAX_CHECKPOINT};
 use gotcha_core::port::NvmMemory;
 
 // The images are flight software: the flight capacities, whatever else is built.
@@ -54,6 +57,8 @@ const MAPPING_SRC: &str = include_str!("../../domains/rover/timelines.txt");
 const MODEL_SRC: &str = include_str!("../../domains/rover/reactor.txt");
 /// Ground's E4 file with the seed mission's two goals, authenticated with key 1 of [`KEYS`].
 const E4_GOALS: &str = include_str!("../../domains/rover/tc/e4-goals-authenticated.tc");
+/// The second mission's file: twelve goals at once, more than a plan details at a time.
+const E4_TWELVE_GOALS: &str = include_str!("../../domains/rover/tc/e4-twelve-goals-authenticated.tc");
 /// The laboratory's telecommand keys (a flight image is provisioned with its own).
 const KEYS: &str = include_str!("../../domains/rover/keys/lab.keys");
 /// The simulated grid: 7 x 7 cells, no obstacles (the host's seed scenario), and the battery at start.
@@ -67,6 +72,8 @@ const BUDGET: u32 = 16;
 /// The host's seed scenario runs 300 ticks; with the goals uplinked as an E4 file both are achieved at
 /// tick 125 (the host's `e4-goals` scenario; posted directly, at 124).
 pub const MAX_TICKS: Tick = 300;
+/// Ticks the twelve-goal mission may take after the seed mission.
+pub const MAX_TWELVE_TICKS: Tick = 1500;
 /// Whether the images check every plan with the independent validator before running it (the
 /// `Validator` then takes its place in `.bss`).
 pub const VALIDATE: bool = true;
@@ -446,10 +453,11 @@ unsafe fn setup<const VALIDATE: bool>(out: &mut impl Write) -> Result<Option<Set
     Ok(Some(Setup { agent, mission, plans, sim, mailbox }))
 }
 
-/// Runs the seed mission and prints its log, its plans and their hashes; `Ok(true)` when both goals
-/// were achieved. With `VALIDATE` every plan is checked by the independent validator before it runs
-/// (`PlanningReactor::with_validator`); without it the validator is not linked (no RAM). `stack` reads
-/// the image's stack high-water mark, printed after the setup and after tick 0.
+/// Runs the seed mission, then the twelve-goal one, and prints their log, their plans and the plans'
+/// hashes; `Ok(true)` when every goal of both was achieved. With `VALIDATE` every plan is checked by the
+/// independent validator before it runs (`PlanningReactor::with_validator`); without it the validator is
+/// not linked (no RAM). `stack` reads the image's stack high-water mark, printed after the setup and after
+/// tick 0.
 ///
 /// # Safety
 /// Call once: it takes the unique references to the static structures.
@@ -462,37 +470,60 @@ pub unsafe fn run<const VALIDATE: bool>(
     unsafe { init_mut(&STAGE, Some(stage)) };
     mark(Mark::Boot);
     // SAFETY: `run` is called once, so `setup` is.
-    let Some(Setup { agent, mission, plans, sim, mailbox }) = (unsafe { setup::<VALIDATE>(out) })? else {
+    let Some(mut setup) = (unsafe { setup::<VALIDATE>(out) })? else {
         return Ok(false);
     };
     mark(Mark::Ready);
     writeln!(out, "stack after setup {}", stack())?;
-    if let Err(limit) = mailbox.borrow_mut().submit(E4_GOALS.as_bytes()) {
-        writeln!(out, "the E4 file does not fit the mailbox: {limit}")?;
-        return Ok(false);
-    }
+    let mut ticks = 0;
     writeln!(
         out,
         "seed mission: 7x7 grid, rover at w0-0; G1 f1 at w4-5 h35-45 (hard), G2 f2 at w5-2 h55-45 (soft, priority 8), \
          uplinked as an E4 file"
     )?;
+    if phase::<2>(out, &mut setup, E4_GOALS, MAX_TICKS, &mut ticks, stack)? != 2 {
+        return Ok(false);
+    }
+    writeln!(
+        out,
+        "twelve-goal mission: 12 goals at 6 waypoints (8 hard, 4 soft) uplinked at once as an E4 file, more than \
+         the flight profile plans in detail at a time ({MAX_BATCH_GOALS})"
+    )?;
+    Ok(phase::<12>(out, &mut setup, E4_TWELVE_GOALS, ticks + MAX_TWELVE_TICKS, &mut ticks, stack)? == 12)
+}
+
+/// Uplinks the E4 `file` of `N` goals and ticks until the Commanding reactor's `N` goals are `Achieved` or
+/// the tick count reaches `until`, printing each tick's log, adopted plans and stage marks; prints and
+/// returns how many were achieved.
+fn phase<const N: usize>(
+    out: &mut impl Write,
+    setup: &mut Setup,
+    file: &str,
+    until: Tick,
+    ticks: &mut Tick,
+    stack: fn() -> usize,
+) -> Result<usize, fmt::Error> {
+    let Setup { agent, mission, plans, sim, mailbox } = setup;
+    if let Err(limit) = mailbox.borrow_mut().submit(file.as_bytes()) {
+        writeln!(out, "the E4 file does not fit the mailbox: {limit}")?;
+        return Ok(0);
+    }
     // The mission goals, as the Commanding reactor posts them from the file.
-    let mut goals: [Option<GoalId>; 2] = [None; 2];
+    let mut goals: [Option<GoalId>; N] = [None; N];
     let (mut pictures, mut sent) = (0, 0);
-    let mut achieved = [false; 2];
+    let mut achieved = [false; N];
     // SAFETY: as for `MARKS` in `mark_with`.
     let marks = unsafe { (*MARKS.ptr()).assume_init_ref() };
-    let mut ticks = 0;
-    while ticks < MAX_TICKS && !achieved.iter().all(|&a| a) {
+    while *ticks < until && !achieved.iter().all(|&a| a) {
         mark(Mark::TickStart);
         agent.tick(BUDGET);
         mark(Mark::TickEnd);
-        ticks += 1;
+        *ticks += 1;
         while let Some(e) = agent.log.pop() {
             // As the host prints it (`gotcha run`).
             writeln!(out, "{}", telemetry::text(&e, agent.timelines()))?;
             match e.event {
-                Event::GoalPosted { goal, timeline, from: Some(_), .. } if timeline == mission => {
+                Event::GoalPosted { goal, timeline, from: Some(_), .. } if timeline == *mission => {
                     if let Some(slot) = goals.iter_mut().find(|g| g.is_none()) {
                         *slot = Some(goal);
                     }
@@ -519,13 +550,13 @@ pub unsafe fn run<const VALIDATE: bool>(
             out.write_str(p.text.as_str())?;
             if p.text.overflow {
                 writeln!(out, "plan text overflow")?;
-                return Ok(false);
+                return Ok(0);
             }
             p.text.clear();
         }
         let mut m = marks.borrow_mut();
         writeln!(out, "; marks {}", m.as_str())?;
-        if ticks == 1 {
+        if *ticks == 1 {
             writeln!(out, "stack after tick 0 {}", stack())?;
         }
         m.clear();
@@ -533,11 +564,11 @@ pub unsafe fn run<const VALIDATE: bool>(
     let done = achieved.iter().filter(|&&a| a).count();
     let r = sim.borrow();
     writeln!(out)?;
-    writeln!(out, "goals achieved: {done} of {}", achieved.len())?;
+    writeln!(out, "goals achieved: {done} of {N}")?;
     let (at, battery) = (r.at, r.battery);
     writeln!(out, "rover at w{}-{}, battery {battery}; {pictures} pictures taken, {sent} files sent", at.0, at.1)?;
     writeln!(out, "{ticks} ticks, {} plans adopted", plans.borrow().plans)?;
-    Ok(done == achieved.len())
+    Ok(done)
 }
 
 /// Fills `[lo, hi)` (the free stack below the current frame) with a pattern, so [`stack_used`] can find

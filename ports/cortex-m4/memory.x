@@ -16,9 +16,9 @@ SECTIONS
 }
 INSERT AFTER .bss;
 
-/* The seed mission's measured stack high-water mark is 24.1 KiB (the Planning Reactor grounding its
-   problem in tick 0); ports/run-images checks it stays within the reserve. */
-STACK_RESERVE = 28K;
+/* The measured stack high-water mark is 24.5 KiB by the end of the twelve-goal mission (the Planning
+   Reactor grounding, planning and validating); ports/run-images checks it stays within the reserve. */
+STACK_RESERVE = 27K;
 
 /* cortex-m-rt puts the stack at the top of RAM, growing down towards the end of the statics (__sheap). */
 ASSERT(ORIGIN(RAM) + LENGTH(RAM) - __sheap >= STACK_RESERVE,

@@ -14,9 +14,10 @@ MEMORY
   NVM : ORIGIN = 0x400C0000, LENGTH = 18K
 }
 
-/* The seed mission's measured stack high-water mark is 24.5 KiB, register-window spills included (the
-   Planning Reactor grounding its problem in tick 0); ports/run-images checks it stays within. */
-STACK_RESERVE = 28K;
+/* The measured stack high-water mark is 25.2 KiB by the end of the twelve-goal mission, register-window
+   spills included (the Planning Reactor grounding, planning and validating); ports/run-images checks it
+   stays within. */
+STACK_RESERVE = 27K;
 
 SECTIONS
 {

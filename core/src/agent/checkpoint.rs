@@ -52,8 +52,9 @@ use crate::tc::Crc32;
 use postcard::ser_flavors::Flavor;
 use serde::{Deserialize, Serialize};
 
-/// The layout version: a checkpoint of another version is not restored. 2: sequence numbers per key.
-pub const VERSION: u16 = 2;
+/// The layout version: a checkpoint of another version is not restored. 2: sequence numbers per key;
+/// 3: a book goal says whether it is planned and whether a plan left it out.
+pub const VERSION: u16 = 3;
 /// Bytes of a slot's header.
 pub const HEADER: usize = 24;
 const MAGIC: [u8; 4] = *b"GCKP";
@@ -589,6 +590,8 @@ mod tests {
             deadline: Some(Time(i64::MIN)),
             failed: true,
             told_failed: true,
+            planned: true,
+            left_out: true,
         };
         let book: heapless::Vec<BookGoal, MAX_BOOK_GOALS> = core::iter::repeat_n(goal, MAX_BOOK_GOALS).collect();
         let origin = Origin { sequence: u32::MAX, index: u16::MAX };

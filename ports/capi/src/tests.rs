@@ -660,3 +660,53 @@ fn a_goal_posted_through_the_c_abi_can_be_recalled() {
     assert_eq!(telemetry_with(&dropped).len(), 1, "{:?}", telemetry_with("GoalFeedback"));
     assert!(telemetry_with("\"PlanReady\"").is_empty(), "a plan was made for the recalled goal");
 }
+
+/// Twelve hard goals at once, more than the flight profile plans in detail at a time (`MAX_BATCH_GOALS`
+/// of them): each plan takes the most urgent batch, the others wait in the book, and every goal is
+/// achieved, its picture taken where it says and sent, each told once.
+#[test]
+fn twelve_goals_posted_at_once_are_planned_batch_by_batch_and_all_achieved() {
+    use gotcha_core::limits::MAX_BATCH_GOALS;
+    LAYER.with(|l| {
+        let l = l.borrow_mut();
+        *l.sim.borrow_mut() = Sim::new(Map::open(7, 7).unwrap(), 1000);
+    });
+    let since = all_telemetry().len();
+    let m = loaded();
+    start_seed_mission(&m);
+    // The seed file's two goals arrive in tick 0, ten more posted directly after it: twelve pending.
+    run(&m, 0, 1, || false);
+    let goals: Vec<String> =
+        (3..=12).map(|i| std::format!("Communicating(f{i}, w{}-{}, h{}-{})", i % 7, (3 * i) % 7, 10 * i, i)).collect();
+    for goal in &goals {
+        let value = std::ffi::CString::new(goal.as_str()).unwrap();
+        // SAFETY: a loaded controller; NUL-terminated strings; no id wanted.
+        let r = unsafe { gotcha_post_goal(m.0, c"Mission".as_ptr(), value.as_ptr(), 10, -1, core::ptr::null_mut()) };
+        assert_eq!(r, gotcha_result::Ok, "{goal}");
+    }
+    // The seed file's two and the ten posted directly.
+    let ids: Vec<u16> = (1..=12).collect();
+    let ticks = run(&m, 1, 3000, || ids.iter().all(|&id| achieved(since, id)));
+    let telemetry: Vec<String> = all_telemetry().into_iter().skip(since).collect();
+    let unachieved: Vec<u16> = ids.iter().copied().filter(|&id| !achieved(since, id)).collect();
+    assert!(unachieved.is_empty(), "after {ticks} ticks, not achieved: {unachieved:?}");
+    for id in &ids {
+        let feedback = std::format!(r#""goal":{id},"feedback""#);
+        let finals = telemetry.iter().filter(|l| l.contains(&feedback) && !l.contains("Accepted")).count();
+        assert_eq!(finals, 1, "goal {id}");
+    }
+    let trouble = ["CapacityExceeded", "NoPlan", r#""event":"Lost""#];
+    let limits = telemetry.iter().filter(|l| trouble.iter().any(|t| l.contains(t))).count();
+    assert_eq!(limits, 0, "{telemetry:?}");
+    // Every picture the goals name was taken and sent: the ground truth agrees with the feedback.
+    let commands = LAYER.with(|l| l.borrow().commands.clone());
+    for i in 1..=12 {
+        let sent = ("Communication".to_string(), std::format!("Communicating(f{i})"));
+        assert!(commands.contains(&sent), "f{i} never sent: {commands:?}");
+    }
+    // The first plan holds a batch, not every goal: at most four goals of four steps each.
+    let first = telemetry.iter().find(|l| l.contains(r#""event":"PlanReady""#)).unwrap();
+    let steps: usize = first.split(r#""steps":"#).nth(1).unwrap().split([',', '}']).next().unwrap().parse().unwrap();
+    assert!(steps <= 4 * MAX_BATCH_GOALS, "{first}");
+    assert!(telemetry.iter().filter(|l| l.contains(r#""event":"PlanReady""#)).count() >= ids.len() / MAX_BATCH_GOALS);
+}

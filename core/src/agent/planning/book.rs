@@ -11,6 +11,7 @@ use crate::limits::{Limit, MAX_BOOK_GOALS};
 use crate::num::Fixed;
 use crate::stn::{NEG_INFINITY, Point};
 use crate::time::{Duration, Time};
+use core::cmp::Reverse;
 use heapless::Vec;
 
 /// A goal in the book.
@@ -26,6 +27,11 @@ pub struct BookGoal {
     /// Its poster was told `Failed` once: a goal has one final feedback, so trying it again after a
     /// return to E4 and failing again says so by `NoPlan` and the autonomy change only.
     pub told_failed: bool,
+    /// In the batch of the plan being made or in force ([`PlanningReactor::batch`]).
+    pub planned: bool,
+    /// A soft goal a plan of its batch left out: it waits behind the goals not yet tried when the batch
+    /// has no room for all.
+    pub left_out: bool,
 }
 
 impl BookGoal {
@@ -82,6 +88,8 @@ impl PlanningReactor<'_> {
             deadline: goal.deadline(),
             failed: false,
             told_failed: false,
+            planned: false,
+            left_out: false,
         };
         self.mem.book.push(entry).map_err(|_| Limit::BookGoals)?;
         self.replan(cx, Replan::Goals);
@@ -110,22 +118,56 @@ impl PlanningReactor<'_> {
         self.mem.book.iter().find(|g| g.fact == fact).map(|g| g.id)
     }
 
-    /// How far from `now` the plan may reach: to the latest deadline when every goal planned for has
-    /// one, else [`Config::horizon`](super::Config::horizon). It is the penalties' `max_time` too: no plan
-    /// is longer, so leaving a soft goal out always costs more than any plan that reaches it.
-    pub(super) fn horizon(&self, now: Time) -> Duration {
-        let planned = || self.mem.book.iter().filter(|g| !g.failed);
-        if planned().next().is_none() || planned().any(|g| g.deadline.is_none()) {
-            return self.config.horizon;
+    /// The goals planned for now: those not failed, at most [`Config::batch`](super::Config::batch) of
+    /// them, in book order. When there are more, the most urgent: goals not yet left out by a plan before
+    /// those that were, then the earliest deadline, hard before soft, higher priority, first posted. The
+    /// others wait in the book for a later plan (sufficient planning, paper section 4.6: detail only the
+    /// near future).
+    pub(super) fn batch(&self) -> Vec<BookGoal, MAX_BOOK_GOALS> {
+        let mut open: Vec<BookGoal, MAX_BOOK_GOALS> = self.mem.book.iter().filter(|g| !g.failed).copied().collect();
+        let room = self.config.batch.max(1);
+        if open.len() > room {
+            let urgency = |g: &BookGoal| {
+                let deadline = g.deadline.map_or(i64::MAX, |d| d.0);
+                (g.left_out, deadline, !is_hard(g.priority), Reverse(g.priority), g.id.0)
+            };
+            let mut ranked = open.clone();
+            ranked.sort_unstable_by_key(urgency);
+            // Keys differ (goal ids do): exactly `room` goals rank up to the cut.
+            let cut = ranked.get(room - 1).map(urgency);
+            open.retain(|g| Some(urgency(g)) <= cut);
         }
-        planned().filter_map(|g| g.deadline).max().map_or(Duration::ZERO, |d| d.since(now).max(Duration::ZERO))
+        open
     }
 
-    /// The goals the problem is written with: those not failed, each soft one with its penalty
+    /// Marks the goals of `batch` as planned, the others not.
+    pub(super) fn mark_planned(&mut self, batch: &[BookGoal]) {
+        for g in self.mem.book.iter_mut() {
+            g.planned = batch.iter().any(|b| b.id == g.id);
+        }
+    }
+
+    /// Whether a goal waits that no plan has tried yet: after a plan that does nothing, the next batch
+    /// is worth planning only then.
+    pub(super) fn untried(&self) -> bool {
+        self.mem.book.iter().any(|g| !g.failed && !g.planned && !g.left_out)
+    }
+
+    /// How far from `now` the plan may reach: to the latest deadline when every goal of the `batch` has
+    /// one, else [`Config::horizon`](super::Config::horizon). It is the penalties' `max_time` too: no plan
+    /// is longer, so leaving a soft goal out always costs more than any plan that reaches it.
+    pub(super) fn horizon(&self, batch: &[BookGoal], now: Time) -> Duration {
+        if batch.is_empty() || batch.iter().any(|g| g.deadline.is_none()) {
+            return self.config.horizon;
+        }
+        batch.iter().filter_map(|g| g.deadline).max().map_or(Duration::ZERO, |d| d.since(now).max(Duration::ZERO))
+    }
+
+    /// The goals the problem is written with: the `batch`, each soft one with its penalty
     /// `max_time + PENALTY_PER_PRIORITY * priority`, `max_time` the [`Self::horizon`].
-    pub(super) fn problem_goals(&self, max_time: Duration) -> Vec<ProblemGoal, MAX_BOOK_GOALS> {
+    pub(super) fn problem_goals(&self, batch: &[BookGoal], max_time: Duration) -> Vec<ProblemGoal, MAX_BOOK_GOALS> {
         let mut goals: Vec<ProblemGoal, MAX_BOOK_GOALS> = Vec::new();
-        for g in self.mem.book.iter().filter(|g| !g.failed) {
+        for g in batch {
             let penalty = (!is_hard(g.priority)).then(|| {
                 let p = Fixed::from_int(PENALTY_PER_PRIORITY * i64::from(g.priority));
                 max_time.seconds().checked_add(p).unwrap_or(p)

@@ -31,8 +31,10 @@ impl PlanningReactor<'_> {
     /// Writes, parses and grounds the problem of the pending goals, and starts the planner.
     pub(super) fn deliberate(&mut self, cx: &mut Context<'_>) {
         let now = cx.now;
-        let max_time = self.horizon(now);
-        let goals = self.problem_goals(max_time);
+        let batch = self.batch();
+        let max_time = self.horizon(&batch, now);
+        let goals = self.problem_goals(&batch, max_time);
+        self.mark_planned(&batch);
         // Plan time 0 is the next tick's start ([`Self::adopt`]): the horizon counts from there.
         let horizon = Time(max_time.0.saturating_sub(cx.tick_length.0).max(0));
         if goals.is_empty() {
@@ -175,11 +177,16 @@ impl PlanningReactor<'_> {
             self.no_plan(cx);
             return;
         }
-        // The soft goals it leaves out stay pending: a later re-plan may reach them (resources back,
-        // another goal achieved), until their deadline passes ([`Self::leave_expired`]).
-        for g in self.mem.book.iter().filter(|g| !g.failed && !is_hard(g.priority)) {
-            if self.achiever(&g.fact) == Achieved::No {
+        // The soft goals of its batch it leaves out stay pending: a later re-plan may reach them
+        // (resources back, another goal achieved) until their deadline passes ([`Self::leave_expired`]).
+        // Those beyond the batch wait for the next plan.
+        for i in 0..self.mem.book.len() {
+            let Some(g) = self.mem.book.get(i).copied() else { break };
+            if g.planned && !g.failed && !is_hard(g.priority) && self.achiever(&g.fact) == Achieved::No {
                 cx.event(Event::GoalDeferred { goal: g.id });
+                if let Some(g) = self.mem.book.get_mut(i) {
+                    g.left_out = true;
+                }
             }
         }
         self.origin = cx.now.plus(cx.tick_length);

@@ -56,6 +56,9 @@ pub struct Config {
     pub horizon: Duration,
     /// How far past the makespan the windows of a plan without deadlines reach.
     pub slack: Duration,
+    /// Goals planned in detail at once ([`crate::limits::MAX_BATCH_GOALS`] by default); the others wait
+    /// in the book, the most urgent planned first.
+    pub batch: usize,
 }
 
 impl Default for Config {
@@ -67,6 +70,7 @@ impl Default for Config {
             // Two hours: twenty drives across a 20x20 grid, with their pictures and transmissions.
             horizon: Duration::from_millis(7_200_000),
             slack: Duration::from_millis(60_000),
+            batch: crate::limits::MAX_BATCH_GOALS,
         }
     }
 }

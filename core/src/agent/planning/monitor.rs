@@ -323,10 +323,11 @@ impl PlanningReactor<'_> {
         }
         if self.phase == Phase::Executing && self.mem.steps.iter().all(|s| s.exec == Exec::Done) {
             // Goals still pending after a plan that did something are planned for again from where it
-            // left the world; after a plan of no step (every goal left is a soft one it left out), only
-            // a new reason to re-plan tries them again.
+            // left the world; after a plan of no step (every goal of its batch is a soft one it left
+            // out), only goals no plan has tried yet, or a new reason to re-plan.
             let pending = self.mem.book.iter().any(|g| !g.failed);
-            self.phase = if pending && !self.mem.steps.is_empty() { Phase::Waiting } else { Phase::Idle };
+            let next = pending && (!self.mem.steps.is_empty() || self.untried());
+            self.phase = if next { Phase::Waiting } else { Phase::Idle };
         }
         if self.phase == Phase::Waiting && !self.running() {
             self.deliberate(cx);
