@@ -19,15 +19,16 @@ fn a_small_campaign_holds_every_invariant() {
 
 /// The seeds the campaign once found violating an invariant hold them now: 4465, a hard goal told
 /// `Failed` when no plan reached it, achieved after all when ground raised the level again, got a second
-/// final feedback (`Achieved`); it now leaves the book without one. 9774: a drive an E1 file started at
+/// final feedback (`Achieved`); it now leaves the book without one (and no longer fails: its deadlines
+/// bind the search). 9774: a drive an E1 file started at
 /// the start of tick 71, the tick a `LEVEL E4` file was accepted, was taken for a command at E4 outside
 /// any plan token (the check read the level at the end of the tick; the controller was right).
 #[test]
 fn the_seeds_that_once_failed_hold_every_invariant() {
     let line = check::mission(4465);
     assert!(line.violations.is_empty(), "{:?}", line.violations);
-    // Told `Failed` once, their final feedback: the retry that reaches them after all says nothing more.
-    assert_eq!(line.hard_achieved, (0, 4));
+    // Since the search itself keeps the goals' deadlines, the first plan reaches all four: no `Failed`.
+    assert_eq!(line.hard_achieved, (4, 4));
     let line = check::mission(9774);
     assert!(line.violations.is_empty(), "{:?}", line.violations);
 }

@@ -220,6 +220,10 @@ pub struct Task {
     pub goal: Span,
     pub goal_conditions: Span,
     pub preferences: Vec<Preference, MAX_PREFERENCES>,
+    /// Goal facts due by a time (those of the Planning Reactor's batch with a deadline): a plan achieves
+    /// such a goal only if the fact last became true by then, a soft one's preference is violated
+    /// otherwise.
+    pub deadlines: Vec<(FactId, Time), MAX_BATCH_GOALS>,
     pub metric: Metric,
     fact_index: HashIndex<FACT_SLOTS>,
     var_index: HashIndex<VAR_SLOTS>,
@@ -271,11 +275,17 @@ impl Task {
             goal: Span { start: 0, len: 0 },
             goal_conditions: Span { start: 0, len: 0 },
             preferences: Vec::new(),
+            deadlines: Vec::new(),
             metric: Metric { constant: Fixed::ZERO, per_time: Fixed::ZERO },
             fact_index: HashIndex::new(),
             var_index: HashIndex::new(),
             linear_index: HashIndex::new(),
         }
+    }
+
+    /// When `fact` is due, if it is a goal with a deadline.
+    pub fn deadline(&self, fact: FactId) -> Option<Time> {
+        self.deadlines.iter().find(|&&(f, _)| f == fact).map(|&(_, d)| d)
     }
 
     /// Empties the task in place.
@@ -295,6 +305,7 @@ impl Task {
         self.goal = Span::default();
         self.goal_conditions = Span::default();
         self.preferences.clear();
+        self.deadlines.clear();
         self.metric = Metric { constant: Fixed::ZERO, per_time: Fixed::ZERO };
         self.fact_index.clear();
         self.var_index.clear();
@@ -479,6 +490,9 @@ impl Task {
         check(lits_ok(self.goal) && conds_ok(self.goal_conditions), Invalid::SpanOutOfRange)?;
         for p in &self.preferences {
             check(lits_ok(p.lits) && conds_ok(p.conditions), Invalid::SpanOutOfRange)?;
+        }
+        for &(f, _) in &self.deadlines {
+            check(usize::from(f.0) < self.facts.len(), Invalid::IdOutOfRange)?;
         }
         Ok(())
     }

@@ -797,7 +797,16 @@ impl Planner {
     }
 
     fn is_goal(&self, task: &Task) -> bool {
-        self.state.satisfies(task, task.goal, task.goal_conditions)
+        self.state.satisfies(task, task.goal, task.goal_conditions) && self.on_time(task, task.goal)
+    }
+
+    /// Whether every fact of `lits` that has a deadline last became true by it.
+    fn on_time(&self, task: &Task, lits: crate::pddl::ast::Span) -> bool {
+        task.deadlines.is_empty()
+            || lits
+                .of(&task.lits)
+                .iter()
+                .all(|l| task.deadline(l.fact()).is_none_or(|d| self.state.since(l.fact()) <= d))
     }
 
     /// The metric of the loaded state, a goal state.
@@ -808,7 +817,7 @@ impl Planner {
             .checked_add(task.metric.per_time.checked_mul(self.state.makespan().seconds()).unwrap_or(Fixed::MAX))
             .unwrap_or(Fixed::MAX);
         for p in task.preferences.iter() {
-            if !self.state.satisfies(task, p.lits, p.conditions) {
+            if !self.state.satisfies(task, p.lits, p.conditions) || !self.on_time(task, p.lits) {
                 m = m.checked_add(p.penalty).unwrap_or(Fixed::MAX);
             }
         }

@@ -7,7 +7,7 @@ use super::{PENALTY_PER_PRIORITY, Phase, PlanningReactor};
 use crate::agent::log::{Event, Feedback, Replan};
 use crate::agent::world::{Ground, ProblemGoal, Sym};
 use crate::agent::{Context, Goal, GoalId, ReactorError, is_hard};
-use crate::limits::{Limit, MAX_BOOK_GOALS};
+use crate::limits::{Limit, MAX_BATCH_GOALS, MAX_BOOK_GOALS};
 use crate::num::Fixed;
 use crate::stn::{NEG_INFINITY, Point};
 use crate::time::{Duration, Time};
@@ -125,7 +125,7 @@ impl PlanningReactor<'_> {
     /// near future).
     pub(super) fn batch(&self) -> Vec<BookGoal, MAX_BOOK_GOALS> {
         let mut open: Vec<BookGoal, MAX_BOOK_GOALS> = self.mem.book.iter().filter(|g| !g.failed).copied().collect();
-        let room = self.config.batch.max(1);
+        let room = self.config.batch.clamp(1, MAX_BATCH_GOALS);
         if open.len() > room {
             let urgency = |g: &BookGoal| {
                 let deadline = g.deadline.map_or(i64::MAX, |d| d.0);

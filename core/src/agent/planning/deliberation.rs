@@ -1,6 +1,7 @@
 //! Deliberation: the problem of the pending goals written from the real state, grounded and planned in
 //! slices across ticks; the best plan validated and adopted, or no plan.
 
+use super::book::BookGoal;
 use super::{MAX_OVERRUNS, Phase, PlanningReactor, StepExec};
 use crate::agent::log::{Event, Feedback};
 use crate::agent::world::{Ground, Sym, Written};
@@ -14,6 +15,7 @@ use crate::pddl::{ErrorKind, Problem};
 use crate::plan::Plan;
 use crate::plan::search::Progress;
 use crate::plan::validate::validate;
+use crate::task::FactId;
 use crate::time::{Duration, Time};
 use crate::value::Value;
 use heapless::Vec;
@@ -62,8 +64,9 @@ impl PlanningReactor<'_> {
                         _ => None,
                     })
                 })
-                .and_then(|()| mem.planner.start_within(&mem.task, Some(horizon)).map_err(Some))
-        };
+        }
+        .and_then(|()| self.due(&batch, now.plus(cx.tick_length)).map_err(Some))
+        .and_then(|()| self.mem.planner.start_within(&self.mem.task, Some(horizon)).map_err(Some));
         if let Err(limit) = grounded {
             if let Some(limit) = limit {
                 cx.event(Event::CapacityExceeded { limit });
@@ -117,6 +120,25 @@ impl PlanningReactor<'_> {
         self.phase = Phase::NoPlan;
     }
 
+    /// Puts the deadlines of the `batch`'s goals into the grounded task, in plan time (0 at `origin`),
+    /// so that the search itself keeps to them (a goal the task cannot reach has none to keep).
+    fn due(&mut self, batch: &[BookGoal], origin: Time) -> Result<(), Limit> {
+        for g in batch {
+            let (Some(deadline), Some(f)) = (g.deadline, self.task_fact(&g.fact)) else { continue };
+            self.mem.task.deadlines.push((f, Time(deadline.since(origin).0))).map_err(|_| Limit::BatchGoals)?;
+        }
+        Ok(())
+    }
+
+    /// The grounded task's fact of a world atom, if the task has it.
+    fn task_fact(&self, fact: &Ground) -> Option<FactId> {
+        let mut args: Vec<ObjectId, { crate::limits::MAX_ARITY }> = Vec::new();
+        for &s in fact.args() {
+            args.push(self.object_of(s)?).ok()?;
+        }
+        self.mem.task.find_fact(PredicateId(fact.head), &args)
+    }
+
     /// The problem's object id of a world symbol.
     fn object_of(&self, s: Sym) -> Option<ObjectId> {
         self.mem.objects.iter().position(|&o| o == s).map(|i| ObjectId(i as u16))
@@ -126,12 +148,7 @@ impl PlanningReactor<'_> {
     /// true last by a step.
     pub(super) fn achiever(&self, fact: &Ground) -> Achieved {
         let mem = &*self.mem;
-        let mut args: Vec<ObjectId, { crate::limits::MAX_ARITY }> = Vec::new();
-        for &s in fact.args() {
-            let Some(o) = self.object_of(s) else { return Achieved::No };
-            let _ = args.push(o);
-        }
-        let Some(f) = mem.task.find_fact(PredicateId(fact.head), &args) else { return Achieved::No };
+        let Some(f) = self.task_fact(fact) else { return Achieved::No };
         // The last happening that touches it (an add wins a tie with a delete).
         let mut last: Option<(Time, bool, Option<usize>)> =
             mem.task.init.contains(f).then_some((Time(i64::MIN), true, None));

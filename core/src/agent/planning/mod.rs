@@ -56,8 +56,8 @@ pub struct Config {
     pub horizon: Duration,
     /// How far past the makespan the windows of a plan without deadlines reach.
     pub slack: Duration,
-    /// Goals planned in detail at once ([`crate::limits::MAX_BATCH_GOALS`] by default); the others wait
-    /// in the book, the most urgent planned first.
+    /// Goals planned in detail at once, at most [`crate::limits::MAX_BATCH_GOALS`] (the default); the
+    /// others wait in the book, the most urgent planned first.
     pub batch: usize,
 }
 
