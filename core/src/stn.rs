@@ -560,8 +560,18 @@ mod tests {
         assert!(stn.is_closed());
         assert_eq!(stn.window(Point::ORIGIN).unwrap(), Window { earliest: Time::ZERO, latest: Time::ZERO });
         assert_eq!(stn.window(Point(1)), Err(StnError::UnknownPoint(Point(1))));
-        let fresh = Stn::new();
-        assert_eq!((fresh.points(), fresh.is_closed()), (1, true));
+        // `Stn::new()` returns the network by value: in the ground profile that is megabytes, more than a
+        // test thread's default stack when the build does not optimise the move away.
+        let fresh = std::thread::Builder::new()
+            .stack_size(4 * core::mem::size_of::<Stn>())
+            .spawn(|| {
+                let fresh = Stn::new();
+                (fresh.points(), fresh.is_closed())
+            })
+            .unwrap()
+            .join()
+            .unwrap();
+        assert_eq!(fresh, (1, true));
     }
 
     #[test]
