@@ -293,6 +293,75 @@ fn an_impossible_hard_goal_lowers_the_autonomy_with_an_event() {
     assert_eq!(r.find("GoalFeedback", json!({ "feedback": "Failed" })).len(), 1);
     assert!(r.loaded.expect.met(&r.out), "the scenario expects the autonomy lowered");
     assert!(!scenario::Expect::Goals.met(&r.out));
+    // Found without a search, in the tick the goal was planned for: the battery cannot cover the drive.
+    let replanned = r.ticks("Replanning", json!({ "reason": "Goals" }));
+    assert_eq!(r.ticks("GoalImpossible", json!({ "goal": 1 })), replanned);
+    assert_eq!(r.ticks("NoPlan", json!({})), replanned);
+}
+
+#[test]
+fn a_deadline_no_drive_can_meet_is_impossible_at_once_without_a_search() {
+    let mut loaded = scenario::load(&scenario_path("seed")).unwrap();
+    // G1 at w4-5 is nine steps away, 90 s at the least: not by 60 s. G2 keeps no deadline.
+    loaded.scenario.goals[0].deadline = Some(60);
+    let r = run_with(loaded, "impossible-deadline", None);
+    let replanned = r.ticks("Replanning", json!({ "reason": "Goals" }));
+    assert_eq!(replanned.len(), 1);
+    assert_eq!(r.ticks("GoalImpossible", json!({ "goal": r.out.goals[0].0 })), replanned);
+    assert!(r.find("GoalImpossible", json!({ "goal": r.out.goals[1].0 })).is_empty(), "G2 is possible");
+    assert_eq!(r.ticks("NoPlan", json!({})), replanned, "in the same tick: no search");
+    assert!(r.out.ticks[replanned[0] as usize].1 == 0, "no deliberation step was spent");
+    assert!(r.find("PlanReady", json!({})).is_empty());
+}
+
+/// The duration of each drive in the plan it was dispatched from: `(from, to, seconds)`.
+fn dispatched_drives(out: &Outcome) -> Vec<(String, String, f64)> {
+    let mut plans = out.plans.iter();
+    let mut plan = None;
+    let mut drives = Vec::new();
+    for e in &out.log {
+        match e.event {
+            gotcha_core::agent::Event::PlanReady { .. } => plan = plans.next(),
+            gotcha_core::agent::Event::Dispatched { step, value, .. } if value.to_string().starts_with("GoingTo") => {
+                let line = plan.unwrap().text.lines().nth(usize::from(step)).unwrap();
+                let words: Vec<&str> = line.split(|c: char| c.is_whitespace() || "()[]".contains(c)).collect();
+                let words: Vec<&str> = words.into_iter().filter(|w| !w.is_empty()).collect();
+                assert_eq!(words[1], "robotbase_goingto", "{line}");
+                drives.push((words[3].to_string(), words[4].to_string(), words[5].parse().unwrap()));
+            }
+            _ => {}
+        }
+    }
+    drives
+}
+
+#[test]
+fn sufficient_planning_costs_far_fewer_traverses_and_runs_every_drive_on_its_exact_cost() {
+    let sufficient = run("sufficient");
+    let mut loaded = scenario::load(&scenario_path("sufficient")).unwrap();
+    loaded.scenario.eager = true;
+    let eager = run_with(loaded, "sufficient-eager", None);
+    for r in [&sufficient, &eager] {
+        assert_eq!(r.mission_achieved(), 10, "every goal, hard and soft");
+    }
+    // Eager: every ordered pair of the eleven waypoints, three functions each, before the first plan.
+    assert_eq!(eager.out.path_queries_first_plan, Some(11 * 10 * 3));
+    assert_eq!(eager.out.path_queries, 11 * 10 * 3, "one plan, no re-plan");
+    // Sufficient: only the drives from the start.
+    assert_eq!(sufficient.out.path_queries_first_plan, Some(10 * 3));
+    assert!(sufficient.out.path_queries * 2 < eager.out.path_queries, "{}", sufficient.out.path_queries);
+    // The walls make straight-line estimates too short: refinements re-plan.
+    assert!(!sufficient.find("Replanning", json!({ "reason": "Refined" })).is_empty());
+    // And no drive starts on an estimate: each ran in the time its path really takes.
+    let map = &sufficient.loaded.scenario.map;
+    let mut reach = Box::new(gotcha_core::sim::Reach::default());
+    let drives = dispatched_drives(&sufficient.out);
+    assert!(drives.len() >= 10, "{drives:?}");
+    for (from, to, seconds) in drives {
+        let (a, b) = (gotcha_core::sim::cell(&from).unwrap(), gotcha_core::sim::cell(&to).unwrap());
+        let steps = map.steps(a, b, &mut reach).unwrap();
+        assert_eq!(seconds, (steps * 10) as f64, "{from} -> {to}");
+    }
 }
 
 #[test]

@@ -23,7 +23,7 @@ use std::path::Path;
 type Field = (&'static str, &'static [&'static str]);
 
 /// The documented fields of each event, in order.
-const SCHEMA: [(u16, &str, &[Field]); 25] = [
+const SCHEMA: [(u16, &str, &[Field]); 26] = [
     (1, "GoalPosted", &[("goal", N), ("timeline", S), ("value", S), ("from", S), ("reactor", N_OR_NULL)]),
     (2, "GoalFeedback", &[("goal", N), ("feedback", S)]),
     (3, "Observed", &[("timeline", S), ("value", S)]),
@@ -49,6 +49,7 @@ const SCHEMA: [(u16, &str, &[Field]); 25] = [
     (23, "TcCompleted", &[("sequence", N), ("index", N)]),
     (24, "TcFailed", &[("sequence", N), ("index", N), ("cause", S)]),
     (26, "GoalDeferred", &[("goal", N)]),
+    (27, "GoalImpossible", &[("goal", N)]),
 ];
 const N: &[&str] = &["number"];
 const S: &[&str] = &["string"];
@@ -130,7 +131,7 @@ fn flight_entry(entry: &Entry) -> flight::agent::log::Entry {
         [Feedback::Accepted, Feedback::Rejected, Feedback::Achieved, Feedback::Dropped, Feedback::Failed][f as usize]
     };
     let replan = |r: gotcha_core::agent::Replan| {
-        [Replan::Goals, Replan::Unexpected, Replan::MissedBound, Replan::ActionFailed][r as usize]
+        [Replan::Goals, Replan::Unexpected, Replan::MissedBound, Replan::ActionFailed, Replan::Refined][r as usize]
     };
     let event = match entry.event {
         G::GoalPosted { goal: g, timeline: t, value: v, from } => {
@@ -170,6 +171,7 @@ fn flight_entry(entry: &Entry) -> flight::agent::log::Entry {
         G::CommandFailed { goal: g } => F::CommandFailed { goal: goal(g) },
         G::DeadlineMissed { goal: g } => F::DeadlineMissed { goal: goal(g) },
         G::GoalDeferred { goal: g } => F::GoalDeferred { goal: goal(g) },
+        G::GoalImpossible { goal: g } => F::GoalImpossible { goal: goal(g) },
         G::Restored { generation, saved } => F::Restored { generation, saved },
         G::TcStarted { sequence, index } => F::TcStarted { sequence, index },
         G::TcCompleted { sequence, index } => F::TcCompleted { sequence, index },

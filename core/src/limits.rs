@@ -338,6 +338,9 @@ pub const MAX_WORLD_TIMED: usize = CAPACITIES.world_timed;
 pub const MAX_MODEL_RULES: usize = CAPACITIES.model_rules;
 /// Atoms of all rules of a model together.
 pub const MAX_MODEL_ATOMS: usize = CAPACITIES.model_atoms;
+/// Exact values of estimated externals the Planning Reactor keeps from its refinements
+/// (`crate::agent::world::Refined`), the newest: a refinement that re-plans refines one step, a few.
+pub const MAX_REFINED: usize = 8;
 /// Bytes of an uplinked telecommand file waiting for the next tick.
 pub const MAX_TC_FILE: usize = 4096;
 /// Telecommands waiting to run: E1 sequences, the E2 schedule, armed E3 procedures.

@@ -44,6 +44,15 @@ pub trait ExternalFunctions {
     /// The value of function or predicate `name` for `args`; `None` when undefined (for a predicate:
     /// false; a traverse the path planner finds no way for). It MUST be deterministic.
     fn evaluate(&mut self, name: &str, args: &[&str]) -> Option<Fixed>;
+    /// A cheap optimistic estimate of [`Self::evaluate`] (sufficient planning, paper section 4.6: a
+    /// straight-line traverse for the path planner), for the functions the domain's model declares
+    /// estimated. Optimistic means no plan it allows is cheaper than the truth: a function's estimate is at
+    /// most its exact value (a time, an energy), a predicate's is true wherever the exact one may be, and
+    /// `None` only where the exact value is surely `None`. A plan step that used one is refined with
+    /// [`Self::evaluate`] before it runs. The default is the exact value.
+    fn estimate(&mut self, name: &str, args: &[&str]) -> Option<Fixed> {
+        self.evaluate(name, args)
+    }
 }
 
 /// Non-volatile memory for the checkpoint (`agent::checkpoint`): two slots of the same size that keep

@@ -251,6 +251,7 @@ pub struct Sim {
     records: Deque<Record, MAX_SIM_RECORDS>,
     lost: usize,
     reach: Reach,
+    path_queries: u64,
 }
 
 impl Sim {
@@ -271,6 +272,7 @@ impl Sim {
             records: Deque::new(),
             lost: 0,
             reach: Reach::default(),
+            path_queries: 0,
         }
     }
 
@@ -531,15 +533,40 @@ impl Sim {
 
     /// The external functions of the rover domain: the path planner and the PTU model.
     pub fn evaluate(&mut self, name: &str, args: &[&str]) -> Option<Fixed> {
+        self.external(name, args, |sim, a, b| {
+            sim.path_queries = sim.path_queries.saturating_add(1);
+            sim.steps(a, b)
+        })
+    }
+
+    /// The optimistic estimate of [`Self::evaluate`]: a traverse goes straight (the Manhattan distance),
+    /// around no obstacle, between two free cells; no path search.
+    pub fn estimate(&mut self, name: &str, args: &[&str]) -> Option<Fixed> {
+        self.external(name, args, |sim, a, b| (sim.map.is_free(a) && sim.map.is_free(b)).then(|| manhattan(a, b)))
+    }
+
+    /// How many traverses [`Self::evaluate`] costed with the path planner (each may search a path; the
+    /// PTU model is not counted), for the benchmarks.
+    pub fn path_queries(&self) -> u64 {
+        self.path_queries
+    }
+
+    /// An external function of two cells, with the traverse's length in grid steps from `steps`.
+    fn external(
+        &mut self,
+        name: &str,
+        args: &[&str],
+        steps: impl FnOnce(&mut Sim, Cell, Cell) -> Option<i64>,
+    ) -> Option<Fixed> {
         let (a, b) = (cell(args.first()?)?, cell(args.get(1)?)?);
         if a == b {
             return None;
         }
         let p = self.params;
         let value = match name {
-            "connected" => self.steps(a, b).map(|_| 1),
-            "pathplanner_time" => self.steps(a, b).map(|s| s.saturating_mul(p.step_seconds)),
-            "pathplanner_battery" => self.steps(a, b).map(|s| s.saturating_mul(p.step_energy)),
+            "connected" => steps(self, a, b).map(|_| 1),
+            "pathplanner_time" => steps(self, a, b).map(|s| s.saturating_mul(p.step_seconds)),
+            "pathplanner_battery" => steps(self, a, b).map(|s| s.saturating_mul(p.step_energy)),
             "ptu_time" => p.ptu_seconds(a, b),
             _ => None,
         };
@@ -584,6 +611,10 @@ pub struct PathPlanner<'s> {
 impl ExternalFunctions for PathPlanner<'_> {
     fn evaluate(&mut self, name: &str, args: &[&str]) -> Option<Fixed> {
         self.sim.try_borrow_mut().ok()?.evaluate(name, args)
+    }
+
+    fn estimate(&mut self, name: &str, args: &[&str]) -> Option<Fixed> {
+        self.sim.try_borrow_mut().ok()?.estimate(name, args)
     }
 }
 

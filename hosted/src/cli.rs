@@ -125,6 +125,10 @@ pub struct Run {
     /// Print only the outcome, not the progress and the plans
     #[arg(long)]
     pub quiet: bool,
+    /// Evaluate every external function exactly for every tuple of the problem, without sufficient
+    /// planning (the model's `estimate` rules), to compare
+    #[arg(long)]
+    pub eager: bool,
 }
 
 /// `gotcha campaign`'s arguments.

@@ -325,7 +325,7 @@ fn run_mission(options: &cli::Run) -> ExitCode {
     use gotcha_hosted::uplink::Link;
     use gotcha_hosted::{gantt, mission};
     use std::path::{Path, PathBuf};
-    let loaded = match options.scenario.as_deref().map(|p| scenario::load(Path::new(p))).transpose() {
+    let mut loaded = match options.scenario.as_deref().map(|p| scenario::load(Path::new(p))).transpose() {
         Ok(loaded) => loaded.unwrap_or_else(Loaded::seed),
         Err(e) => {
             eprintln!("{e}");
@@ -340,6 +340,7 @@ fn run_mission(options: &cli::Run) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    loaded.scenario.eager = options.eager;
     println!("{}: {}", loaded.path.display(), loaded.description);
     if let Some(dir) = &dir {
         println!("taking telecommand files from {}", dir.join("inbox").display());
@@ -380,6 +381,14 @@ fn run_mission(options: &cli::Run) -> ExitCode {
         worst(true).as_secs_f64() * 1e3,
         worst(false).as_secs_f64() * 1e3
     );
+    // The first plan: the processor time of the ticks until it was adopted.
+    let first = out.log.iter().find(|e| matches!(e.event, gotcha_core::agent::log::Event::PlanReady { .. }));
+    if let Some(first) = first {
+        let spent: std::time::Duration = out.ticks.iter().take(first.tick as usize + 1).map(|(d, _)| *d).sum();
+        println!("first plan at tick {} after {:.3} ms of processor time", first.tick, spent.as_secs_f64() * 1e3);
+    }
+    let before = out.path_queries_first_plan.map_or(String::new(), |n| format!(", {n} before the first plan"));
+    println!("path planner: {} traverses costed exactly{before}", out.path_queries);
     println!("telemetry, {} plan(s) and the Gantt chart written to {}/", out.plans.len(), link.downlink.dir.display());
     if let Some(e) = &link.error {
         eprintln!("error: {e}");

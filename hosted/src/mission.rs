@@ -33,9 +33,9 @@ pub const INITIAL: &str = include_str!("../../domains/rover/initial.pddl");
 pub const MAPPING: &str = include_str!("../../domains/rover/timelines.txt");
 pub const MODEL: &str = include_str!("../../domains/rover/reactor.txt");
 
-/// The rover's texts, with `initial` as the initial state.
-pub fn texts(initial: &str) -> Texts<'_> {
-    Texts { domain: DOMAIN, timelines: MAPPING, model: MODEL, initial }
+/// The rover's texts, with `initial` as the initial state and `model` as the Planning Reactor's model.
+pub fn texts<'t>(initial: &'t str, model: &'t str) -> Texts<'t> {
+    Texts { domain: DOMAIN, timelines: MAPPING, model, initial }
 }
 
 /// A picture taken: its file, where the rover was, where the PTU pointed.
@@ -81,9 +81,18 @@ pub struct Scenario {
     /// Deliberation steps per tick.
     pub budget: u32,
     pub config: Config,
+    /// Every external function evaluated exactly for every tuple: the model's `estimate` rules (sufficient
+    /// planning) left out, as `gotcha run --eager` does.
+    pub eager: bool,
 }
 
 impl Scenario {
+    /// The Planning Reactor's model: the rover's, without its `estimate` rules when [`Self::eager`].
+    pub fn model(&self) -> String {
+        let estimate = |line: &&str| self.eager && line.trim_start().starts_with("estimate");
+        MODEL.lines().filter(|line| !estimate(line)).map(|line| format!("{line}\n")).collect()
+    }
+
     /// The paper's seed mission (Fig. 1): a 7x7 grid, the rover at w0-0, G1 hard (f1 at w4-5, heading
     /// 35-45) and G2 soft with priority 8 (f2 at w5-2, heading 55-45), both posted at tick 0.
     pub fn seed() -> Scenario {
@@ -110,6 +119,7 @@ impl Scenario {
             ticks: 300,
             budget: 16,
             config: Config::default(),
+            eager: false,
         }
     }
 
@@ -256,6 +266,10 @@ pub struct Outcome {
     pub problem: String,
     /// Every plan it adopted, in order.
     pub plans: Vec<PlanRecord>,
+    /// Traverses the path planner costed exactly (each may search a path), in all and until the first
+    /// plan was adopted.
+    pub path_queries: u64,
+    pub path_queries_first_plan: Option<u64>,
     /// Each processor reset: the tick it happened before, and the tick the controller ran again.
     pub resets: Vec<(Tick, Tick)>,
 }
@@ -335,6 +349,7 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
     let s = sim.borrow();
     out.at = s.at;
     out.battery = s.battery;
+    out.path_queries = s.path_queries();
     out
 }
 
@@ -365,7 +380,8 @@ fn boot(
     let adopted = RefCell::new(Vec::new());
     let mut recorder = Recorder(&adopted);
     let initial = scenario.initial_problem();
-    let texts = texts(&initial);
+    let model = scenario.model();
+    let texts = texts(&initial, &model);
     let planning = controller::planning(&texts, &mut parsed, &mut paths, &mut mem, scenario.config)
         .expect("the rover's texts load");
     let mut planning = planning.reactor.with_validator(&mut validator).with_observer(&mut recorder);
@@ -416,6 +432,9 @@ fn boot(
         }
         collect(&mut sim.borrow_mut(), out);
         let entries = &out.log[first..];
+        if out.path_queries_first_plan.is_none() && entries.iter().any(|e| matches!(e.event, Event::PlanReady { .. })) {
+            out.path_queries_first_plan = Some(sim.borrow().path_queries());
+        }
         let text = uplinked.as_deref().and_then(|f| std::str::from_utf8(f).ok());
         out.mission.extend(uplinked_goals(scenario, text, mission, entries));
         ground.station.downlink(t, entries, &out.timelines);
@@ -524,7 +543,8 @@ pub fn replay(scenario: &Scenario, outcome: &Outcome) -> Vec<Entry> {
     let mut paths = PathPlanner { sim: &sim };
     let (mut parsed, mut mem) = (boxed::<Parsed>(), boxed::<PlanningMemory>());
     let initial = scenario.initial_problem();
-    let planning = controller::planning(&texts(&initial), &mut parsed, &mut paths, &mut mem, scenario.config)
+    let model = scenario.model();
+    let planning = controller::planning(&texts(&initial, &model), &mut parsed, &mut paths, &mut mem, scenario.config)
         .expect("the rover's texts load");
     let mut planning = planning.reactor;
     let script = outcome

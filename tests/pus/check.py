@@ -33,7 +33,7 @@ SEVERITY = {
     **dict.fromkeys(
         ["GoalPosted", "GoalFeedback", "GoalDeferred", "Observed", "Dispatched", "PlanReady", "PlanToken", "Replanning",
          "AutonomyChanged", "Restored", "ColdStart"], 1),
-    **dict.fromkeys(["LatencyExceeded", "Lost", "DeadlineMissed"], 2),
+    **dict.fromkeys(["LatencyExceeded", "Lost", "DeadlineMissed", "GoalImpossible"], 2),
     **dict.fromkeys(["NoPlan", "ProblemError", "CommandFailed", "CapacityExceeded", "CheckpointFailed"], 3),
     **dict.fromkeys(["ReactorFailed", "PlanInvalid"], 4),
 }

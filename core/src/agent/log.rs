@@ -82,6 +82,9 @@ pub enum Replan {
     MissedBound = 2,
     /// An action reported `Failed`.
     ActionFailed = 3,
+    /// A step's estimated values, evaluated exactly before it runs, differ from their estimates
+    /// (sufficient planning).
+    Refined = 4,
 }
 
 impl Replan {
@@ -92,6 +95,7 @@ impl Replan {
             Replan::Unexpected => "Unexpected",
             Replan::MissedBound => "MissedBound",
             Replan::ActionFailed => "ActionFailed",
+            Replan::Refined => "Refined",
         }
     }
 }
@@ -218,6 +222,12 @@ pub enum Event {
     GoalDeferred {
         goal: GoalId,
     } = 26,
+    /// No plan can achieve this goal, not even in a relaxation from the real state on optimistic
+    /// estimates (unreachable, or not before its deadline): found without a search. A hard goal then
+    /// fails as `NoPlan` says; a soft one is left out.
+    GoalImpossible {
+        goal: GoalId,
+    } = 27,
 }
 
 /// The value of one field of an event, as telemetry writes it.
@@ -274,6 +284,7 @@ impl Event {
             Event::TcCompleted { .. } => "TcCompleted",
             Event::TcFailed { .. } => "TcFailed",
             Event::GoalDeferred { .. } => "GoalDeferred",
+            Event::GoalImpossible { .. } => "GoalImpossible",
         }
     }
 
@@ -331,9 +342,10 @@ impl Event {
                 visit("to", Name(to.as_str()))?;
                 visit("automatic", Bool(*automatic))
             }
-            Event::CommandFailed { goal: g } | Event::DeadlineMissed { goal: g } | Event::GoalDeferred { goal: g } => {
-                visit("goal", goal(*g))
-            }
+            Event::CommandFailed { goal: g }
+            | Event::DeadlineMissed { goal: g }
+            | Event::GoalDeferred { goal: g }
+            | Event::GoalImpossible { goal: g } => visit("goal", goal(*g)),
             Event::CapacityExceeded { limit } => {
                 visit("limit", Name(limit.name()))?;
                 visit("capacity", Unsigned(u32::try_from(limit.capacity()).unwrap_or(u32::MAX)))
@@ -450,6 +462,7 @@ mod tests {
             Event::TcFailed { .. } => 24,
             // 25: a plan token's (telemetry::PLAN_TOKEN), not an event.
             Event::GoalDeferred { .. } => 26,
+            Event::GoalImpossible { .. } => 27,
         }
     }
 
@@ -483,6 +496,7 @@ mod tests {
             (Event::TcCompleted { sequence: 1, index: 0 }, 23),
             (Event::TcFailed { sequence: 1, index: 0, cause: TcFailure::Aborted }, 24),
             (Event::GoalDeferred { goal: g }, 26),
+            (Event::GoalImpossible { goal: g }, 27),
         ];
         // `id` reads the discriminant through a pointer: check it against the declaration, and the
         // declaration against the ids ground was given.

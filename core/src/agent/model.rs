@@ -8,6 +8,7 @@
 //! relevant robot_at ptu_at
 //! new      file (file_empty $0)
 //! external connected pathplanner_time pathplanner_battery ptu_time
+//! estimate 60 connected pathplanner_time pathplanner_battery
 //! ```
 //!
 //! - `goal TIMELINE STATE PREDICATE`: a goal `STATE(a, b, c)` posted on `TIMELINE` asks for
@@ -21,12 +22,19 @@
 //! - `new TYPE ATOM...`: what holds of an object of `TYPE` the world meets for the first time in a goal.
 //! - `external NAME...`: predicates and functions the platform evaluates (the path planner) for every
 //!   tuple of objects of their parameter types in the problem.
+//! - `estimate SECONDS NAME...`: sufficient planning (paper section 4.6) for these externals. Only their
+//!   tuples whose first object is one of a `relevant` fact (a drive from where the rover is) are
+//!   evaluated exactly when a problem is written; the others get the platform's optimistic estimate
+//!   ([`crate::port::ExternalFunctions::estimate`]). A plan step that uses an estimate is refined, its
+//!   values evaluated exactly, once its earliest start is within `SECONDS`, and always before it is
+//!   dispatched; a value that differs from its estimate re-plans.
 //!
 //! `#` starts a comment. Names borrow the text.
 
 use crate::limits::{Limit, MAX_ARITY, MAX_MODEL_ATOMS, MAX_MODEL_RULES};
 use crate::pddl::Domain;
 use crate::pddl::ast::{FunctionId, PredicateId, Span, TypeId};
+use crate::time::Duration;
 use core::fmt;
 use heapless::Vec;
 
@@ -47,15 +55,22 @@ pub enum ModelError {
         line: u32,
     },
     LimitReached(Limit),
+    /// `estimate` names something no `external` line declares before it.
+    NotExternal {
+        line: u32,
+    },
 }
 
 impl fmt::Display for ModelError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ModelError::Syntax { line } => write!(f, "line {line}: expected goal, observe, relevant, new or external"),
+            ModelError::Syntax { line } => {
+                write!(f, "line {line}: expected goal, observe, relevant, new, external or estimate")
+            }
             ModelError::Unknown { line } => write!(f, "line {line}: the domain has no such name"),
             ModelError::Arity { line } => write!(f, "line {line}: wrong number of arguments"),
             ModelError::LimitReached(l) => write!(f, "capacity exceeded: {l}"),
+            ModelError::NotExternal { line } => write!(f, "line {line}: estimated but not declared external"),
         }
     }
 }
@@ -127,6 +142,9 @@ pub struct Model<'s> {
     pub relevant: Vec<PredicateId, MAX_MODEL_RULES>,
     pub new: Vec<NewRule, MAX_MODEL_RULES>,
     pub externals: Vec<External, MAX_MODEL_RULES>,
+    /// The externals planned with estimates, and how long before a step's earliest start it is refined.
+    pub estimated: Vec<External, MAX_MODEL_RULES>,
+    pub refine: Duration,
     pub atoms: Vec<Template<'s>, MAX_MODEL_ATOMS>,
 }
 
@@ -185,12 +203,18 @@ impl<'s> Model<'s> {
                 }
                 "external" => {
                     for name in words {
-                        let e = match (domain.predicates.find(name), domain.functions.find(name)) {
-                            (Some(p), _) => External::Predicate(PredicateId(p as u8)),
-                            (None, Some(f)) => External::Function(FunctionId(f as u8)),
-                            (None, None) => return Err(ModelError::Unknown { line }),
-                        };
-                        m.externals.push(e).map_err(full)?;
+                        m.externals.push(external(name, domain, line)?).map_err(full)?;
+                    }
+                }
+                "estimate" => {
+                    let seconds: i64 = words.next().and_then(|w| w.parse().ok()).ok_or(ModelError::Syntax { line })?;
+                    m.refine = Duration::from_millis(seconds.saturating_mul(1000).max(0));
+                    for name in words {
+                        let e = external(name, domain, line)?;
+                        if !m.externals.contains(&e) {
+                            return Err(ModelError::NotExternal { line });
+                        }
+                        m.estimated.push(e).map_err(full)?;
                     }
                 }
                 _ => return Err(ModelError::Syntax { line }),
@@ -263,6 +287,15 @@ impl<'s> Model<'s> {
     }
 }
 
+/// The predicate or function `name`.
+fn external(name: &str, domain: &Domain<'_>, line: u32) -> Result<External, ModelError> {
+    match (domain.predicates.find(name), domain.functions.find(name)) {
+        (Some(p), _) => Ok(External::Predicate(PredicateId(p as u8))),
+        (None, Some(f)) => Ok(External::Function(FunctionId(f as u8))),
+        (None, None) => Err(ModelError::Unknown { line }),
+    }
+}
+
 /// A full rule table.
 fn full<E>(_: E) -> ModelError {
     ModelError::LimitReached(Limit::ModelRules)
@@ -298,6 +331,10 @@ mod tests {
         assert_eq!(m.relevant.as_slice(), &[PredicateId(0)]);
         assert_eq!(m.new[0].ty, TypeId(2));
         assert_eq!(m.externals.as_slice(), &[External::Function(FunctionId(0)), External::Predicate(PredicateId(1))]);
+        assert!(m.estimated.is_empty());
+        let sufficient = Model::parse("external cost stopped\nestimate 45 cost\n", &d).unwrap();
+        assert_eq!(sufficient.estimated.as_slice(), &[External::Function(FunctionId(0))]);
+        assert_eq!(sufficient.refine, Duration::from_millis(45_000));
     }
 
     #[test]
@@ -313,5 +350,7 @@ mod tests {
         assert_eq!(Model::parse("observe P L (= (cost a) $0)\n", &d), Err(ModelError::Arity { line: 1 }));
         assert_eq!(Model::parse("observe P L (= (cost a b) $0 1)\n", &d), Err(ModelError::Syntax { line: 1 }));
         assert_eq!(Model::parse("observe P L (= (nope a b) 1)\n", &d), Err(ModelError::Unknown { line: 1 }));
+        assert_eq!(Model::parse("estimate 60 cost\n", &d), Err(ModelError::NotExternal { line: 1 }));
+        assert_eq!(Model::parse("external cost\nestimate cost\n", &d), Err(ModelError::Syntax { line: 2 }));
     }
 }

@@ -33,7 +33,7 @@
 //! | `TcCompleted` | 1,7 successful completion of execution | request ID |
 //! | `TcFailed` | 1,8 failed completion of execution | request ID, failure code (16 bits: the cause's, [`TcFailure::code`]: `Refused` 0, `Failed` 1, `Dropped` 2, `Aborted` 3); the JSON line is the failure data |
 //! | `GoalPosted`, `GoalFeedback`, `GoalDeferred`, `Observed`, `Dispatched`, `PlanReady`, `PlanToken` (each token of an adopted plan, [`super::telemetry::PlanEntry`]), `Replanning`, `AutonomyChanged`, `Restored`, `ColdStart` | 5,1 informative event | event ID (16 bits: the event's telemetry id, [`Event::id`]) |
-//! | `LatencyExceeded`, `Lost`, `DeadlineMissed` | 5,2 low-severity anomaly | event ID |
+//! | `LatencyExceeded`, `Lost`, `DeadlineMissed`, `GoalImpossible` | 5,2 low-severity anomaly | event ID |
 //! | `NoPlan`, `ProblemError`, `CommandFailed`, `CapacityExceeded`, `CheckpointFailed` | 5,3 medium-severity anomaly | event ID |
 //! | `ReactorFailed`, `PlanInvalid` | 5,4 high-severity anomaly | event ID |
 //!
@@ -152,7 +152,10 @@ pub fn report(event: &Event) -> Report {
         | Event::AutonomyChanged { .. }
         | Event::Restored { .. }
         | Event::ColdStart { .. } => Report::Event(Informative),
-        Event::LatencyExceeded { .. } | Event::Lost { .. } | Event::DeadlineMissed { .. } => Report::Event(Low),
+        Event::LatencyExceeded { .. }
+        | Event::Lost { .. }
+        | Event::DeadlineMissed { .. }
+        | Event::GoalImpossible { .. } => Report::Event(Low),
         Event::NoPlan
         | Event::ProblemError
         | Event::CommandFailed { .. }
@@ -394,7 +397,10 @@ mod tests {
             Event::TcStarted { .. } => (1, 3),
             Event::TcCompleted { .. } => (1, 7),
             Event::TcFailed { .. } => (1, 8),
-            Event::LatencyExceeded { .. } | Event::Lost { .. } | Event::DeadlineMissed { .. } => (5, 2),
+            Event::LatencyExceeded { .. }
+            | Event::Lost { .. }
+            | Event::DeadlineMissed { .. }
+            | Event::GoalImpossible { .. } => (5, 2),
             Event::NoPlan
             | Event::ProblemError
             | Event::CommandFailed { .. }

@@ -21,7 +21,7 @@
 //! | 3 | `Observed` | `timeline` (string), `value` (string) |
 //! | 4 | `Dispatched` | `step` (number), `goal` (number), `timeline` (string), `value` (string) |
 //! | 5 | `PlanReady` | `steps` (number), `metric` (number, up to 6 decimals) |
-//! | 6 | `Replanning` | `reason` (`"Goals"`, `"Unexpected"`, `"MissedBound"`, `"ActionFailed"`) |
+//! | 6 | `Replanning` | `reason` (`"Goals"`, `"Unexpected"`, `"MissedBound"`, `"ActionFailed"`, `"Refined"`) |
 //! | 7 | `NoPlan` | none |
 //! | 8 | `ReactorFailed` | `reactor` (number) |
 //! | 9 | `LatencyExceeded` | `reactor` (number) |
@@ -42,6 +42,7 @@
 //! | 24 | `TcFailed` | `sequence` (number), `index` (number), `cause` (`"Refused"`, `"Failed"`, `"Dropped"`, `"Aborted"`) |
 //! | 25 | `PlanToken` | `step` (number: the step's in the plan, as `Dispatched` names it), `timeline` (string), `value` (string), `start_min`, `start_max`, `end_min`, `end_max` (numbers: its windows in seconds of agent time, up to 6 decimals) |
 //! | 26 | `GoalDeferred` | `goal` (number: a soft goal the adopted plan leaves out, still pending) |
+//! | 27 | `GoalImpossible` | `goal` (number: no plan can achieve it, shown without a search) |
 //!
 //! `PlanToken` is not a logged event ([`PlanEntry`]): after a tick that logged `PlanReady`, the downlink
 //! sends the tokens of the plan in force, one line each in step order, after the tick's entries (none when
@@ -308,6 +309,9 @@ fn sentence<'n>(event: &Event, f: &mut fmt::Formatter<'_>, name: &dyn Fn(Timelin
         Event::GoalDeferred { goal } => {
             write!(f, "goal {} left out of the plan, planned for again at the next re-plan", goal.0)
         }
+        Event::GoalImpossible { goal } => {
+            write!(f, "goal {} cannot be achieved, even on optimistic estimates", goal.0)
+        }
         Event::CapacityExceeded { limit } => {
             write!(f, "capacity exceeded on board: {} = {}", limit.name(), limit.capacity())
         }
@@ -355,7 +359,7 @@ pub(super) mod tests {
         let rejection = |sequence| Rejection { line: 4, reason: Reason::BadCrc, sequence };
         let limit = crate::limits::MAX_TELECOMMANDS;
         let too_many = format!("line 35: too many telecommands (capacity exceeded: MAX_TELECOMMANDS = {limit})");
-        let all: [(Event, &str, &str); 29] = [
+        let all: [(Event, &str, &str); 30] = [
             (
                 Event::GoalPosted { goal: g, timeline: mission, value: goal, from: None },
                 r#""event":"GoalPosted","goal":1,"timeline":"Mission","value":"Communicating(f1, w4-5, h35-45)","from":"ground","reactor":null"#,
@@ -485,6 +489,11 @@ pub(super) mod tests {
                 r#""event":"GoalDeferred","goal":2"#,
                 "goal 2 left out of the plan, planned for again at the next re-plan",
             ),
+            (
+                Event::GoalImpossible { goal: GoalId(4) },
+                r#""event":"GoalImpossible","goal":4"#,
+                "goal 4 cannot be achieved, even on optimistic estimates",
+            ),
         ];
         let checkpoint = crate::limits::MAX_CHECKPOINT.to_string();
         let fill = |s: &str| s.replace("TOO_MANY", &too_many).replace("SLOT_BYTES", &checkpoint);
@@ -510,7 +519,7 @@ pub(super) mod tests {
         for f in [Feedback::Accepted, Feedback::Rejected, Feedback::Achieved, Feedback::Dropped, Feedback::Failed] {
             assert_eq!(f.name(), format!("{f:?}"));
         }
-        for r in [Replan::Goals, Replan::Unexpected, Replan::MissedBound, Replan::ActionFailed] {
+        for r in [Replan::Goals, Replan::Unexpected, Replan::MissedBound, Replan::ActionFailed, Replan::Refined] {
             assert_eq!(r.name(), format!("{r:?}"));
         }
         for r in Reason::ALL {

@@ -5,7 +5,7 @@
 
 use super::model::{External, Model, Slot, Template};
 use crate::limits::{
-    Limit, MAX_ARITY, MAX_OBJECTS, MAX_PROBLEM_TEXT, MAX_WORLD_FACTS, MAX_WORLD_OBJECTS, MAX_WORLD_TIMED,
+    Limit, MAX_ARITY, MAX_OBJECTS, MAX_PROBLEM_TEXT, MAX_REFINED, MAX_WORLD_FACTS, MAX_WORLD_OBJECTS, MAX_WORLD_TIMED,
     MAX_WORLD_VALUES,
 };
 use crate::num::Fixed;
@@ -26,6 +26,36 @@ pub struct Sym(pub u8);
 pub struct Object {
     pub name: Name,
     pub ty: TypeId,
+}
+
+/// The platform's external functions, and the exact values of estimated ones refined so far.
+pub struct Externals<'x> {
+    pub functions: &'x mut dyn ExternalFunctions,
+    pub refined: &'x Refined,
+}
+
+/// Exact values of estimated externals' tuples asked for when a plan step was refined, the newest
+/// [`MAX_REFINED`]: a problem written after it carries them instead of the estimates, so that the
+/// re-plan a refinement asks for sees the truth. `None`: undefined (false, no path).
+#[derive(Clone, Debug, Default)]
+pub struct Refined {
+    values: Vec<(External, Ground, Option<Fixed>), MAX_REFINED>,
+}
+
+impl Refined {
+    /// The exact value of `external` for `tuple`, if refined.
+    pub fn get(&self, external: External, tuple: &Ground) -> Option<Option<Fixed>> {
+        self.values.iter().find(|(e, g, _)| *e == external && g == tuple).map(|&(_, _, v)| v)
+    }
+
+    /// Keeps `value`, forgetting the oldest when full.
+    pub fn insert(&mut self, external: External, tuple: Ground, value: Option<Fixed>) {
+        self.values.retain(|(e, g, _)| !(*e == external && *g == tuple));
+        if self.values.is_full() {
+            self.values.remove(0);
+        }
+        let _ = self.values.push((external, tuple, value));
+    }
 }
 
 /// A ground atom (a predicate's) or fluent (a function's) of the world.
@@ -293,7 +323,7 @@ impl World {
         domain: &Domain<'_>,
         model: &Model<'_>,
         goals: &[ProblemGoal],
-        functions: &mut dyn ExternalFunctions,
+        externals: Externals<'_>,
         now: Time,
         out: Written<'_>,
     ) -> Result<(), Limit> {
@@ -347,8 +377,24 @@ impl World {
             self.write_atom(text, domain.predicate_name(PredicateId(t.fact.head)), &t.fact)?;
             text.push_str(if t.positive { ")" } else { "))" }).map_err(full)?;
         }
-        for e in &model.externals {
-            self.write_external(domain, *e, objects.get(constants..).unwrap_or_default(), functions, text)?;
+        let Externals { functions, refined } = externals;
+        for &e in &model.externals {
+            let tuples = objects.get(constants..).unwrap_or_default();
+            self.write_external(
+                domain,
+                e,
+                tuples,
+                |g, names| {
+                    if !model.estimated.contains(&e) || g.args().first().is_some_and(|&s| self.is_here(model, s)) {
+                        functions.evaluate(names.0, names.1)
+                    } else if let Some(exact) = refined.get(e, g) {
+                        exact
+                    } else {
+                        functions.estimate(names.0, names.1)
+                    }
+                },
+                text,
+            )?;
         }
         text.push_str(")\n(:goal (and").map_err(full)?;
         for g in goals {
@@ -382,14 +428,21 @@ impl World {
         text.push(')').map_err(full)
     }
 
-    /// Evaluates an external predicate or function for every tuple of `objects` of its parameter types
-    /// (an odometer over them), writing what is defined.
+    /// Whether `s` is an object of a `relevant` fact (where the rover and its PTU are): sufficient
+    /// planning evaluates exactly the estimated externals of the tuples that start there.
+    pub fn is_here(&self, model: &Model<'_>, s: Sym) -> bool {
+        self.facts.iter().any(|f| model.relevant.contains(&PredicateId(f.head)) && f.args().contains(&s))
+    }
+
+    /// Writes an external predicate or function for every tuple of `objects` of its parameter types (an
+    /// odometer over them), as `value` gives it (from the tuple and its (function, argument) names), when
+    /// defined.
     fn write_external(
         &self,
         domain: &Domain<'_>,
         external: External,
         objects: &[Sym],
-        functions: &mut dyn ExternalFunctions,
+        mut value: impl FnMut(&Ground, (&str, &[&str])) -> Option<Fixed>,
         text: &mut String<MAX_PROBLEM_TEXT>,
     ) -> Result<(), Limit> {
         let (head, name, params) = match external {
@@ -420,7 +473,7 @@ impl World {
                 let _ = names.push(self.name(s));
             }
             let g = Ground::new(head, &args)?;
-            if let Some(v) = functions.evaluate(name, &names) {
+            if let Some(v) = value(&g, (name, &names)) {
                 match external {
                     External::Predicate(_) if v != Fixed::ZERO => self.write_atom(text, name, &g)?,
                     External::Predicate(_) => {}
@@ -515,7 +568,9 @@ mod tests {
         let goals = [ProblemGoal { fact: goal, penalty: Some(Fixed::from_int(500)), id: 7 }];
         let (mut text, mut objects) = (String::new(), Vec::new());
         let out = Written { text: &mut text, objects: &mut objects };
-        w.write_problem(&d, &model, &goals, &mut Grid, Time::ZERO, out).unwrap();
+        let refined = Refined::default();
+        let externals = Externals { functions: &mut Grid, refined: &refined };
+        w.write_problem(&d, &model, &goals, externals, Time::ZERO, out).unwrap();
         assert!(
             text.contains(
                 "(:objects r1 - robot w0-0 - waypoint h0-0 - heading f1 - file w4-5 - waypoint h35-45 - heading)"

@@ -165,6 +165,15 @@ impl Heuristic {
         Ok(())
     }
 
+    /// After [`Self::evaluate`]: no earlier than this can `f` hold in any completion of the evaluated
+    /// state (`None`: in none). When some action's duration depends on the state, the times are not
+    /// bounds and a fact that can hold holds from `Time::ZERO` here.
+    pub fn earliest(&self, task: &Task, f: FactId) -> Option<Time> {
+        let t = self.time.get(usize::from(f.0)).copied().filter(|&t| t < Time::MAX)?;
+        let fixed = self.fixed_duration.iter().take(task.actions.len()).all(|&d| d >= 0);
+        Some(if fixed { t } else { Time::ZERO })
+    }
+
     /// Evaluates `state`. With `timed`, the facts true in the state hold from when they last changed,
     /// so the relaxed plan follows the schedule and its makespan bound is tight; without, they hold from
     /// time 0 (FF's classical relaxation), a steadier guide while no plan is known yet.

@@ -28,7 +28,7 @@ use super::heuristic::{Estimate, Heuristic};
 use super::schedule::{Journal, Placement, State};
 use crate::limits::{Limit, MAX_NODES, MAX_OPEN, MAX_PLAN_STEPS};
 use crate::num::Fixed;
-use crate::task::{ActionId, Task};
+use crate::task::{ActionId, FactId, Task};
 use crate::time::Time;
 use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
@@ -555,6 +555,24 @@ impl Planner {
     /// The smallest relaxed plan met so far (search progress).
     pub fn best_estimate(&self) -> u32 {
         self.best_estimate
+    }
+
+    /// Relaxes the task from its initial state (ignoring deletes, numeric conditions relaxed by
+    /// direction) and gives, for each fact of `facts`, no earlier than when any plan can make it true
+    /// (`None`: no plan can) in `out`, without a search. Call after [`Self::start_within`]; the search
+    /// goes on as if it had not been called.
+    ///
+    /// # Errors
+    /// The [`Limit`] the relaxation ran out of.
+    pub fn earliest(&mut self, task: &Task, facts: &[FactId], out: &mut [Option<Time>]) -> Result<(), Limit> {
+        // The search's state is reloaded from its node the next time it is needed.
+        self.state.reset(task);
+        (self.loaded, self.undo_to) = (NO_PARENT, NO_PARENT);
+        self.heuristic.evaluate(task, &self.state, true)?;
+        for (&f, slot) in facts.iter().zip(out.iter_mut()) {
+            *slot = self.heuristic.earliest(task, f);
+        }
+        Ok(())
     }
 
     /// The best solution so far.

@@ -4,7 +4,7 @@
 use super::book::BookGoal;
 use super::{MAX_OVERRUNS, Phase, PlanningReactor, StepExec};
 use crate::agent::log::{Event, Feedback};
-use crate::agent::world::{Ground, Sym, Written};
+use crate::agent::world::{Externals, Ground, Sym, Written};
 use crate::agent::{Context, is_hard};
 use crate::dispatch::Dispatcher;
 use crate::flex;
@@ -47,7 +47,8 @@ impl PlanningReactor<'_> {
         let grounded: Result<(), Option<Limit>> = {
             let mem = &mut *self.mem;
             let out = Written { text: &mut mem.text, objects: &mut mem.objects };
-            let written = mem.world.write_problem(self.domain, self.model, &goals, self.functions, now, out);
+            let externals = Externals { functions: &mut *self.functions, refined: &mem.refined };
+            let written = mem.world.write_problem(self.domain, self.model, &goals, externals, now, out);
             // The problem lives on the stack only while it is grounded: the task keeps no reference to it.
             let mut problem = Problem::default();
             written
@@ -74,6 +75,15 @@ impl PlanningReactor<'_> {
             cx.event(Event::ProblemError);
             self.no_plan(cx);
             return;
+        }
+        match self.impossible(cx, &batch, now.plus(cx.tick_length)) {
+            Ok(false) => {}
+            // Not worth a search: no plan achieves every hard goal.
+            Ok(true) => return self.no_plan(cx),
+            Err(limit) => {
+                cx.event(Event::CapacityExceeded { limit });
+                return self.no_plan(cx);
+            }
         }
         self.phase = Phase::Deliberating;
         self.since = cx.tick;
@@ -128,6 +138,30 @@ impl PlanningReactor<'_> {
             self.mem.task.deadlines.push((f, Time(deadline.since(origin).0))).map_err(|_| Limit::BatchGoals)?;
         }
         Ok(())
+    }
+
+    /// Tells the `batch`'s goals no plan can achieve, from the relaxed task (a lower bound on when each
+    /// can hold, on the problem's optimistic estimates): unreachable, or not before the deadline (plan
+    /// time from `origin`). Whether one of them is hard.
+    fn impossible(&mut self, cx: &mut Context<'_>, batch: &[BookGoal], origin: Time) -> Result<bool, Limit> {
+        // A goal the grounded task has no fact for is not reachable.
+        let facts: Vec<Option<FactId>, { crate::limits::MAX_BATCH_GOALS }> =
+            batch.iter().take(crate::limits::MAX_BATCH_GOALS).map(|g| self.task_fact(&g.fact)).collect();
+        let known: Vec<FactId, { crate::limits::MAX_BATCH_GOALS }> = facts.iter().flatten().copied().collect();
+        let mut times = [None; crate::limits::MAX_BATCH_GOALS];
+        let mem = &mut *self.mem;
+        mem.planner.earliest(&mem.task, &known, &mut times)?;
+        let mut times = times.into_iter();
+        let mut hard = false;
+        for (g, f) in batch.iter().zip(facts) {
+            let at = f.and_then(|_| times.next().flatten());
+            let late = |at: Time| g.deadline.is_some_and(|d| at > Time(d.since(origin).0));
+            if at.is_none_or(late) {
+                cx.event(Event::GoalImpossible { goal: g.id });
+                hard |= is_hard(g.priority);
+            }
+        }
+        Ok(hard)
     }
 
     /// The grounded task's fact of a world atom, if the task has it.
@@ -251,6 +285,21 @@ impl PlanningReactor<'_> {
             // As many as the plan has steps, which both hold at most MAX_PLAN_STEPS.
             let _ = mem.steps.push(exec);
         }
+        for i in 0..self.mem.steps.len() {
+            match self.estimated_uses(i) {
+                Ok(uses) => {
+                    if let Some(s) = self.mem.steps.get_mut(i) {
+                        s.estimated = !uses.is_empty();
+                    }
+                }
+                Err(limit) => {
+                    cx.event(Event::CapacityExceeded { limit });
+                    self.no_plan(cx);
+                    return;
+                }
+            }
+        }
+        let mem = &mut *self.mem;
         cx.event(Event::PlanReady { steps: mem.steps.len() as u16, metric: mem.solution.metric });
         self.phase = Phase::Executing;
         if let Some(o) = self.observer.as_deref_mut() {

@@ -11,6 +11,7 @@
 mod book;
 mod deliberation;
 mod monitor;
+mod refine;
 
 pub use book::{BookGoal, GoalBook};
 use monitor::StepExec;
@@ -18,7 +19,7 @@ use monitor::StepExec;
 use super::checkpoint::{Cold, Reader, SaveError, Writer};
 use super::log::{Event, Feedback, Replan};
 use super::model::Model;
-use super::world::{Sym, World};
+use super::world::{Refined, Sym, World};
 use super::{AgentError, Context, Goal, GoalId, Reactor, ReactorError, Tick, TimelineId};
 use crate::dispatch::Dispatcher;
 use crate::flex::{FlexScratch, FlexiblePlan};
@@ -130,6 +131,8 @@ pub struct PlanningMemory {
     dispatcher: Dispatcher,
     steps: Vec<StepExec, MAX_PLAN_STEPS>,
     heard: Vec<(TimelineId, Value), MAX_MESSAGES>,
+    /// Exact values of estimated externals the plans' refinements asked for.
+    refined: Refined,
 }
 
 // SAFETY: every field is Zeroable or a heapless container of integers, `Value`s and `Option`s with a tag.
@@ -309,6 +312,7 @@ impl Reactor for PlanningReactor<'_> {
     }
 
     fn handle_tick_start(&mut self, cx: &mut Context<'_>) {
+        self.refine(cx);
         self.dispatch(cx);
     }
 

@@ -39,6 +39,14 @@ pub(super) struct StepExec {
     exec: Exec,
     /// The goal it was dispatched as.
     goal: GoalId,
+    /// It reads an estimated external value: refined before it may be dispatched.
+    pub(super) estimated: bool,
+}
+
+impl StepExec {
+    pub(super) fn is_pending(&self) -> bool {
+        self.exec == Exec::Pending
+    }
 }
 
 impl PlanningReactor<'_> {
@@ -79,7 +87,7 @@ impl PlanningReactor<'_> {
         for i in 0..self.mem.steps.len() {
             let mem = &*self.mem;
             let (Some(s), Ok(w)) = (mem.steps.get(i).copied(), mem.flexible.window(&mem.stn, i)) else { continue };
-            if s.exec != Exec::Pending || at < w.start.0 || at > w.start.1 || !self.enabled(i) {
+            if s.exec != Exec::Pending || s.estimated || at < w.start.0 || at > w.start.1 || !self.enabled(i) {
                 continue;
             }
             let Some(timeline) = s.timeline else {
@@ -138,7 +146,7 @@ impl PlanningReactor<'_> {
     }
 
     /// The world atom (or fluent) of a task fact's head and arguments.
-    fn world_ground(&self, head: u8, args: &[ObjectId]) -> Option<Ground> {
+    pub(super) fn world_ground(&self, head: u8, args: &[ObjectId]) -> Option<Ground> {
         let mut syms: Vec<Sym, { crate::limits::MAX_ARITY }> = Vec::new();
         for o in args {
             syms.push(*self.mem.objects.get(usize::from(o.0))?).ok()?;
@@ -213,7 +221,7 @@ impl PlanningReactor<'_> {
     }
 
     /// Plan time of `now`.
-    fn rel(&self, now: Time) -> Time {
+    pub(super) fn rel(&self, now: Time) -> Time {
         Time(now.since(self.origin).0)
     }
 
