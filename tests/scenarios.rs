@@ -314,6 +314,51 @@ fn a_deadline_no_drive_can_meet_is_impossible_at_once_without_a_search() {
     assert!(r.find("PlanReady", json!({})).is_empty());
 }
 
+#[test]
+fn an_experiment_is_planned_through_its_wrapper_which_the_planning_reactor_runs_and_a_failed_picture_is_replanned() {
+    let r = run("experiment");
+    assert_eq!(r.mission_achieved(), 1);
+    assert_eq!(r.find("Replanning", json!({ "reason": "ActionFailed" })).len(), 1, "the first picture failed");
+    assert_eq!(r.out.plans.len(), 2);
+    for plan in &r.out.plans {
+        // The wrapper is the last step, after both sub-goals' transmissions end.
+        let steps: Vec<(f64, f64, &str)> = plan
+            .text
+            .lines()
+            .map(|l| {
+                let (start, rest) = l.split_once(": ").unwrap();
+                let (action, duration) = rest.rsplit_once(" [").unwrap();
+                (start.parse().unwrap(), duration.trim_end_matches(']').parse().unwrap(), action)
+            })
+            .collect();
+        let wrapper: Vec<usize> = (0..steps.len()).filter(|&i| steps[i].2.starts_with("(perform_experiment")).collect();
+        assert_eq!(wrapper.len(), 1, "{}", plan.text);
+        let (start, _, action) = steps[wrapper[0]];
+        assert!(action.starts_with("(perform_experiment r1 w4-5 h35-45 h55-45 "), "{action}");
+        let sent: Vec<f64> =
+            steps.iter().filter(|s| s.2.starts_with("(communication_communicating")).map(|s| s.0 + s.1).collect();
+        assert_eq!(sent.len(), 2);
+        assert!(sent.iter().all(|&end| end <= start), "{}", plan.text);
+        // No executive timeline shows it: no token goes down for it.
+        assert_eq!(plan.tokens.len(), steps.len() - 1);
+        assert!(plan.tokens.iter().all(|t| usize::from(t.step) != wrapper[0]));
+    }
+    // Nothing is dispatched for the wrapper; the reactor ran it and the goal was achieved only after both
+    // pictures (at the two headings, the failed one taken again) were sent.
+    let last = &r.out.plans[1];
+    let wrapper = last.text.lines().position(|l| l.contains("perform_experiment")).unwrap();
+    let after_last_plan = r.ticks("PlanReady", json!({}))[1];
+    let dispatched = r.find("Dispatched", json!({ "step": wrapper }));
+    assert!(dispatched.iter().all(|d| d["tick"].as_u64().unwrap() < after_last_plan), "{dispatched:?}");
+    let headings: Vec<(i64, i64)> = r.out.pictures.iter().map(|p| p.2).collect();
+    assert!(headings.contains(&(35, 45)) && headings.contains(&(55, 45)), "{headings:?}");
+    assert_eq!(r.out.sent.len(), 2);
+    let achieved = r.ticks("GoalFeedback", json!({ "goal": 1, "feedback": "Achieved" }));
+    let sent = r.ticks("GoalFeedback", json!({ "feedback": "Achieved" }));
+    assert_eq!(achieved.len(), 1);
+    assert!(sent.iter().filter(|&&t| t < achieved[0]).count() >= 6, "both drives, pictures and transmissions first");
+}
+
 /// The duration of each drive in the plan it was dispatched from: `(from, to, seconds)`.
 fn dispatched_drives(out: &Outcome) -> Vec<(String, String, f64)> {
     let mut plans = out.plans.iter();
