@@ -227,15 +227,20 @@ fn a_replay_of_the_log_gives_the_same_plans_and_dispatches() {
 
 #[test]
 fn deadlines_bound_the_achieving_steps() {
-    // G2 (soft) by 60 s: the rover needs 70 s to reach w5-2 at all, so it is dropped and G1 planned
-    // alone; G1 by 300 s is easy.
+    // G2 (soft) by 60 s: the rover needs 70 s to reach w5-2 at all, which the relaxation shows before
+    // any search (GoalImpossible); the search leaves it out (late, its preference is violated) and plans
+    // G1 alone; G2 is dropped once 60 s have passed. G1 by 300 s is easy.
     let mut s = Scenario::seed();
     s.goals[0].deadline = Some(300);
     s.goals[1].deadline = Some(60);
     let out = run(&s);
     assert_eq!(feedback(&out, out.goals[0]), ACHIEVED);
     assert_eq!(feedback(&out, out.goals[1]), [Feedback::Accepted, Feedback::Dropped]);
-    assert_eq!(count(&out, |e| *e == Event::DeadlineMissed { goal: out.goals[1] }), 1);
+    assert_eq!(count(&out, |e| *e == Event::GoalImpossible { goal: out.goals[1] }), 1);
+    assert_eq!(count(&out, |e| *e == Event::GoalImpossible { goal: out.goals[0] }), 0);
+    assert_eq!(count(&out, |e| *e == Event::GoalDeferred { goal: out.goals[1] }), 1);
+    assert_eq!(count(&out, |e| matches!(e, Event::DeadlineMissed { .. })), 0);
+    assert_eq!(ticks(&out, |e| matches!(e, Event::GoalFeedback { feedback: Feedback::Dropped, .. })), [61]);
     assert_eq!(drives(&out), ["GoingTo(w4-5)"]);
     // Every step ended by the deadline of the goal it achieved (G1's transmission, well before 300 s).
     let sent = out.commands.iter().find(|(_, v)| v.to_string() == "Communicating(f1)").map(|(t, _)| t.0);
@@ -393,4 +398,18 @@ fn a_deadline_the_cheapest_order_misses_is_met_by_another_order() {
     assert!(!out.autonomy_lowered());
     assert_eq!(drives(&out), ["GoingTo(w4-5)", "GoingTo(w5-2)"]);
     assert_eq!(count(&out, |e| matches!(e, Event::DeadlineMissed { .. })), 0);
+}
+
+#[test]
+fn a_soft_deadline_the_cheapest_order_misses_is_met_by_another_order() {
+    // As above with G1 soft: the search counts it violated when reached late, so it goes to w4-5 first
+    // rather than plan the cheap order and lose G1 when its network misses the deadline.
+    let mut s = Scenario::seed();
+    s.goals[0].priority = 8;
+    s.goals[0].deadline = Some(110);
+    let out = run(&s);
+    both_achieved(&out);
+    assert_eq!(drives(&out), ["GoingTo(w4-5)", "GoingTo(w5-2)"]);
+    assert_eq!(count(&out, |e| matches!(e, Event::DeadlineMissed { .. } | Event::GoalDeferred { .. })), 0);
+    assert_eq!(count(&out, |e| matches!(e, Event::PlanInvalid)), 0, "the validator counts the deadline too");
 }

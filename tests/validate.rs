@@ -13,7 +13,7 @@ use gotcha_core::pddl::ast::PreferenceId;
 use gotcha_core::pddl::{Domain, Problem};
 use gotcha_core::plan::Plan;
 use gotcha_core::plan::text::{PlanTextError, PlanTextErrorKind};
-use gotcha_core::plan::validate::{Happening, Invalid, Report, Validator, validate};
+use gotcha_core::plan::validate::{Happening, Invalid, Report, Validator, validate, validate_by};
 use gotcha_core::time::Time;
 use std::path::{Path, PathBuf};
 
@@ -169,6 +169,27 @@ fn seed_plan_achieving_both_goals_has_metric_equal_to_its_makespan() {
 fn seed_plan_without_the_soft_goal_pays_its_penalty() {
     let r = seed().check(SEED_HARD_ONLY, Val::Valid).unwrap();
     assert_eq!(r, report("97.002", Some("597.002"), &[0]));
+}
+
+#[test]
+fn a_goal_reached_after_its_deadline_counts_as_not_reached() {
+    // The Planning Reactor's deadlines, which PDDL problems do not carry. Goal 0 is the hard f1, sent by
+    // 119.004; goal 1 the preference g0, f2 sent by 77.002.
+    let s = seed();
+    let mut d = Box::new(Domain::new());
+    d.parse(&s.domain).unwrap();
+    let mut p = Box::new(Problem::new());
+    p.parse(&s.problem, &d).unwrap();
+    let plan = Plan::parse(SEED_BOTH, &d, &p).unwrap();
+    let mut scratch: Box<Validator> = gotcha_hosted::boxed();
+    let mut check = |deadlines: &[(u16, &str)]| {
+        let deadlines: Vec<(u16, Time)> = deadlines.iter().map(|&(g, at)| (g, t(at))).collect();
+        validate_by(&d, &p, &plan, &deadlines, &mut scratch)
+    };
+    assert_eq!(check(&[(0, "119.004"), (1, "77.002")]), Ok(report("119.004", Some("119.004"), &[])), "just in time");
+    assert_eq!(check(&[(1, "77.001")]), Ok(report("119.004", Some("619.004"), &[0])), "late: violated");
+    assert_eq!(check(&[(0, "119.003")]), Err(Invalid::Goal { goal: 0 }), "a hard goal late: not reached");
+    assert_eq!(check(&[]), validate(&d, &p, &plan, &mut gotcha_hosted::boxed()));
 }
 
 #[test]

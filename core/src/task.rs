@@ -221,7 +221,7 @@ pub struct Task {
     pub goal_conditions: Span,
     pub preferences: Vec<Preference, MAX_PREFERENCES>,
     /// Goal facts due by a time (those of the Planning Reactor's batch with a deadline): a plan achieves
-    /// such a hard goal only if the fact last became true by then.
+    /// such a goal only if the fact last became true by then (a preference reached later is violated).
     pub deadlines: Vec<(FactId, Time), MAX_BATCH_GOALS>,
     pub metric: Metric,
     fact_index: HashIndex<FACT_SLOTS>,

@@ -818,9 +818,8 @@ impl Planner {
         self.state.satisfies(task, task.goal, task.goal_conditions) && self.on_time(task, task.goal)
     }
 
-    /// Whether every fact of `lits` that has a deadline last became true by it. Hard goals only: the
-    /// metric stays the problem's, which the validator checks (a soft goal planned late is dropped when
-    /// the plan's network cannot meet its deadline, `bound_deadlines`).
+    /// Whether every fact of `lits` that has a deadline last became true by it: a hard goal reached late
+    /// is not reached, a preference reached late is violated (as `validate_by` counts them).
     fn on_time(&self, task: &Task, lits: crate::pddl::ast::Span) -> bool {
         task.deadlines.is_empty()
             || lits
@@ -837,7 +836,7 @@ impl Planner {
             .checked_add(task.metric.per_time.checked_mul(self.state.makespan().seconds()).unwrap_or(Fixed::MAX))
             .unwrap_or(Fixed::MAX);
         for p in task.preferences.iter() {
-            if !self.state.satisfies(task, p.lits, p.conditions) {
+            if !self.state.satisfies(task, p.lits, p.conditions) || !self.on_time(task, p.lits) {
                 m = m.checked_add(p.penalty).unwrap_or(Fixed::MAX);
             }
         }

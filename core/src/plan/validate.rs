@@ -458,7 +458,15 @@ struct Cx<'a> {
     domain: &'a Domain<'a>,
     problem: &'a Problem<'a>,
     plan: &'a Plan,
+    /// Goal conjuncts due by a time: (index in `problem.goals`, time).
+    deadlines: &'a [(u16, Time)],
 }
+
+/// Per deadline of [`Cx::deadlines`]: the goal was false in a state at or after its time.
+type Late = [bool; MAX_DEADLINES];
+
+/// Goals with a deadline a validation checks.
+pub const MAX_DEADLINES: usize = crate::limits::MAX_BATCH_GOALS;
 
 impl<'a> Cx<'a> {
     fn step(&self, s: u16) -> Result<(&'a Step, &'a Action), Invalid> {
@@ -671,8 +679,9 @@ impl Validator {
     }
 
     /// Runs the happenings group by group (one group per distinct time).
-    fn run(&mut self, cx: &Cx<'_>) -> Result<(), Invalid> {
+    fn run(&mut self, cx: &Cx<'_>) -> Result<Late, Invalid> {
         let n = self.happenings.len();
+        let mut late = [false; MAX_DEADLINES];
         let mut lo = 0;
         let mut previous: Option<(usize, usize)> = None;
         // Each pass consumes at least one happening.
@@ -687,6 +696,13 @@ impl Validator {
             }
             if let Some((plo, phi)) = previous {
                 self.invariants(cx, plo, phi)?;
+            }
+            // The state before a group after a deadline is one from the deadline on: its goal must hold.
+            for (&(goal, due), late) in cx.deadlines.iter().zip(late.iter_mut()) {
+                let g = cx.problem.goals.get(usize::from(goal)).ok_or(Invalid::Corrupt)?;
+                if time > due && !cx.problem_scope().holds(&self.state, g.literal).map_err(|f| f.at(None))? {
+                    *late = true;
+                }
             }
             for i in lo..hi {
                 self.conditions(cx, self.happening(i)?)?;
@@ -714,7 +730,7 @@ impl Validator {
             previous = Some((lo, hi));
             lo = hi;
         }
-        Ok(())
+        Ok(late)
     }
 
     /// The over-all conditions of every running step, in the state the group `[lo, hi)` left.
@@ -856,11 +872,12 @@ impl Validator {
     }
 
     /// Goals, preferences and the metric in the final state.
-    fn finish(&self, cx: &Cx<'_>, makespan: Time) -> Result<Report, Invalid> {
+    fn finish(&self, cx: &Cx<'_>, makespan: Time, late: &Late) -> Result<Report, Invalid> {
         let scope = cx.problem_scope();
         let mut violated = [false; MAX_PREFERENCES];
         for (i, g) in cx.problem.goals.iter().enumerate() {
-            if scope.holds(&self.state, g.literal).map_err(|f| f.at(None))? {
+            let overdue = cx.deadlines.iter().zip(late).any(|(&(goal, _), &late)| late && usize::from(goal) == i);
+            if !overdue && scope.holds(&self.state, g.literal).map_err(|f| f.at(None))? {
                 continue;
             }
             match g.preference {
@@ -902,18 +919,38 @@ pub fn validate(
     plan: &Plan,
     scratch: &mut Validator,
 ) -> Result<Report, Invalid> {
-    let cx = Cx { domain, problem, plan };
+    validate_by(domain, problem, plan, &[], scratch)
+}
+
+/// [`validate`], with goals due by a time (the Planning Reactor's goal deadlines, which PDDL problems do
+/// not carry): each of `deadlines` names a conjunct of `problem.goals` by its index and its time, and that
+/// goal counts as false unless it holds in every state from that time on (it last became true by then): a
+/// hard goal makes the plan invalid, a preference is violated.
+///
+/// # Errors
+/// As [`validate`]; [`Invalid::Capacity`] for more than [`MAX_DEADLINES`] deadlines.
+pub fn validate_by(
+    domain: &Domain<'_>,
+    problem: &Problem<'_>,
+    plan: &Plan,
+    deadlines: &[(u16, Time)],
+    scratch: &mut Validator,
+) -> Result<Report, Invalid> {
+    if deadlines.len() > MAX_DEADLINES {
+        return Err(Invalid::Capacity(Limit::BatchGoals));
+    }
+    let cx = Cx { domain, problem, plan, deadlines };
     cx.check_steps()?;
     scratch.load(&cx)?;
     scratch.schedule(&cx)?;
-    scratch.run(&cx)?;
+    let late = scratch.run(&cx)?;
     let makespan = plan
         .steps
         .iter()
         .map(|s| if domain.actions.get(usize::from(s.action)).is_some_and(|a| a.durative) { s.end() } else { s.start })
         .max()
         .unwrap_or(Time::ZERO);
-    scratch.finish(&cx, makespan)
+    scratch.finish(&cx, makespan, &late)
 }
 
 // ----- display -----

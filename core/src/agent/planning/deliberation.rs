@@ -10,12 +10,12 @@ use crate::dispatch::Dispatcher;
 use crate::flex;
 use crate::ground::{GroundError, Grounder};
 use crate::limits::Limit;
-use crate::pddl::ast::{ObjectId, PredicateId};
+use crate::pddl::ast::{Literal, ObjectId, PredicateId, TermKind};
 use crate::pddl::{ErrorKind, Problem};
 use crate::plan::Plan;
 use crate::plan::search::Progress;
-use crate::plan::validate::validate;
-use crate::task::FactId;
+use crate::plan::validate::{MAX_DEADLINES, validate_by};
+use crate::task::{FactId, Task};
 use crate::time::{Duration, Time};
 use crate::value::Value;
 use heapless::Vec;
@@ -221,7 +221,8 @@ impl PlanningReactor<'_> {
         let valid = self.validator.as_deref_mut().is_none_or(|v| {
             let mut problem = Problem::default();
             problem.parse(&mem.text, self.domain).is_ok()
-                && validate(self.domain, &problem, &mem.plan, v).is_ok_and(|r| r.metric == Some(mem.solution.metric))
+                && validate_by(self.domain, &problem, &mem.plan, &goal_deadlines(&mem.task, &problem), v)
+                    .is_ok_and(|r| r.metric == Some(mem.solution.metric))
         });
         if !valid {
             cx.event(Event::PlanInvalid);
@@ -306,4 +307,26 @@ impl PlanningReactor<'_> {
             o.plan_adopted(self.origin, self.domain, self.mem);
         }
     }
+}
+
+/// The task's goal deadlines as the validator takes them (it reads only the problem): each conjunct of
+/// `problem`'s goal whose fact is due, by its index.
+fn goal_deadlines(task: &Task, problem: &Problem<'_>) -> Vec<(u16, Time), MAX_DEADLINES> {
+    let mut due = Vec::new();
+    for (i, g) in problem.goals.iter().enumerate() {
+        let Literal::Atom { atom, positive: true } = g.literal else { continue };
+        let mut args: Vec<ObjectId, { crate::limits::MAX_ARITY }> = Vec::new();
+        for t in atom.args.of(&problem.terms) {
+            if let TermKind::Object(o) = t.kind() {
+                let _ = args.push(o);
+            }
+        }
+        let Some(deadline) = task.find_fact(atom.predicate, &args).and_then(|f| task.deadline(f)) else { continue };
+        // As many as the task has deadlines, at most MAX_DEADLINES; one missing would make the metrics
+        // differ, and the plan be refused, not run.
+        if let Ok(i) = u16::try_from(i) {
+            let _ = due.push((i, deadline));
+        }
+    }
+    due
 }
