@@ -67,18 +67,23 @@ enum Val {
 impl Setup {
     /// Parses the plan (which must succeed) and validates it; runs VAL too when `GOTCHA_VAL` is set.
     fn check(&self, plan: &str, val: Val) -> Result<Report, Invalid> {
+        let result = self.check_by(plan, &[]);
+        if let Ok(bin) = std::env::var("GOTCHA_VAL") {
+            let said = self.val(&bin, plan);
+            assert_eq!(said, val, "{}: VAL disagrees with the case's claim for\n{plan}", self.name);
+        }
+        result
+    }
+
+    /// Parses the plan (which must succeed) and validates it with goal deadlines (VAL has none).
+    fn check_by(&self, plan: &str, deadlines: &[(u16, Time)]) -> Result<Report, Invalid> {
         let mut d = Box::new(Domain::new());
         d.parse(&self.domain).unwrap();
         let mut p = Box::new(Problem::new());
         p.parse(&self.problem, &d).unwrap();
         let plan_ast = Plan::parse(plan, &d, &p).unwrap_or_else(|e| panic!("{}: plan text: {e:?}", self.name));
         let mut scratch: Box<Validator> = gotcha_hosted::boxed();
-        let result = validate(&d, &p, &plan_ast, &mut scratch);
-        if let Ok(bin) = std::env::var("GOTCHA_VAL") {
-            let said = self.val(&bin, plan);
-            assert_eq!(said, val, "{}: VAL disagrees with the case's claim for\n{plan}", self.name);
-        }
-        result
+        validate_by(&d, &p, &plan_ast, deadlines, &mut scratch)
     }
 
     fn val(&self, bin: &str, plan: &str) -> Val {
@@ -175,21 +180,14 @@ fn seed_plan_without_the_soft_goal_pays_its_penalty() {
 fn a_goal_reached_after_its_deadline_counts_as_not_reached() {
     // The Planning Reactor's deadlines, which PDDL problems do not carry. Goal 0 is the hard f1, sent by
     // 119.004; goal 1 the preference g0, f2 sent by 77.002.
-    let s = seed();
-    let mut d = Box::new(Domain::new());
-    d.parse(&s.domain).unwrap();
-    let mut p = Box::new(Problem::new());
-    p.parse(&s.problem, &d).unwrap();
-    let plan = Plan::parse(SEED_BOTH, &d, &p).unwrap();
-    let mut scratch: Box<Validator> = gotcha_hosted::boxed();
-    let mut check = |deadlines: &[(u16, &str)]| {
+    let check = |deadlines: &[(u16, &str)]| {
         let deadlines: Vec<(u16, Time)> = deadlines.iter().map(|&(g, at)| (g, t(at))).collect();
-        validate_by(&d, &p, &plan, &deadlines, &mut scratch)
+        seed().check_by(SEED_BOTH, &deadlines)
     };
     assert_eq!(check(&[(0, "119.004"), (1, "77.002")]), Ok(report("119.004", Some("119.004"), &[])), "just in time");
     assert_eq!(check(&[(1, "77.001")]), Ok(report("119.004", Some("619.004"), &[0])), "late: violated");
     assert_eq!(check(&[(0, "119.003")]), Err(Invalid::Goal { goal: 0 }), "a hard goal late: not reached");
-    assert_eq!(check(&[]), validate(&d, &p, &plan, &mut gotcha_hosted::boxed()));
+    assert_eq!(check(&[]), seed().check(SEED_BOTH, Val::Valid));
 }
 
 #[test]
