@@ -236,3 +236,46 @@ fn the_generated_ten_and_twenty_goal_missions_plan_validly() {
         assert!(achieved > goals / 2, "{problem}: only {achieved} of {goals} goals:\n{}", r.text);
     }
 }
+
+/// Vehicles of two kinds load a crate: `load`'s vehicle is `(either truck plane)`, and `:types` makes
+/// `hovercraft` both a truck and a boat.
+const EITHER_DOMAIN: &str = "(define (domain either) (:requirements :strips :typing :durative-actions)
+  (:types truck plane boat place crate - object hovercraft - (either truck boat))
+  (:predicates (at ?v - (either truck plane) ?p - place) (crate_at ?c - crate ?p - place)
+               (in ?c - crate ?v - (either truck plane)) (docked ?b - boat) (floats ?b - boat))
+  (:durative-action load
+    :parameters (?c - crate ?v - (either truck plane) ?p - place)
+    :duration (= ?duration 2)
+    :condition (and (at start (crate_at ?c ?p)) (over all (at ?v ?p)))
+    :effect (and (at start (not (crate_at ?c ?p))) (at end (in ?c ?v))))
+  (:durative-action launch
+    :parameters (?b - boat)
+    :duration (= ?duration 1)
+    :condition (at start (docked ?b))
+    :effect (and (at start (not (docked ?b))) (at end (floats ?b)))))";
+
+#[test]
+fn either_types_take_an_object_of_any_of_their_members() {
+    let domain = EITHER_DOMAIN;
+    let problem = "(define (problem p) (:domain either)
+      (:objects t1 - truck a1 - plane h1 - hovercraft p1 p2 - place c1 c2 c3 - crate)
+      (:init (at t1 p1) (at a1 p2) (at h1 p1) (docked h1) (crate_at c1 p1) (crate_at c2 p2) (crate_at c3 p1))
+      (:goal (and (in c1 t1) (in c2 a1) (in c3 h1) (floats h1))))";
+    let r = plan(domain, problem, false).unwrap();
+    assert!(r.text.contains("(load c2 a1 p2)"), "a plane is an (either truck plane):\n{}", r.text);
+    assert!(r.text.contains("(load c3 h1 p1)"), "a hovercraft is a truck:\n{}", r.text);
+    assert!(r.text.contains("(launch h1)"), "and a boat:\n{}", r.text);
+    // The domain prints back as PDDL that reads the same.
+    let mut d = Box::new(Domain::new());
+    d.parse(domain).unwrap();
+    let printed = d.to_string();
+    assert!(printed.contains("hovercraft - (either truck boat)"), "{printed}");
+    assert!(printed.contains("?v - (either truck plane)"), "{printed}");
+    let mut again = Box::new(Domain::new());
+    again.parse(&printed).unwrap_or_else(|e| panic!("{e:?}\n{printed}"));
+    assert_eq!(again.to_string(), printed);
+    // An object of another type is refused where the either type is wanted.
+    let boat = problem.replace("h1 - hovercraft", "h1 - boat");
+    let mut p = Box::new(Problem::new());
+    assert!(p.parse(&boat, &d).is_err(), "a boat is no (either truck plane): (at h1 p1)");
+}

@@ -302,6 +302,9 @@ pub const MAX_TIMELINE_ENTRIES: usize = MAX_ACTIONS;
 
 /// Parameters of one predicate, function or action (and so arguments of one atom).
 pub const MAX_ARITY: usize = 8;
+/// Supertype links besides each type's parent, which `(either a b)` types make: a parameter of type
+/// `(either a b)` links `a` and `b` to it, `(:types c - (either a b))` links `c` to `a` and `b`.
+pub const MAX_TYPE_LINKS: usize = 16;
 /// Nesting of parentheses inside one condition, effect or expression; bounds the parser's recursion.
 pub const MAX_DEPTH: usize = 24;
 
@@ -408,6 +411,7 @@ pub enum Limit {
     Nodes,
     Open,
     Arity,
+    TypeLinks,
     Depth,
     Timelines,
     Reactors,
@@ -472,6 +476,7 @@ impl Limit {
             Limit::Nodes => "MAX_NODES",
             Limit::Open => "MAX_OPEN",
             Limit::Arity => "MAX_ARITY",
+            Limit::TypeLinks => "MAX_TYPE_LINKS",
             Limit::Depth => "MAX_DEPTH",
             Limit::Timelines => "MAX_TIMELINES",
             Limit::Reactors => "MAX_REACTORS",
@@ -541,6 +546,7 @@ impl Limit {
             Limit::Nodes => c.nodes,
             Limit::Open => c.open,
             Limit::Arity => MAX_ARITY,
+            Limit::TypeLinks => MAX_TYPE_LINKS,
             Limit::Depth => MAX_DEPTH,
             Limit::Timelines => MAX_TIMELINES,
             Limit::Reactors => MAX_REACTORS,

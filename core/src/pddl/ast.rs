@@ -333,8 +333,12 @@ impl Requirements {
 pub struct Domain<'s> {
     pub name: &'s str,
     pub requirements: Requirements,
-    /// Each type with its parent; entry 0 is `object`, its own parent.
+    /// Each type with its parent; entry 0 is `object`, its own parent. An `(either a b)` parameter type
+    /// is a type of its own, named by its text, whose subtypes `links` gives.
     pub types: Table<'s, TypeId, MAX_TYPES>,
+    /// (type, supertype) besides the parents: `a` and `b` are subtypes of `(either a b)`; with
+    /// `(:types c - (either a b))`, `c` is a subtype of both.
+    pub links: Vec<(TypeId, TypeId), MAX_TYPE_LINKS>,
     /// Each constant with its type. Shares [`MAX_OBJECTS`] with the problem's objects.
     pub constants: Table<'s, TypeId, MAX_OBJECTS>,
     /// Each predicate with its parameters in `params`.
@@ -402,6 +406,7 @@ impl<'s> Domain<'s> {
             name: "",
             requirements: Requirements(0),
             types: Table::new(),
+            links: Vec::new(),
             constants: Table::new(),
             predicates: Table::new(),
             functions: Table::new(),
@@ -444,18 +449,35 @@ impl<'s> Domain<'s> {
     /// Whether `sub` is `sup` or one of its descendants. Bounded by the number of types (no cycles are
     /// accepted by the parser, but the walk does not rely on it).
     pub fn is_subtype(&self, sub: TypeId, sup: TypeId) -> bool {
-        let mut t = sub;
-        for _ in 0..=self.types.len() {
-            if t == sup {
-                return true;
-            }
-            if t == TypeId::OBJECT {
-                return false;
-            }
-            t = self.parent(t);
-        }
-        false
+        is_subtype(&self.types, &self.links, sub, sup)
     }
+}
+
+/// Whether `sub` is `sup` or one of its descendants, given each type's parent in `types` and the other
+/// supertypes in `links`. Bounded by the number of types.
+pub fn is_subtype(types: &Table<'_, TypeId, MAX_TYPES>, links: &[(TypeId, TypeId)], sub: TypeId, sup: TypeId) -> bool {
+    let parent = |t: TypeId| types.get(usize::from(t.0)).copied().unwrap_or(TypeId::OBJECT);
+    let mut seen = [false; MAX_TYPES];
+    let mut todo: Vec<TypeId, MAX_TYPES> = Vec::new();
+    // A walk over parents and links (a tree without links), each type entered once: there is room.
+    let mut visit = |t: TypeId, todo: &mut Vec<TypeId, MAX_TYPES>| {
+        if let Some(s) = seen.get_mut(usize::from(t.0))
+            && !core::mem::replace(s, true)
+        {
+            let _ = todo.push(t);
+        }
+    };
+    visit(sub, &mut todo);
+    while let Some(t) = todo.pop() {
+        if t == sup {
+            return true;
+        }
+        let linked = links.iter().filter(|&&(from, _)| from == t).map(|&(_, to)| to);
+        for next in linked.chain((t != TypeId::OBJECT).then(|| parent(t))) {
+            visit(next, &mut todo);
+        }
+    }
+    false
 }
 
 impl Default for Domain<'_> {

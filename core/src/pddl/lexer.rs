@@ -22,6 +22,11 @@ impl<'s> Lexer<'s> {
         Lexer { src, pos: 0 }
     }
 
+    /// The source text of `span`.
+    pub fn text(&self, span: SourceSpan) -> &'s str {
+        self.src.get(span.start as usize..span.end as usize).unwrap_or_default()
+    }
+
     /// The next token. Every call advances by at least one byte or returns `Eof`, so a loop over tokens
     /// is bounded by the length of the input.
     pub fn next_token(&mut self) -> (Tok<'s>, SourceSpan) {

@@ -7,7 +7,7 @@ use super::ast::*;
 use super::error::{ErrorKind, NameKind, PddlError, SourceSpan, Unsupported};
 use super::lexer::{Lexer, Tok};
 use super::table::{InsertError, Table};
-use crate::limits::{Limit, MAX_ARITY, MAX_DEPTH, MAX_TYPES};
+use crate::limits::{Limit, MAX_ARITY, MAX_DEPTH, MAX_TYPE_LINKS, MAX_TYPES};
 use crate::num::Fixed;
 use crate::time::Time;
 use heapless::Vec;
@@ -66,7 +66,39 @@ fn looks_numeric(w: &str) -> bool {
 /// One step of a typed list (`a b - t c`): a listed name, or the type that applies to the last `count`.
 enum Typed<'s> {
     Name(&'s str, SourceSpan),
-    Type { count: usize, name: &'s str, span: SourceSpan },
+    Type {
+        count: usize,
+        name: &'s str,
+        span: SourceSpan,
+    },
+    /// `- (either a b)` after `count` names.
+    Either {
+        count: usize,
+        either: Either<'s>,
+    },
+}
+
+/// `(either a b ...)`, read: its text, which names the union type it stands for, and where it is.
+struct Either<'s> {
+    text: &'s str,
+    span: SourceSpan,
+}
+
+impl<'s> Either<'s> {
+    /// Its member type names, with their spans in the source (read again from its text).
+    fn members(&self) -> impl Iterator<Item = (&'s str, SourceSpan)> + use<'s> {
+        let (mut lexer, base, mut keyword) = (Lexer::new(self.text), self.span.start, true);
+        // Every token advances the lexer; the text ends.
+        core::iter::from_fn(move || loop {
+            match lexer.next_token() {
+                (Tok::Word(w), s) if !core::mem::replace(&mut keyword, false) => {
+                    return Some((w, SourceSpan { start: s.start + base, end: s.end + base }));
+                }
+                (Tok::Eof, _) => return None,
+                _ => {}
+            }
+        })
+    }
 }
 
 struct Parser<'s> {
@@ -233,8 +265,10 @@ impl<'s> Parser<'s> {
                 (Tok::Word("-"), _) => {
                     self.bump();
                     if self.peek() == Tok::Open {
-                        let (_, span) = self.peek_full();
-                        return error(ErrorKind::Unsupported(Unsupported::EitherType), span);
+                        let either = self.either()?;
+                        each(Typed::Either { count, either })?;
+                        count = 0;
+                        continue;
                     }
                     let (name, span) = self.name("type name")?;
                     each(Typed::Type { count, name, span })?;
@@ -257,6 +291,25 @@ impl<'s> Parser<'s> {
         }
     }
 
+    /// Reads `(either a b ...)`.
+    fn either(&mut self) -> Result<Either<'s>> {
+        let start = self.open("'(' before either")?;
+        self.keyword("either", "'either'")?;
+        let mut members = 0;
+        while !self.at_close() {
+            let (_, span) = self.name("type name")?;
+            members += 1;
+            if members > MAX_TYPE_LINKS {
+                return error(ErrorKind::Capacity(Limit::TypeLinks), span);
+            }
+        }
+        if members == 0 {
+            return error(ErrorKind::Unexpected { expected: "type name" }, self.last);
+        }
+        let span = SourceSpan { start: start.start, end: self.last.end };
+        Ok(Either { text: self.lexer.text(span), span })
+    }
+
     /// Reads `(?a ?b - t ...)` into `params`, returning its span there.
     fn params(&mut self, domain: &mut Domain<'s>) -> Result<Span> {
         self.open("'(' before the parameters")?;
@@ -266,7 +319,7 @@ impl<'s> Parser<'s> {
     /// Reads `?a ?b - t ...)` into `params`, returning its span there.
     fn param_list(&mut self, domain: &mut Domain<'s>) -> Result<Span> {
         let start = domain.params.len();
-        let Domain { params, types, .. } = domain;
+        let Domain { params, types, links, .. } = domain;
         self.typed_list(true, |item| match item {
             Typed::Name(name, span) => {
                 let listed = params.get(start..).unwrap_or_default();
@@ -280,6 +333,28 @@ impl<'s> Parser<'s> {
             }
             Typed::Type { count, name, span } => {
                 let ty = lookup_type(types, name, span)?;
+                let from = params.len().saturating_sub(count);
+                params.get_mut(from..).unwrap_or_default().iter_mut().for_each(|p| p.ty = ty);
+                Ok(())
+            }
+            Typed::Either { count, either } => {
+                // A type of its own, named by its text, whose subtypes are its members.
+                let ty = match types.find(either.text) {
+                    Some(i) => TypeId(i as u8),
+                    None => {
+                        let mut members: Vec<TypeId, MAX_TYPE_LINKS> = Vec::new();
+                        for (name, span) in either.members() {
+                            let _ = members.push(lookup_type(types, name, span)?);
+                        }
+                        let kind = NameKind::Type;
+                        let ty =
+                            TypeId(declare(types, either.text, TypeId::OBJECT, kind, Limit::Types, either.span)? as u8);
+                        for m in members {
+                            links.push((m, ty)).map_err(|_| full(Limit::TypeLinks, either.span))?;
+                        }
+                        ty
+                    }
+                };
                 let from = params.len().saturating_sub(count);
                 params.get_mut(from..).unwrap_or_default().iter_mut().for_each(|p| p.ty = ty);
                 Ok(())
@@ -308,6 +383,8 @@ impl<'s> Parser<'s> {
                 table.items_from_mut(from).iter_mut().for_each(|t| *t = ty);
                 Ok(())
             }
+            // An object of several types at once.
+            Typed::Either { either, .. } => error(ErrorKind::Unsupported(Unsupported::EitherType), either.span),
         })
     }
 
@@ -345,7 +422,7 @@ impl<'s> Parser<'s> {
         // Types listed so far in this section (a parent named earlier is declared only implicitly).
         let mut listed = [false; MAX_TYPES];
         let mut pending: Vec<u8, MAX_TYPES> = Vec::new();
-        let types = &mut d.types;
+        let Domain { types, links, .. } = d;
         self.typed_list(false, |item| match item {
             Typed::Name(name, span) => {
                 let index = match types.find(name) {
@@ -365,11 +442,28 @@ impl<'s> Parser<'s> {
                 };
                 let parent = TypeId(parent as u8);
                 for &child in &pending {
-                    if ancestors(types, parent).any(|t| t.0 == child) {
+                    if is_subtype(types, links, parent, TypeId(child)) {
                         return error(ErrorKind::TypeCycle, span);
                     }
                     if let Some(p) = types.get_mut(usize::from(child)) {
                         *p = parent;
+                    }
+                }
+                pending.clear();
+                Ok(())
+            }
+            // `c - (either a b)`: `c` is a subtype of each.
+            Typed::Either { either, .. } => {
+                for (name, span) in either.members() {
+                    let parent = match types.find(name) {
+                        Some(i) => TypeId(i as u8),
+                        None => TypeId(declare(types, name, TypeId::OBJECT, NameKind::Type, Limit::Types, span)? as u8),
+                    };
+                    for &child in &pending {
+                        if is_subtype(types, links, parent, TypeId(child)) {
+                            return error(ErrorKind::TypeCycle, span);
+                        }
+                        links.push((TypeId(child), parent)).map_err(|_| full(Limit::TypeLinks, span))?;
                     }
                 }
                 pending.clear();
@@ -960,18 +1054,6 @@ fn check_depth(depth: usize, span: SourceSpan) -> Result<()> {
 
 fn lookup_type(types: &Table<'_, TypeId, MAX_TYPES>, name: &str, span: SourceSpan) -> Result<TypeId> {
     types.find(name).map(|i| TypeId(i as u8)).ok_or(PddlError { kind: ErrorKind::Undeclared(NameKind::Type), span })
-}
-
-/// `ty` and its ancestors up to `object`, bounded by the table size.
-fn ancestors<'a>(types: &'a Table<'_, TypeId, MAX_TYPES>, ty: TypeId) -> impl Iterator<Item = TypeId> + 'a {
-    let mut next = Some(ty);
-    core::iter::from_fn(move || {
-        let t = next?;
-        let parent = types.get(usize::from(t.0)).copied().unwrap_or(TypeId::OBJECT);
-        next = (t != TypeId::OBJECT).then_some(parent);
-        Some(t)
-    })
-    .take(MAX_TYPES + 1)
 }
 
 fn param_types(params: &[Param<'_>]) -> Vec<TypeId, MAX_ARITY> {

@@ -146,8 +146,25 @@ impl Display for Domain<'_> {
         requirements(f, self.requirements)?;
         if self.types.len() > 1 {
             f.write_str("  (:types")?;
-            for (name, &parent) in self.types.iter().skip(1) {
-                write!(f, "\n    {name} - {}", self.type_name(parent))?;
+            // An `(either ...)` parameter type is named by its text: printed where it is used.
+            for (i, (name, &parent)) in self.types.iter().enumerate().skip(1).filter(|(_, (n, _))| !n.starts_with('('))
+            {
+                // Links to an `(either ...)` parameter type are that type's, printed with it.
+                let declared = |sup: TypeId| !self.type_name(sup).starts_with('(');
+                let mut linked =
+                    self.links.iter().filter(|&&(t, sup)| usize::from(t.0) == i && declared(sup)).peekable();
+                if linked.peek().is_none() {
+                    write!(f, "\n    {name} - {}", self.type_name(parent))?;
+                    continue;
+                }
+                write!(f, "\n    {name} - (either")?;
+                if parent != TypeId::OBJECT {
+                    write!(f, " {}", self.type_name(parent))?;
+                }
+                for &(_, sup) in linked {
+                    write!(f, " {}", self.type_name(sup))?;
+                }
+                f.write_char(')')?;
             }
             f.write_str(")\n")?;
         }

@@ -1,10 +1,10 @@
-; unsupported: an either type in a predicate parameter
-; expect: 7:19: error: unsupported: either type, found '('
+; unsupported: a constant of an either type (one object of several types at once)
+; expect: 6:22: error: unsupported: either type, found '(either rover lander)'
 (define (domain rover)
   (:requirements :strips :typing)
   (:types rover lander waypoint)
+  (:constants base - (either rover lander))
   (:predicates
-    (located ?x - (either rover lander) ?w - waypoint)
     (rover_at ?r - rover ?w - waypoint))
   (:action navigate
     :parameters (?r - rover ?from - waypoint ?to - waypoint)
