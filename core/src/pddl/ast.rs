@@ -457,9 +457,23 @@ impl<'s> Domain<'s> {
 /// supertypes in `links`. Bounded by the number of types.
 pub fn is_subtype(types: &Table<'_, TypeId, MAX_TYPES>, links: &[(TypeId, TypeId)], sub: TypeId, sup: TypeId) -> bool {
     let parent = |t: TypeId| types.get(usize::from(t.0)).copied().unwrap_or(TypeId::OBJECT);
+    if links.is_empty() {
+        // A tree (most domains): up the parents, as many steps as there are types at most.
+        let mut t = sub;
+        for _ in 0..=types.len() {
+            if t == sup {
+                return true;
+            }
+            if t == TypeId::OBJECT {
+                return false;
+            }
+            t = parent(t);
+        }
+        return false;
+    }
     let mut seen = [false; MAX_TYPES];
     let mut todo: Vec<TypeId, MAX_TYPES> = Vec::new();
-    // A walk over parents and links (a tree without links), each type entered once: there is room.
+    // A walk over parents and links, each type entered once: there is room for every type.
     let mut visit = |t: TypeId, todo: &mut Vec<TypeId, MAX_TYPES>| {
         if let Some(s) = seen.get_mut(usize::from(t.0))
             && !core::mem::replace(s, true)

@@ -89,13 +89,15 @@ impl<'s> Either<'s> {
     fn members(&self) -> impl Iterator<Item = (&'s str, SourceSpan)> + use<'s> {
         let (mut lexer, base, mut keyword) = (Lexer::new(self.text), self.span.start, true);
         // Every token advances the lexer; the text ends.
-        core::iter::from_fn(move || loop {
-            match lexer.next_token() {
-                (Tok::Word(w), s) if !core::mem::replace(&mut keyword, false) => {
-                    return Some((w, SourceSpan { start: s.start + base, end: s.end + base }));
+        core::iter::from_fn(move || {
+            loop {
+                match lexer.next_token() {
+                    (Tok::Word(w), s) if !core::mem::replace(&mut keyword, false) => {
+                        return Some((w, SourceSpan { start: s.start + base, end: s.end + base }));
+                    }
+                    (Tok::Eof, _) => return None,
+                    _ => {}
                 }
-                (Tok::Eof, _) => return None,
-                _ => {}
             }
         })
     }
