@@ -359,6 +359,20 @@ fn an_experiment_is_planned_through_its_wrapper_which_the_planning_reactor_runs_
     assert!(sent.iter().filter(|&&t| t < achieved[0]).count() >= 6, "both drives, pictures and transmissions first");
 }
 
+#[test]
+fn with_twenty_goals_sufficient_planning_costs_a_twenty_first_of_the_traverses_before_the_first_plan() {
+    let sufficient = run("sufficient-20");
+    let mut loaded = scenario::load(&scenario_path("sufficient-20")).unwrap();
+    loaded.scenario.eager = true;
+    let eager = run_with(loaded, "sufficient-20-eager", None);
+    for r in [&sufficient, &eager] {
+        assert_eq!(r.mission_achieved(), 20, "every goal, hard and soft");
+    }
+    assert_eq!(eager.out.path_queries_first_plan, Some(21 * 20 * 3), "every ordered pair of 21 waypoints");
+    assert_eq!(sufficient.out.path_queries_first_plan, Some(20 * 3), "the drives from the start");
+    assert!(sufficient.out.path_queries * 2 < eager.out.path_queries, "{}", sufficient.out.path_queries);
+}
+
 /// The duration of each drive in the plan it was dispatched from: `(from, to, seconds)`.
 fn dispatched_drives(out: &Outcome) -> Vec<(String, String, f64)> {
     let mut plans = out.plans.iter();
