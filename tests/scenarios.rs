@@ -361,16 +361,22 @@ fn an_experiment_is_planned_through_its_wrapper_which_the_planning_reactor_runs_
 
 #[test]
 fn with_twenty_goals_sufficient_planning_costs_a_twenty_first_of_the_traverses_before_the_first_plan() {
-    let sufficient = run("sufficient-20");
-    let mut loaded = scenario::load(&scenario_path("sufficient-20")).unwrap();
-    loaded.scenario.eager = true;
-    let eager = run_with(loaded, "sufficient-20-eager", None);
-    for r in [&sufficient, &eager] {
-        assert_eq!(r.mission_achieved(), 20, "every goal, hard and soft");
-    }
+    let (sufficient, eager) = sufficient_and_eager("sufficient-20", 20);
     assert_eq!(eager.out.path_queries_first_plan, Some(21 * 20 * 3), "every ordered pair of 21 waypoints");
     assert_eq!(sufficient.out.path_queries_first_plan, Some(20 * 3), "the drives from the start");
     assert!(sufficient.out.path_queries * 2 < eager.out.path_queries, "{}", sufficient.out.path_queries);
+}
+
+/// Scenario `name` run as it is and with `--eager`, each achieving its `goals` goals, hard and soft.
+fn sufficient_and_eager(name: &str, goals: usize) -> (Run, Run) {
+    let sufficient = run(name);
+    let mut loaded = scenario::load(&scenario_path(name)).unwrap();
+    loaded.scenario.eager = true;
+    let eager = run_with(loaded, &format!("{name}-eager"), None);
+    for r in [&sufficient, &eager] {
+        assert_eq!(r.mission_achieved(), goals, "every goal, hard and soft");
+    }
+    (sufficient, eager)
 }
 
 /// The duration of each drive in the plan it was dispatched from: `(from, to, seconds)`.
@@ -396,13 +402,7 @@ fn dispatched_drives(out: &Outcome) -> Vec<(String, String, f64)> {
 
 #[test]
 fn sufficient_planning_costs_far_fewer_traverses_and_runs_every_drive_on_its_exact_cost() {
-    let sufficient = run("sufficient");
-    let mut loaded = scenario::load(&scenario_path("sufficient")).unwrap();
-    loaded.scenario.eager = true;
-    let eager = run_with(loaded, "sufficient-eager", None);
-    for r in [&sufficient, &eager] {
-        assert_eq!(r.mission_achieved(), 10, "every goal, hard and soft");
-    }
+    let (sufficient, eager) = sufficient_and_eager("sufficient", 10);
     // Eager: every ordered pair of the eleven waypoints, three functions each, before the first plan.
     assert_eq!(eager.out.path_queries_first_plan, Some(11 * 10 * 3));
     assert_eq!(eager.out.path_queries, 11 * 10 * 3, "one plan, no re-plan");
