@@ -165,13 +165,15 @@ impl Heuristic {
         Ok(())
     }
 
-    /// After [`Self::evaluate`]: no earlier than this can `f` hold in any completion of the evaluated
-    /// state (`None`: in none). When some action's duration depends on the state, the times are not
-    /// bounds and a fact that can hold holds from `Time::ZERO` here.
-    pub fn earliest(&self, task: &Task, f: FactId) -> Option<Time> {
-        let t = self.time.get(usize::from(f.0)).copied().filter(|&t| t < Time::MAX)?;
-        let fixed = self.fixed_duration.iter().take(task.actions.len()).all(|&d| d >= 0);
-        Some(if fixed { t } else { Time::ZERO })
+    /// After [`Self::evaluate`]: the earliest time `f` holds in the relaxation (`None`: never). A bound
+    /// on every completion of the evaluated state only when [`Self::durations_fixed`].
+    pub fn earliest(&self, f: FactId) -> Option<Time> {
+        self.time.get(usize::from(f.0)).copied().filter(|&t| t < Time::MAX)
+    }
+
+    /// Whether no action's duration depends on the state (as prepared for `task`).
+    pub fn durations_fixed(&self, task: &Task) -> bool {
+        self.fixed_duration.iter().take(task.actions.len()).all(|&d| d >= 0)
     }
 
     /// Evaluates `state`. With `timed`, the facts true in the state hold from when they last changed,

@@ -569,8 +569,10 @@ impl Planner {
         self.state.reset(task);
         (self.loaded, self.undo_to) = (NO_PARENT, NO_PARENT);
         self.heuristic.evaluate(task, &self.state, true)?;
+        // With durations that depend on the state the relaxed times bound nothing: reachable is all.
+        let fixed = self.heuristic.durations_fixed(task);
         for (&f, slot) in facts.iter().zip(out.iter_mut()) {
-            *slot = self.heuristic.earliest(task, f);
+            *slot = self.heuristic.earliest(f).map(|t| if fixed { t } else { Time::ZERO });
         }
         Ok(())
     }

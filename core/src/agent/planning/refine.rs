@@ -10,12 +10,13 @@ use crate::agent::Context;
 use crate::agent::log::{Event, Replan};
 use crate::agent::model::External;
 use crate::agent::world::Ground;
-use crate::limits::{Limit, MAX_ARITY, MAX_DEPTH};
+use crate::limits::{Limit, MAX_ARITY, MAX_DEPTH, MAX_REFINED};
 use crate::pddl::ast::{EffectKind, Expr, ExprId, Literal, ObjectId, Span, TermKind};
 use heapless::Vec;
 
-/// The estimated values one step reads.
-type Uses = Vec<(External, Ground), 8>;
+/// The estimated values one step reads: all of them must fit the refined values at once, or the re-plan
+/// a refinement asks for would find some estimated again.
+type Uses = Vec<(External, Ground), MAX_REFINED>;
 
 impl PlanningReactor<'_> {
     /// The estimated externals plan step `i` reads (in its conditions, duration and effects), each for
@@ -23,8 +24,8 @@ impl PlanningReactor<'_> {
     /// has given its exact value yet.
     ///
     /// # Errors
-    /// [`Limit::Depth`] for an expression nested deeper than the walk follows, [`Limit::Arity`] for more
-    /// uses than a step keeps.
+    /// [`Limit::Depth`] for an expression nested deeper than the walk follows, [`Limit::Refined`] for more
+    /// estimated values than the refined values keep.
     pub(super) fn estimated_uses(&self, i: usize) -> Result<Uses, Limit> {
         let mut uses = Uses::new();
         if self.model.estimated.is_empty() {
@@ -52,30 +53,26 @@ impl PlanningReactor<'_> {
             let Some(tuple) = self.world_ground(head, &objects) else { return Ok(()) };
             let here = tuple.args().first().is_some_and(|&s| mem.world.is_here(self.model, s));
             if !here && mem.refined.get(external, &tuple).is_none() && !uses.contains(&(external, tuple)) {
-                uses.push((external, tuple)).map_err(|_| Limit::Arity)?;
+                uses.push((external, tuple)).map_err(|_| Limit::Refined)?;
             }
             Ok(())
         };
-        // The expression roots the step reads; a fluent of one is a use.
-        let mut roots: Vec<ExprId, 16> = Vec::new();
-        for bound in &action.duration {
-            roots.push(bound.value).map_err(|_| Limit::Depth)?;
-        }
-        for c in action.conditions.of(&domain.conditions) {
-            match c.literal {
-                Literal::Atom { atom, .. } => add(External::Predicate(atom.predicate), atom.args)?,
-                Literal::Compare { lhs, rhs, .. } => {
-                    roots.push(lhs).map_err(|_| Limit::Depth)?;
-                    roots.push(rhs).map_err(|_| Limit::Depth)?;
-                }
-                Literal::Equal { .. } => {}
+        let conditions = action.conditions.of(&domain.conditions);
+        for c in conditions {
+            if let Literal::Atom { atom, .. } = c.literal {
+                add(External::Predicate(atom.predicate), atom.args)?;
             }
         }
-        for e in action.effects.of(&domain.effects) {
-            if let EffectKind::Update { value, .. } = e.kind {
-                roots.push(value).map_err(|_| Limit::Depth)?;
-            }
-        }
+        // The expression roots the step reads (duration, comparisons, updates); a fluent of one is a use.
+        let compared = conditions.iter().flat_map(|c| match c.literal {
+            Literal::Compare { lhs, rhs, .. } => [Some(lhs), Some(rhs)],
+            _ => [None, None],
+        });
+        let updates = action.effects.of(&domain.effects).iter().map(|e| match e.kind {
+            EffectKind::Update { value, .. } => Some(value),
+            _ => None,
+        });
+        let roots = action.duration.iter().map(|b| Some(b.value)).chain(compared).chain(updates).flatten();
         // Depth first, a left operand kept for later: n-ary sums, read left-nested, keep one pending.
         let mut pending: Vec<ExprId, { 2 * MAX_DEPTH }> = Vec::new();
         for root in roots {
@@ -121,8 +118,8 @@ impl PlanningReactor<'_> {
             };
             let mut changed = false;
             for (external, tuple) in uses {
-                let exact = self.exact(external, &tuple, false);
-                changed |= exact != self.exact(external, &tuple, true);
+                let exact = self.platform_value(external, &tuple, false);
+                changed |= exact != self.platform_value(external, &tuple, true);
                 self.mem.refined.insert(external, tuple, exact);
             }
             if let Some(s) = self.mem.steps.get_mut(i) {
@@ -136,7 +133,7 @@ impl PlanningReactor<'_> {
     }
 
     /// The platform's value of `external` for `tuple`: exact, or its estimate.
-    fn exact(&mut self, external: External, tuple: &Ground, estimate: bool) -> Option<crate::num::Fixed> {
+    fn platform_value(&mut self, external: External, tuple: &Ground, estimate: bool) -> Option<crate::num::Fixed> {
         let name = match external {
             External::Predicate(p) => self.domain.predicate_name(p),
             External::Function(f) => self.domain.function_name(f),
