@@ -148,8 +148,11 @@ fn a_window_too_short_makes_the_goal_unreachable() {
     let problem = "(define (problem p) (:domain window) (:objects f1 - file)
       (:init (at 150 (visible)) (at 160 (not (visible))))
       (:goal (sent f1)))";
-    // Proven: the search space is exhausted without a plan, not a timeout.
+    // Proven: the 20 s send fits no window, so `sent` is unreachable even in the relaxation.
     assert_eq!(no_plan(WINDOW_DOMAIN, problem), Some(Outcome::Unsolvable));
+    // With a window long enough there is a plan.
+    let wider = problem.replace("(at 160 (not (visible)))", "(at 171 (not (visible)))");
+    assert!(plan(WINDOW_DOMAIN, &wider, false).is_some());
 }
 
 #[test]
@@ -167,7 +170,9 @@ fn a_soft_goal_the_battery_cannot_afford_is_dropped_and_the_hard_goal_kept() {
 #[test]
 fn a_hard_goal_the_battery_cannot_afford_has_no_plan() {
     let problem = read("domains/rover/seed.pddl").replace("(= (battery r1) 100)", "(= (battery r1) 8)");
-    assert_eq!(no_plan(&read("domains/rover/domain.pddl"), &problem), Some(Outcome::Unsolvable));
+    // The relaxation ignores what the drives spend, so nothing proves it: the search only says it
+    // found none.
+    assert_eq!(no_plan(&read("domains/rover/domain.pddl"), &problem), Some(Outcome::NotFound));
 }
 
 /// Required concurrency: the fuse can only be mended by the light of a match, which burns 8 s.
@@ -199,6 +204,33 @@ fn a_second_fuse_needs_a_second_match_when_one_light_is_too_short() {
     let r = plan(MATCH_DOMAIN, problem, false).unwrap();
     // One hand: the mends cannot overlap, and 5 + 5 s of mending does not fit one 8 s light.
     assert_eq!(r.plan.steps.iter().filter(|s| s.action == 0).count(), 2, "{}", r.text);
+}
+
+/// The handle springs back unless the door is open by the time it is released: the push must run
+/// inside the turn, and the turn can only end after the push. Both depend on each other.
+const DOOR_DOMAIN: &str = "(define (domain door) (:requirements :typing :durative-actions)
+  (:types door)
+  (:predicates (turned ?d - door) (open ?d - door) (through ?d - door))
+  (:durative-action turn_handle :parameters (?d - door) :duration (= ?duration 3)
+    :condition (at end (open ?d))
+    :effect (and (at start (turned ?d)) (at end (not (turned ?d)))))
+  (:durative-action push_door :parameters (?d - door) :duration (= ?duration 1)
+    :condition (over all (turned ?d))
+    :effect (at end (open ?d)))
+  (:durative-action walk_through :parameters (?d - door) :duration (= ?duration 2)
+    :condition (at start (open ?d))
+    :effect (at end (through ?d))))";
+
+#[test]
+fn no_plan_is_called_unsolvable_unless_proven() {
+    // Solvable (turn at 0, push inside it), but not by a search of whole actions: an at-end condition
+    // another action achieves during the turn. Exhausting the search proves nothing.
+    let problem = "(define (problem p) (:domain door) (:objects d1 - door) (:init) (:goal (through d1)))";
+    assert_eq!(no_plan(DOOR_DOMAIN, problem), Some(Outcome::NotFound));
+    // Without the push no action ever opens the door: proven.
+    let no_push = DOOR_DOMAIN.replace(":effect (at end (open ?d))", ":effect (at end (turned ?d))");
+    assert_ne!(no_push, DOOR_DOMAIN);
+    assert_eq!(no_plan(&no_push, problem), Some(Outcome::Unsolvable));
 }
 
 /// Goal relevance (the grounder keeps only what can serve the goals) loses no plan: each domain below

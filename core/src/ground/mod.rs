@@ -6,8 +6,8 @@
 //!    instances that can matter to them, so a picture at a place and heading no goal names is never
 //!    grounded.
 //! 3. Relaxed reachability: starting from the initial facts and the timed literals, relevant action
-//!    instances whose positive conditions are all reachable add their effects, until nothing new is
-//!    reached. Parameters are bound one at a time, and each static condition is tested as soon as its
+//!    instances whose positive conditions (at-end ones excepted: another action may achieve them while
+//!    it runs) are all reachable add their effects, until nothing new is reached. Parameters are bound one at a time, and each static condition is tested as soon as its
 //!    parameters are bound, so `(connected ?from ?to)` prunes the moves of a grid before the rest is
 //!    looked at.
 //! 4. The reachable instances become ground actions, with every numeric expression folded into a
@@ -418,7 +418,10 @@ impl Cx<'_, '_> {
                     if !self.g.is_dynamic_predicate(atom.predicate) {
                         self.g.in_init(self.problem, atom.predicate, &args) == positive
                     } else if positive {
-                        self.task.find_fact(atom.predicate, &args).is_some()
+                        // An at-end condition may be achieved while the action runs (by an action
+                        // started inside it), so it does not keep the action from being reached.
+                        c.timing == Timing::AtEnd
+                            || self.task.find_fact(atom.predicate, &args).is_some()
                             || (c.timing != Timing::AtStart
                                 && self.adds_at_start(action, atom.predicate, &args, binding))
                     } else {

@@ -20,6 +20,8 @@ use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
 
 const NONE: u16 = u16::MAX;
+/// `need` of an action that can never run: its count of missing preconditions never reaches zero.
+const NEVER: u16 = u16::MAX;
 /// Facts, then two pseudo-facts per variable: "it can increase" and "it can decrease".
 const NODES: usize = MAX_FACTS + 2 * MAX_VARS;
 /// Pending facts of the Dijkstra queue: each fact enters once per improvement of its time (rarely
@@ -141,6 +143,20 @@ impl Heuristic {
                 *slot = n;
             }
         }
+        // An action of fixed duration that fits no window of the timed literals never runs (a
+        // transmission longer than every visibility window): it never fires, so what only it achieves
+        // is unreachable, which is a proof.
+        if !task.timed.is_empty() {
+            let timed = |f: FactId| task.timed.iter().any(|t| t.lit.fact() == f);
+            for (a, act) in task.actions.iter().enumerate() {
+                if let Some(d) = exact_duration(task, act)
+                    && super::schedule::fit_windows(task, act, Time::ZERO, d, timed).is_none()
+                    && let Some(slot) = self.need.get_mut(a)
+                {
+                    *slot = NEVER;
+                }
+            }
+        }
         for f in 0..nf {
             let prev = self.pre_start.get(f).copied().unwrap_or(0);
             if let Some(c) = self.pre_start.get_mut(f + 1) {
@@ -174,6 +190,78 @@ impl Heuristic {
     /// Whether no action's duration depends on the state (as prepared for `task`).
     pub fn durations_fixed(&self, task: &Task) -> bool {
         self.fixed_duration.iter().take(task.actions.len()).all(|&d| d >= 0)
+    }
+
+    /// Whether a hard goal is unreachable from `state` in a relaxation sound for every plan: deletes,
+    /// numeric conditions and time ignored, each action split into its start (at-start and over-all
+    /// conditions) and its end (at-end conditions, which another action may achieve while it runs),
+    /// and only actions that fit no window of the timed literals left out. `evaluate`'s relaxation
+    /// is a better guide but not a proof: it asks at-end conditions before the start.
+    pub fn proves_unreachable(&mut self, task: &Task, state: &State) -> bool {
+        let nf = task.facts.len();
+        for f in 0..nf {
+            let fact = FactId(f as u16);
+            let holds = if state.is_timed(fact) {
+                first_true(task, fact).is_some()
+            } else {
+                state.holds(Lit::new(fact, true)) || state.past_window(fact).is_some()
+            };
+            if let Some(t) = self.time.get_mut(f) {
+                *t = if holds { Time::ZERO } else { Time::MAX };
+            }
+        }
+        // `start` and `in_plan` mark the starts and ends that fired.
+        for a in 0..task.actions.len() {
+            if let (Some(s), Some(e)) = (self.start.get_mut(a), self.in_plan.get_mut(a)) {
+                *s = Time::MAX;
+                *e = false;
+            }
+        }
+        let reached =
+            |time: &[Time; NODES], l: &Lit| !l.positive() || time.get(usize::from(l.fact().0)) == Some(&Time::ZERO);
+        // Each pass that changes nothing ends it; each that does fires at least one start or end.
+        for _ in 0..=2 * task.actions.len() {
+            let mut changed = false;
+            for (a, act) in task.actions.iter().enumerate() {
+                if self.in_plan.get(a) != Some(&false) || self.need.get(a) == Some(&NEVER) {
+                    continue;
+                }
+                let lits = |i: usize| act.pre.get(i).map_or(&[][..], |s| s.of(&task.lits));
+                let adds = |i: usize| act.add.get(i).map_or(&[][..], |s| s.of(&task.lits));
+                if self.start.get(a) == Some(&Time::MAX) {
+                    let own = |l: &Lit| adds(0).iter().any(|x| x.fact() == l.fact());
+                    if !lits(AT_START).iter().all(|l| reached(&self.time, l))
+                        || !lits(OVER_ALL).iter().all(|l| own(l) || reached(&self.time, l))
+                    {
+                        continue;
+                    }
+                    if let Some(s) = self.start.get_mut(a) {
+                        *s = Time::ZERO;
+                    }
+                    for l in adds(0) {
+                        if let Some(t) = self.time.get_mut(usize::from(l.fact().0)) {
+                            *t = Time::ZERO;
+                        }
+                    }
+                    changed = true;
+                }
+                if lits(AT_END).iter().all(|l| reached(&self.time, l)) {
+                    if let Some(e) = self.in_plan.get_mut(a) {
+                        *e = true;
+                    }
+                    for l in adds(1) {
+                        if let Some(t) = self.time.get_mut(usize::from(l.fact().0)) {
+                            *t = Time::ZERO;
+                        }
+                    }
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        !task.goal.of(&task.lits).iter().all(|l| reached(&self.time, l))
     }
 
     /// Evaluates `state`. With `timed`, the facts true in the state hold from when they last changed,
@@ -223,7 +311,7 @@ impl Heuristic {
             let Some(&a) = self.numeric.get(i) else { break };
             for c in failing(task, ActionId(a), state) {
                 if let Some(w) = self.waiting.get_mut(usize::from(a)) {
-                    *w += 1;
+                    *w = w.saturating_add(1);
                 }
                 if let Some(p) = helper(task, c) {
                     self.waiters.push((p, a)).map_err(|_| Limit::NumConditions)?;
@@ -263,7 +351,7 @@ impl Heuristic {
     /// One precondition of action `a` holds from `at`; it fires when none is left.
     fn release(&mut self, task: &Task, a: usize, at: Time, state: &State) -> Result<(), Limit> {
         let Some(w) = self.waiting.get_mut(a) else { return Ok(()) };
-        if *w == 0 {
+        if *w == 0 || *w == NEVER {
             return Ok(());
         }
         *w -= 1;
@@ -451,6 +539,19 @@ fn duration(task: &Task, act: &crate::task::GroundAction, values: &[Option<Fixed
     }
     let lo = task.eval(act.duration[0], values, Fixed::ZERO).unwrap_or(Fixed::ZERO);
     Duration::from_seconds(lo).max(EPSILON)
+}
+
+/// The duration of `act` when it is one constant (not a range, not state-dependent).
+fn exact_duration(task: &Task, act: &crate::task::GroundAction) -> Option<Duration> {
+    if !act.durative {
+        return Some(Duration::ZERO);
+    }
+    let [lo, hi] =
+        act.duration.map(|e| task.linear(e).filter(|l| l.terms.len == 0).map(|_| task.eval(e, &[], Fixed::ZERO)));
+    match (lo, hi) {
+        (Some(Some(lo)), Some(Some(hi))) if lo == hi => Some(Duration::from_seconds(lo).max(EPSILON)),
+        _ => None,
+    }
 }
 
 /// The first time a fact with timed literals holds: 0 if it holds initially, else its first positive

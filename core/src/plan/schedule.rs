@@ -391,9 +391,7 @@ impl State {
         Ok(Placement { start: s, duration: dur })
     }
 
-    /// The earliest start at or after `s` where every condition on a fact with timed literals holds
-    /// (at start at `s`, over all on `[s, s + dur]`, at end at `s + dur`), one epsilon clear of the
-    /// literals' own happenings.
+    /// The earliest start at or after `s` that fits the timed literals' windows ([`fit_windows`]).
     fn fit_windows(
         &self,
         task: &Task,
@@ -404,30 +402,7 @@ impl State {
         if task.timed.is_empty() {
             return Ok(s);
         }
-        let ok =
-            |t: Time| {
-                [AT_START, OVER_ALL, AT_END].into_iter().all(|i| {
-                    let (from, to) = match i {
-                        AT_START => (t, t),
-                        OVER_ALL => (t, t.plus(dur)),
-                        _ => (t.plus(dur), t.plus(dur)),
-                    };
-                    act.pre.get(i).map_or(&[][..], |sp| sp.of(&task.lits)).iter().all(|&l| {
-                        !self.is_timed(l.fact()) || timed_holds(task, l, from, to, task.init.contains(l.fact()))
-                    })
-                })
-            };
-        // Candidates: `s`, and just after each timed literal (the start of a window, or the end of an
-        // interference), shifted for the end of the action.
-        let mut best: Option<Time> = ok(s).then_some(s);
-        for t in task.timed.iter() {
-            for c in [t.at.plus(EPSILON), Time(t.at.plus(EPSILON).0.saturating_sub(dur.0))] {
-                if c > s && best.is_none_or(|b| c < b) && ok(c) {
-                    best = Some(c);
-                }
-            }
-        }
-        best.ok_or(NotApplicable::Window)
+        fit_windows(task, act, s, dur, |f| self.is_timed(f)).ok_or(NotApplicable::Window)
     }
 
     fn fact_changed(&self, f: FactId) -> Time {
@@ -611,6 +586,43 @@ fn collect_vars<const N: usize>(task: &Task, e: crate::task::LinearId, out: &mut
             }
         }
     }
+}
+
+/// The earliest start at or after `s` where every condition of `act` on a fact with timed literals
+/// (`is_timed`) holds (at start at `s`, over all on `[s, s + dur]`, at end at `s + dur`), one epsilon
+/// clear of the literals' own happenings; `None` when no start fits.
+pub fn fit_windows(
+    task: &Task,
+    act: &crate::task::GroundAction,
+    s: Time,
+    dur: Duration,
+    is_timed: impl Fn(FactId) -> bool,
+) -> Option<Time> {
+    let ok = |t: Time| {
+        [AT_START, OVER_ALL, AT_END].into_iter().all(|i| {
+            let (from, to) = match i {
+                AT_START => (t, t),
+                OVER_ALL => (t, t.plus(dur)),
+                _ => (t.plus(dur), t.plus(dur)),
+            };
+            act.pre
+                .get(i)
+                .map_or(&[][..], |sp| sp.of(&task.lits))
+                .iter()
+                .all(|&l| !is_timed(l.fact()) || timed_holds(task, l, from, to, task.init.contains(l.fact())))
+        })
+    };
+    // Candidates: `s`, and just after each timed literal (the start of a window, or the end of an
+    // interference), shifted for the end of the action.
+    let mut best: Option<Time> = ok(s).then_some(s);
+    for t in task.timed.iter() {
+        for c in [t.at.plus(EPSILON), Time(t.at.plus(EPSILON).0.saturating_sub(dur.0))] {
+            if c > s && best.is_none_or(|b| c < b) && ok(c) {
+                best = Some(c);
+            }
+        }
+    }
+    best
 }
 
 /// Whether `lit`, on a fact that timed literals change, holds throughout `[from, to]` and no timed

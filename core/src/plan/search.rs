@@ -66,8 +66,10 @@ pub struct Solution {
 pub enum Outcome {
     /// The search space is exhausted: the best solution is the best this search can find.
     Exhausted,
-    /// No plan exists (the hard goals are unreachable from every explored state).
+    /// No plan exists: proven, the hard goals are unreachable even in the relaxation of the initial state.
     Unsolvable,
+    /// The search ended without a plan. It is incomplete, so this does not prove that none exists.
+    NotFound,
     /// A pool ran out; the best solution so far stands.
     LimitReached(Limit),
 }
@@ -76,7 +78,10 @@ impl core::fmt::Display for Outcome {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             Outcome::Exhausted => f.write_str("search space exhausted"),
-            Outcome::Unsolvable => f.write_str("no plan exists: the hard goals are unreachable"),
+            Outcome::Unsolvable => f.write_str("no plan exists: the hard goals are unreachable (proven by relaxation)"),
+            Outcome::NotFound => f.write_str(
+                "search exhausted without a plan (not a proof: the search places whole actions at their earliest start and shortest duration)",
+            ),
             Outcome::LimitReached(limit) => match limit {
                 Limit::Nodes => write!(f, "search stopped: more search nodes than the profile holds ({limit})"),
                 Limit::Open => write!(f, "search stopped: a longer open list than the profile holds ({limit})"),
@@ -622,7 +627,10 @@ impl Planner {
                         continue;
                     }
                     None => {
-                        let outcome = if self.best.is_some() { Outcome::Exhausted } else { Outcome::Unsolvable };
+                        let outcome = match self.best {
+                            Some(_) => Outcome::Exhausted,
+                            None => self.without_plan(task),
+                        };
                         return self.finish(outcome);
                     }
                 }
@@ -661,6 +669,16 @@ impl Planner {
             Mode::HillClimbing(..) => Some(Mode::BestFirst(Ties::Newest)),
             Mode::BestFirst(_) => None,
         }
+    }
+
+    /// How a search that found no plan ended: [`Outcome::Unsolvable`] only when a relaxation proves
+    /// the hard goals unreachable. The search itself is incomplete (whole actions at their earliest
+    /// start and shortest duration, duplicates dropped), so its exhaustion proves nothing.
+    fn without_plan(&mut self, task: &Task) -> Outcome {
+        self.state.reset(task);
+        self.loaded = NO_PARENT;
+        self.undo_to = NO_PARENT;
+        if self.heuristic.proves_unreachable(task, &self.state) { Outcome::Unsolvable } else { Outcome::NotFound }
     }
 
     fn switch(&mut self, task: &Task, mode: Mode) -> Result<(), Limit> {
