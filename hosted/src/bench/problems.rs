@@ -112,9 +112,12 @@ mod tests {
     }
 
     #[test]
-    fn discovers_the_86_problems_in_order() {
+    fn discovers_the_121_problems_in_order() {
         let cases = discover(&bench_dir()).unwrap();
-        assert_eq!(cases.len(), 86);
+        // 80 IPC-2002, 6 GOTCHA, 35 IPC-2008 (seven domains, five instances each).
+        assert_eq!(cases.len(), 121);
+        let suites_2008 = cases.iter().filter(|c| c.domain.to_string_lossy().contains("ipc2008")).count();
+        assert_eq!(suites_2008, 35);
         let first = cases.iter().find(|c| c.suite == "rovers-time").unwrap();
         assert_eq!(first.name, "instance-1");
         let names: Vec<&str> = cases.iter().filter(|c| c.suite == "satellite-time").map(|c| c.instance()).collect();
