@@ -222,15 +222,39 @@ const DOOR_DOMAIN: &str = "(define (domain door) (:requirements :typing :durativ
     :effect (at end (through ?d))))";
 
 #[test]
+fn an_at_end_condition_is_met_by_an_action_placed_inside() {
+    // The push needs the turn started; the turn can only end once the push has opened the door.
+    let problem = "(define (problem p) (:domain door) (:objects d1 d2 - door) (:init)
+      (:goal (and (through d1) (through d2))))";
+    let r = plan(DOOR_DOMAIN, problem, false).unwrap();
+    let turns: Vec<_> = r.plan.steps.iter().filter(|s| s.action == 0).collect();
+    assert_eq!(turns.len(), 2, "{}", r.text);
+    for turn in turns {
+        let push = r.plan.steps.iter().find(|s| s.action == 1 && s.args == turn.args).unwrap();
+        assert!(turn.start <= push.start && push.end() < turn.end(), "{}", r.text);
+    }
+    // Each door: the push as the turn starts (its invariant holds on the open interval), the walk one
+    // epsilon after the push; both doors at once.
+    assert_eq!(r.metric, n("3.001"), "{}", r.text);
+}
+
+#[test]
 fn no_plan_is_called_unsolvable_unless_proven() {
-    // Solvable (turn at 0, push inside it), but not by a search of whole actions: an at-end condition
-    // another action achieves during the turn. Exhausting the search proves nothing.
-    let problem = "(define (problem p) (:domain door) (:objects d1 - door) (:init) (:goal (through d1)))";
-    assert_eq!(no_plan(DOOR_DOMAIN, problem), Some(Outcome::NotFound));
     // Without the push no action ever opens the door: proven.
+    let problem = "(define (problem p) (:domain door) (:objects d1 - door) (:init) (:goal (through d1)))";
     let no_push = DOOR_DOMAIN.replace(":effect (at end (open ?d))", ":effect (at end (turned ?d))");
     assert_ne!(no_push, DOOR_DOMAIN);
     assert_eq!(no_plan(&no_push, problem), Some(Outcome::Unsolvable));
+    // Solvable by a crossing of 5 s or more, but the search takes the shortest duration (1 s), which
+    // cannot both start while it is early and end once it is late: it finds none, and proves nothing.
+    let bridge = "(define (domain bridge) (:requirements :durative-actions :timed-initial-literals)
+      (:predicates (early) (late) (crossed))
+      (:durative-action cross :parameters () :duration (and (>= ?duration 1) (<= ?duration 20))
+        :condition (and (at start (early)) (at end (late)))
+        :effect (at end (crossed))))";
+    let problem = "(define (problem p) (:domain bridge) (:init (early) (at 5 (not (early))) (at 10 (late)))
+      (:goal (crossed)))";
+    assert_eq!(no_plan(bridge, problem), Some(Outcome::NotFound));
 }
 
 /// Goal relevance (the grounder keeps only what can serve the goals) loses no plan: each domain below

@@ -79,7 +79,8 @@ impl Default for Heuristic {
     }
 }
 
-/// Relaxed preconditions of `a`: positive literals, except over-all and at-end ones its own start adds.
+/// Relaxed preconditions of `a`: positive literals at start and over all, except over-all ones its own
+/// start adds. At-end conditions are left out: another action may achieve them while `a` runs.
 fn relaxed_pre(task: &Task, a: ActionId) -> impl Iterator<Item = FactId> + '_ {
     let act = task.action(a);
     let span = |s: Option<Span>| s.map_or(&[][..], |s| s.of(&task.lits));
@@ -89,7 +90,7 @@ fn relaxed_pre(task: &Task, a: ActionId) -> impl Iterator<Item = FactId> + '_ {
     at(AT_START)
         .iter()
         .filter(|l| l.positive())
-        .chain(at(OVER_ALL).iter().chain(at(AT_END)).filter(move |l| l.positive() && !own(l)))
+        .chain(at(OVER_ALL).iter().filter(move |l| l.positive() && !own(l)))
         .map(|l| l.fact())
 }
 
@@ -419,6 +420,19 @@ impl Heuristic {
                 Some(&t) if t < Time::MAX => {
                     est.makespan = est.makespan.max(t);
                     push_goal(&mut self.stack, l.fact());
+                }
+                _ => {
+                    est.dead_end = true;
+                    return Ok(est);
+                }
+            }
+        }
+        // An open at-end condition is a goal too: no plan ends before it is met.
+        for f in state.open_ends() {
+            match self.time.get(usize::from(f.0)) {
+                Some(&t) if t < Time::MAX => {
+                    est.makespan = est.makespan.max(t);
+                    push_goal(&mut self.stack, f);
                 }
                 _ => {
                     est.dead_end = true;

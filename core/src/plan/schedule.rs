@@ -9,6 +9,10 @@
 //! leaves a window behind: another action may be placed inside it (mending the fuse by that light),
 //! which is how required concurrency is planned.
 //!
+//! An at-end condition may also be left open when the action is placed: another action, placed later
+//! inside it, must achieve it by its end (a handle turned and held until the door it opens is pushed).
+//! Until then the state is not a plan's end; an achiever too late for it is not applicable.
+//!
 //! Every write is journalled, so a successor is evaluated in place and undone, not copied.
 
 use crate::limits::{MAX_FACTS, MAX_VARS};
@@ -27,11 +31,29 @@ const INITIAL: Time = Time(i64::MIN);
 /// is saved once per happening).
 pub const JOURNAL: usize = 128;
 
+/// At-end conditions a state holds open at once, waiting for an action placed inside their own.
+pub const OPEN_ENDS: usize = 2;
+
 #[derive(Clone, Copy, Debug)]
 enum Saved {
-    Fact { fact: u16, on: bool, changed: Time, read: Time, window: (Time, Time) },
-    Var { var: u16, value: Option<Fixed>, changed: Time, read: Time },
+    Fact {
+        fact: u16,
+        on: bool,
+        changed: Time,
+        read: Time,
+        window: (Time, Time),
+    },
+    Var {
+        var: u16,
+        value: Option<Fixed>,
+        changed: Time,
+        read: Time,
+    },
     Makespan(Time),
+    /// An open end was added (undo: remove the last one).
+    Opened,
+    /// The open end at this index was met (undo: put it back).
+    Met(u8, FactId, Time),
 }
 
 /// The writes of one application, to undo it.
@@ -80,6 +102,8 @@ pub struct State {
     var_changed: [Time; MAX_VARS],
     var_read: [Time; MAX_VARS],
     makespan: Time,
+    /// At-end conditions left open: the fact and the end by which an action must make it true.
+    open_ends: Vec<(FactId, Time), OPEN_ENDS>,
 }
 
 /// Where an applied action was placed.
@@ -103,6 +127,7 @@ impl State {
             var_changed: [Time::ZERO; MAX_VARS],
             var_read: [Time::ZERO; MAX_VARS],
             makespan: Time::ZERO,
+            open_ends: Vec::new(),
         }
     }
 
@@ -128,6 +153,7 @@ impl State {
         self.var_changed.iter_mut().take(m).for_each(|t| *t = INITIAL);
         self.var_read.iter_mut().take(m).for_each(|t| *t = INITIAL);
         self.makespan = Time::ZERO;
+        self.open_ends.clear();
     }
 
     /// Whether `lit` holds in the state; a literal on a timed fact "holds" here, its windows are
@@ -158,6 +184,16 @@ impl State {
 
     pub fn values(&self) -> &[Option<Fixed>] {
         &self.values
+    }
+
+    /// Whether no at-end condition is left open: only then can the state end a plan.
+    pub fn settled(&self) -> bool {
+        self.open_ends.is_empty()
+    }
+
+    /// The facts at-end conditions wait for.
+    pub fn open_ends(&self) -> impl Iterator<Item = FactId> + '_ {
+        self.open_ends.iter().map(|&(f, _)| f)
     }
 
     /// The end of the last happening scheduled so far.
@@ -209,13 +245,26 @@ impl State {
         let dels = act.del[0].of(&task.lits);
         let added = |f: FactId| adds.iter().any(|l| l.fact() == f);
         let deleted = |f: FactId| dels.iter().any(|l| l.fact() == f) && !added(f);
-        [OVER_ALL, AT_END].into_iter().flat_map(lits).all(|&l| {
+        let met = |l: &Lit| {
             if l.positive() {
-                added(l.fact()) || (self.available(l) && !deleted(l.fact()))
+                added(l.fact()) || (self.available(*l) && !deleted(l.fact()))
             } else {
-                deleted(l.fact()) || (self.holds(l) && !added(l.fact()))
+                deleted(l.fact()) || (self.holds(*l) && !added(l.fact()))
             }
-        })
+        };
+        // Positive at-end conditions not met now are left open, as many as there is room for.
+        let open = lits(AT_END)
+            .iter()
+            .filter(|l| !met(l))
+            .try_fold(0usize, |n, &l| self.left_open(task, act, l).then_some(n + 1));
+        lits(OVER_ALL).iter().all(met) && open.is_some_and(|n| self.open_ends.len() + n <= OPEN_ENDS)
+    }
+
+    /// Whether at-end condition `l` of `act` is left open: positive, not added by its own start, and
+    /// not available now or deleted by its own start (as `may_apply` counts them).
+    fn left_open(&self, task: &Task, act: &crate::task::GroundAction, l: Lit) -> bool {
+        let at_start = |s: crate::pddl::ast::Span| s.of(&task.lits).iter().any(|x| x.fact() == l.fact());
+        l.positive() && !at_start(act.add[0]) && (!self.available(l) || at_start(act.del[0]))
     }
 
     /// Applies action `a` at its earliest valid start, journalling every write in `journal`.
@@ -288,7 +337,7 @@ impl State {
             }
         }
         for &l in lits(AT_END) {
-            if own(l.fact()) {
+            if own(l.fact()) || self.left_open(task, act, l) {
                 continue;
             }
             if let Some((from, until)) = in_window(&l) {
@@ -344,6 +393,16 @@ impl State {
             return Err(NotApplicable::Window);
         }
         let e = s.plus(dur);
+        // An achiever of an open end must make it true one epsilon before that end, and an action
+        // cannot meet its own.
+        let opens = |f: FactId| lits(AT_END).iter().any(|&l| l.fact() == f && self.left_open(task, act, l));
+        for (&l, at) in adds(0).iter().map(|l| (l, s)).chain(adds(1).iter().map(|l| (l, e))) {
+            if self.open_ends.iter().any(|&(f, by)| f == l.fact() && at.plus(EPSILON) > by)
+                || (at == e && opens(l.fact()))
+            {
+                return Err(NotApplicable::Condition);
+            }
+        }
 
         // Apply: reads, then start effects (deletes before adds), then end effects.
         // What the reads leave to writers: after an at-start or at-end read, one epsilon later; after an
@@ -355,7 +414,13 @@ impl State {
             self.note_read(l.fact(), e, journal);
         }
         for &l in lits(AT_END) {
-            self.note_read(l.fact(), e.plus(EPSILON), journal);
+            if self.left_open(task, act, l) {
+                if self.open_ends.push((l.fact(), e)).is_ok() {
+                    save(journal, Saved::Opened);
+                }
+            } else {
+                self.note_read(l.fact(), e.plus(EPSILON), journal);
+            }
         }
         for &v in &reads_at_start {
             self.note_var_read(v, if nums(OVER_ALL).is_empty() { s } else { e }, journal);
@@ -461,6 +526,13 @@ impl State {
     }
 
     fn write_fact(&mut self, f: FactId, on: bool, at: Time, journal: &mut Journal) {
+        // Making an open end's fact true (in time: `apply` checked) meets it; the fact must then stay
+        // true until that end reads it.
+        if on && let Some(i) = self.open_ends.iter().position(|&(g, _)| g == f) {
+            let (_, by) = self.open_ends.remove(i);
+            save(journal, Saved::Met(i as u8, f, by));
+            self.note_read(f, by.plus(EPSILON), journal);
+        }
         self.save_fact(f, journal);
         let i = usize::from(f.0);
         if let (Some(o), Some(c), Some(r), Some(w)) =
@@ -539,6 +611,12 @@ impl State {
                     }
                 }
                 Saved::Makespan(t) => self.makespan = t,
+                Saved::Opened => {
+                    self.open_ends.pop();
+                }
+                Saved::Met(i, f, by) => {
+                    let _ = self.open_ends.insert(usize::from(i), (f, by));
+                }
             }
         }
         let ok = !journal.overflow;
@@ -560,6 +638,9 @@ impl State {
         }
         for v in self.values.get(..task.vars.len()).unwrap_or_default() {
             mix(v.map_or(u64::MAX, |x| x.raw() as u64));
+        }
+        for &(f, _) in &self.open_ends {
+            mix(u64::from(f.0) | 1 << 63);
         }
         h
     }

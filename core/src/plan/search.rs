@@ -835,7 +835,9 @@ impl Planner {
     }
 
     fn is_goal(&self, task: &Task) -> bool {
-        self.state.satisfies(task, task.goal, task.goal_conditions) && self.on_time(task, task.goal)
+        self.state.settled()
+            && self.state.satisfies(task, task.goal, task.goal_conditions)
+            && self.on_time(task, task.goal)
     }
 
     /// Whether every fact of `lits` that has a deadline last became true by it: a hard goal reached late
