@@ -245,8 +245,25 @@ fn no_plan_is_called_unsolvable_unless_proven() {
     let no_push = DOOR_DOMAIN.replace(":effect (at end (open ?d))", ":effect (at end (turned ?d))");
     assert_ne!(no_push, DOOR_DOMAIN);
     assert_eq!(no_plan(&no_push, problem), Some(Outcome::Unsolvable));
-    // Solvable by a crossing of 5 s or more, but the search takes the shortest duration (1 s), which
-    // cannot both start while it is early and end once it is late: it finds none, and proves nothing.
+    // Solvable: hold the switch while three lamps are lit, each lit inside the hold. The search holds
+    // at most two at-end conditions open at once, so it finds none and proves nothing.
+    let lamps = "(define (domain lamps) (:requirements :typing :durative-actions)
+      (:types lamp) (:constants l1 l2 l3 - lamp)
+      (:predicates (held) (lit ?l - lamp) (tested))
+      (:durative-action hold :parameters () :duration (= ?duration 10)
+        :condition (and (at end (lit l1)) (at end (lit l2)) (at end (lit l3)))
+        :effect (and (at start (held)) (at end (not (held))) (at end (tested))))
+      (:durative-action light :parameters (?l - lamp) :duration (= ?duration 1)
+        :condition (over all (held))
+        :effect (at end (lit ?l))))";
+    let problem = "(define (problem p) (:domain lamps) (:init) (:goal (tested)))";
+    assert_eq!(no_plan(lamps, problem), Some(Outcome::NotFound));
+}
+
+#[test]
+fn a_longer_duration_is_taken_when_the_shortest_fits_no_window() {
+    // The crossing must start while it is early (before 5) and end once it is late (from 10): 1 s,
+    // its shortest, cannot, so it takes 10 s and 1 ms from 0.
     let bridge = "(define (domain bridge) (:requirements :durative-actions :timed-initial-literals)
       (:predicates (early) (late) (crossed))
       (:durative-action cross :parameters () :duration (and (>= ?duration 1) (<= ?duration 20))
@@ -254,7 +271,14 @@ fn no_plan_is_called_unsolvable_unless_proven() {
         :effect (at end (crossed))))";
     let problem = "(define (problem p) (:domain bridge) (:init (early) (at 5 (not (early))) (at 10 (late)))
       (:goal (crossed)))";
-    assert_eq!(no_plan(bridge, problem), Some(Outcome::NotFound));
+    let r = plan(bridge, problem, false).unwrap();
+    assert_eq!(r.plan.steps.len(), 1, "{}", r.text);
+    let cross = &r.plan.steps[0];
+    assert!(cross.start.0 < 5_000_000 && cross.end().0 > 10_000_000, "{}", r.text);
+    assert_eq!(r.metric, n("10.001"), "{}", r.text);
+    // Late from 30: no duration up to 20 reaches it from before 5; the search says it found none.
+    let too_late = problem.replace("(at 10 (late))", "(at 30 (late))");
+    assert_eq!(no_plan(bridge, &too_late), Some(Outcome::NotFound));
 }
 
 /// Goal relevance (the grounder keeps only what can serve the goals) loses no plan: each domain below

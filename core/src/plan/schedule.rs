@@ -284,77 +284,11 @@ impl State {
             return Err(NotApplicable::Condition);
         }
         // Duration: the shortest allowed, evaluated before the start.
-        let (d, lo_ok) = {
-            let lo = task.eval(act.duration[0], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
-            let hi = task.eval(act.duration[1], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
-            let lo = if act.durative { lo.max(EPSILON.seconds()) } else { lo };
-            (lo, lo <= hi)
-        };
-        if !lo_ok || (act.durative && d <= Fixed::ZERO) {
+        let lo = task.eval(act.duration[0], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
+        let hi = task.eval(act.duration[1], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
+        let lo = if act.durative { lo.max(EPSILON.seconds()) } else { lo };
+        if lo > hi || (act.durative && lo <= Fixed::ZERO) {
             return Err(NotApplicable::Duration);
-        }
-        if !Self::numeric_holds(task, nums(AT_START), |v| self.value(v), d)? {
-            return Err(NotApplicable::Condition);
-        }
-        // Values after the start effects, for over-all and at-end conditions.
-        let mut start_updates = Updates::new();
-        self.updates(task, effects(0), d, &mut start_updates)?;
-        let after = |v: VarId| start_updates.iter().find(|(w, _)| *w == v).map_or(self.value(v), |&(_, x)| Some(x));
-        if !Self::numeric_holds(task, nums(OVER_ALL), after, d)? || !Self::numeric_holds(task, nums(AT_END), after, d)?
-        {
-            return Err(NotApplicable::Condition);
-        }
-
-        // Earliest start.
-        let dur = Duration::from_seconds(d);
-        let mut s = Time::ZERO;
-        let after_change = |t: Time| if t == INITIAL { Time::ZERO } else { t.plus(EPSILON) };
-        let before_end = |t: Time| Time(t.0.saturating_sub(dur.0));
-        let own = |f: FactId| added_at_start(f) || dels(0).iter().any(|l| l.fact() == f);
-        // Conditions met only in a past window bound the start from above too.
-        let mut latest = Time::MAX;
-        let in_window = |l: &Lit| if self.holds(*l) { None } else { self.past_window(l.fact()) };
-        for &l in lits(AT_START) {
-            if let Some((from, until)) = in_window(&l) {
-                s = s.max(from.plus(EPSILON));
-                latest = latest.min(Time(until.0.saturating_sub(EPSILON.0)));
-            } else if !own(l.fact()) {
-                s = s.max(after_change(self.fact_changed(l.fact())));
-            }
-        }
-        // An invariant is not read by the start happening (VAL checks it on the open interval), so it
-        // may begin at the very time its fact changes.
-        let since_change = |t: Time| if t == INITIAL { Time::ZERO } else { t };
-        for &l in lits(OVER_ALL) {
-            if own(l.fact()) {
-                continue;
-            }
-            if let Some((from, until)) = in_window(&l) {
-                s = s.max(from);
-                latest = latest.min(before_end(until));
-            } else {
-                s = s.max(since_change(self.fact_changed(l.fact())));
-            }
-        }
-        for &l in lits(AT_END) {
-            if own(l.fact()) || self.left_open(task, act, l) {
-                continue;
-            }
-            if let Some((from, until)) = in_window(&l) {
-                s = s.max(before_end(from.plus(EPSILON)));
-                latest = latest.min(before_end(Time(until.0.saturating_sub(EPSILON.0))));
-            } else {
-                s = s.max(before_end(after_change(self.fact_changed(l.fact()))));
-            }
-        }
-        for &l in adds(0).iter().chain(dels(0)) {
-            s = s.max(after_change(self.fact_changed(l.fact()))).max(self.fact_free(l.fact()));
-        }
-        for &l in adds(1).iter().chain(dels(1)) {
-            if !own(l.fact()) {
-                s = s.max(before_end(after_change(self.fact_changed(l.fact()))));
-                s = s.max(before_end(self.fact_free(l.fact())));
-            }
         }
         let mut reads_at_start: Vec<VarId, 16> = Vec::new();
         let mut reads_at_end: Vec<VarId, 16> = Vec::new();
@@ -370,28 +304,119 @@ impl State {
         for e in nums(AT_END).iter().map(|c| c.expr).chain(effects(1).iter().map(|e| e.value)) {
             collect_vars(task, e, &mut reads_at_end);
         }
-        let written_at_start = |v: VarId| effects(0).iter().any(|e| e.var == v);
-        for &v in &reads_at_start {
-            s = s.max(after_change(self.var_changed_at(v)));
-        }
-        for &v in &reads_at_end {
-            if !written_at_start(v) {
-                s = s.max(before_end(after_change(self.var_changed_at(v))));
+        // The earliest start with duration `d` (`unfitted`: before the timed literals' windows).
+        let mut start_updates = Updates::new();
+        let place = |d: Fixed, start_updates: &mut Updates, unfitted: &mut Time| -> Result<Time, NotApplicable> {
+            if !Self::numeric_holds(task, nums(AT_START), |v| self.value(v), d)? {
+                return Err(NotApplicable::Condition);
+            }
+            // Values after the start effects, for over-all and at-end conditions.
+            start_updates.clear();
+            self.updates(task, effects(0), d, start_updates)?;
+            let after = |v: VarId| start_updates.iter().find(|(w, _)| *w == v).map_or(self.value(v), |&(_, x)| Some(x));
+            if !Self::numeric_holds(task, nums(OVER_ALL), after, d)?
+                || !Self::numeric_holds(task, nums(AT_END), after, d)?
+            {
+                return Err(NotApplicable::Condition);
+            }
+
+            // Earliest start.
+            let dur = Duration::from_seconds(d);
+            let mut s = Time::ZERO;
+            let after_change = |t: Time| if t == INITIAL { Time::ZERO } else { t.plus(EPSILON) };
+            let before_end = |t: Time| Time(t.0.saturating_sub(dur.0));
+            let own = |f: FactId| added_at_start(f) || dels(0).iter().any(|l| l.fact() == f);
+            // Conditions met only in a past window bound the start from above too.
+            let mut latest = Time::MAX;
+            let in_window = |l: &Lit| if self.holds(*l) { None } else { self.past_window(l.fact()) };
+            for &l in lits(AT_START) {
+                if let Some((from, until)) = in_window(&l) {
+                    s = s.max(from.plus(EPSILON));
+                    latest = latest.min(Time(until.0.saturating_sub(EPSILON.0)));
+                } else if !own(l.fact()) {
+                    s = s.max(after_change(self.fact_changed(l.fact())));
+                }
+            }
+            // An invariant is not read by the start happening (VAL checks it on the open interval), so it
+            // may begin at the very time its fact changes.
+            let since_change = |t: Time| if t == INITIAL { Time::ZERO } else { t };
+            for &l in lits(OVER_ALL) {
+                if own(l.fact()) {
+                    continue;
+                }
+                if let Some((from, until)) = in_window(&l) {
+                    s = s.max(from);
+                    latest = latest.min(before_end(until));
+                } else {
+                    s = s.max(since_change(self.fact_changed(l.fact())));
+                }
+            }
+            for &l in lits(AT_END) {
+                if own(l.fact()) || self.left_open(task, act, l) {
+                    continue;
+                }
+                if let Some((from, until)) = in_window(&l) {
+                    s = s.max(before_end(from.plus(EPSILON)));
+                    latest = latest.min(before_end(Time(until.0.saturating_sub(EPSILON.0))));
+                } else {
+                    s = s.max(before_end(after_change(self.fact_changed(l.fact()))));
+                }
+            }
+            for &l in adds(0).iter().chain(dels(0)) {
+                s = s.max(after_change(self.fact_changed(l.fact()))).max(self.fact_free(l.fact()));
+            }
+            for &l in adds(1).iter().chain(dels(1)) {
+                if !own(l.fact()) {
+                    s = s.max(before_end(after_change(self.fact_changed(l.fact()))));
+                    s = s.max(before_end(self.fact_free(l.fact())));
+                }
+            }
+            let written_at_start = |v: VarId| effects(0).iter().any(|e| e.var == v);
+            for &v in &reads_at_start {
+                s = s.max(after_change(self.var_changed_at(v)));
+            }
+            for &v in &reads_at_end {
+                if !written_at_start(v) {
+                    s = s.max(before_end(after_change(self.var_changed_at(v))));
+                }
+            }
+            for e in effects(0) {
+                s = s.max(after_change(self.var_changed_at(e.var))).max(after_change(self.var_read_at(e.var)));
+            }
+            for e in effects(1) {
+                if !written_at_start(e.var) {
+                    s = s.max(before_end(after_change(self.var_changed_at(e.var))));
+                    s = s.max(before_end(after_change(self.var_read_at(e.var))));
+                }
+            }
+            *unfitted = s;
+            let s = self.fit_windows(task, act, s, dur)?;
+            if s > latest {
+                return Err(NotApplicable::Window);
+            }
+            Ok(s)
+        };
+        let mut unfitted = Time::ZERO;
+        let mut d = lo;
+        let mut placed = place(d, &mut start_updates, &mut unfitted);
+        if placed == Err(NotApplicable::Window) && hi > lo {
+            // A longer duration may end in a window the shortest misses: one epsilon after a timed
+            // literal, or the longest.
+            let base = unfitted;
+            let ends = task.timed.iter().map(|t| Duration(t.at.plus(EPSILON).0.saturating_sub(base.0)).seconds());
+            for longer in ends.chain(core::iter::once(hi)).filter(|&x| x > lo && x <= hi) {
+                if longer <= d {
+                    continue;
+                }
+                d = longer;
+                placed = place(d, &mut start_updates, &mut unfitted);
+                if placed.is_ok() {
+                    break;
+                }
             }
         }
-        for e in effects(0) {
-            s = s.max(after_change(self.var_changed_at(e.var))).max(after_change(self.var_read_at(e.var)));
-        }
-        for e in effects(1) {
-            if !written_at_start(e.var) {
-                s = s.max(before_end(after_change(self.var_changed_at(e.var))));
-                s = s.max(before_end(after_change(self.var_read_at(e.var))));
-            }
-        }
-        let s = self.fit_windows(task, act, s, dur)?;
-        if s > latest {
-            return Err(NotApplicable::Window);
-        }
+        let s = placed?;
+        let dur = Duration::from_seconds(d);
         let e = s.plus(dur);
         // An achiever of an open end must make it true one epsilon before that end, and an action
         // cannot meet its own.

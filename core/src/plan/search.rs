@@ -80,7 +80,7 @@ impl core::fmt::Display for Outcome {
             Outcome::Exhausted => f.write_str("search space exhausted"),
             Outcome::Unsolvable => f.write_str("no plan exists: the hard goals are unreachable (proven by relaxation)"),
             Outcome::NotFound => f.write_str(
-                "search exhausted without a plan (not a proof: the search places whole actions at their earliest start and shortest duration)",
+                "search exhausted without a plan (not a proof: the search places whole actions, each at its earliest start with the shortest duration that fits, at most OPEN_ENDS = 2 at-end conditions open at once)",
             ),
             Outcome::LimitReached(limit) => match limit {
                 Limit::Nodes => write!(f, "search stopped: more search nodes than the profile holds ({limit})"),
@@ -673,7 +673,8 @@ impl Planner {
 
     /// How a search that found no plan ended: [`Outcome::Unsolvable`] only when a relaxation proves
     /// the hard goals unreachable. The search itself is incomplete (whole actions at their earliest
-    /// start and shortest duration, duplicates dropped), so its exhaustion proves nothing.
+    /// start and shortest fitting duration, few open ends, duplicates dropped), so its exhaustion
+    /// proves nothing.
     fn without_plan(&mut self, task: &Task) -> Outcome {
         self.state.reset(task);
         self.loaded = NO_PARENT;
