@@ -204,7 +204,7 @@ impl<'a> Commanding<'a> {
     /// left for the synchronisation.
     fn take_file(&mut self, cx: &mut Context<'_>, only_stop: bool) -> Result<(), ReactorError> {
         let Ok(mut mailbox) = self.mailbox.try_borrow_mut() else { return Ok(()) };
-        if !mailbox.full || (only_stop && mailbox.unreadable.is_some()) {
+        if !mailbox.full || (only_stop && (mailbox.unreadable.is_some() || !tc::claims_stop(&mailbox.text))) {
             return Ok(());
         }
         if let Some(reason) = mailbox.unreadable.take() {

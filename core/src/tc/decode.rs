@@ -59,6 +59,13 @@ impl File<'_> {
     }
 }
 
+/// Whether the header of `text` names a `STOP` file. A peek, neither checked nor authenticated: it
+/// only spares the start of a tick from decoding a file that cannot be an emergency stop (the
+/// synchronisation decodes every file).
+pub fn claims_stop(text: &str) -> bool {
+    lines(text).find_map(|(_, mut words)| words.next().map(|_| words.nth(1) == Some("STOP"))).unwrap_or(false)
+}
+
 fn check<'a>(text: &'a str, current: Level, keys: &Keyring) -> Result<File<'a>, Rejection> {
     // The trailer is the last line; only its own line end may follow.
     let body = text.strip_suffix('\n').unwrap_or(text);
@@ -753,6 +760,11 @@ mod tests {
         rejected("TCFILE 11 STOP\nCLSTP\nCLSTP\n", Level::E4, 3, Reason::NotAllowed);
         rejected("TCFILE 11 STOP\nCMOV 1 1\n", Level::E1, 2, Reason::NotAllowed);
         rejected("TCFILE 11 STOP\nCLSTP now\n", Level::E1, 2, Reason::BadArgument);
+        // The peek at the start of a tick: the header's kind, after comments and blank lines.
+        assert!(claims_stop(&sealed("# stop it\n\nTCFILE 11 STOP\nCLSTP\n")));
+        assert!(claims_stop("TCFILE 11 STOP KEY 1\n"));
+        assert!(!claims_stop(&sealed("TCFILE 11 E1\nCLSTP\n")));
+        assert!(!claims_stop("TCFILE STOP\n") && !claims_stop(""));
     }
 
     #[test]

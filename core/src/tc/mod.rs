@@ -135,7 +135,7 @@ mod examples;
 
 pub use auth::{Key, Keyring, Signer};
 pub use crc::{Crc32, Trailer, crc32, trailer};
-pub use decode::decode;
+pub use decode::{claims_stop, decode};
 pub use encode::{authenticate, encode, seal};
 
 use crate::limits::{Limit, MAX_TELECOMMANDS};
