@@ -239,6 +239,26 @@ fn an_at_end_condition_is_met_by_an_action_placed_inside() {
 }
 
 #[test]
+fn a_turn_that_leaves_the_facts_as_they_were_still_leaves_its_window() {
+    // After the knob is turned and released the facts are those of the initial state; only the window
+    // the turn held the knob in differs, and the door is opened inside it (a duplicate check on the
+    // facts alone dropped that state).
+    let knob = "(define (domain knob) (:requirements :durative-actions)
+      (:predicates (closed) (turned) (open))
+      (:durative-action turn :parameters () :duration (= ?duration 3)
+        :condition (at start (closed))
+        :effect (and (at start (turned)) (at end (not (turned)))))
+      (:durative-action push :parameters () :duration (= ?duration 2)
+        :condition (and (at start (closed)) (over all (turned)))
+        :effect (and (at start (not (closed))) (at end (open)))))";
+    let problem = "(define (problem p) (:domain knob) (:init (closed)) (:goal (open)))";
+    let r = plan(knob, problem, false).unwrap();
+    let (turn, push) = (&r.plan.steps[0], &r.plan.steps[1]);
+    assert!(turn.start < push.start && push.end() <= turn.end(), "{}", r.text);
+    assert_eq!(r.metric, n("3"), "{}", r.text);
+}
+
+#[test]
 fn no_plan_is_called_unsolvable_unless_proven() {
     // Without the push no action ever opens the door: proven.
     let problem = "(define (problem p) (:domain door) (:objects d1 - door) (:init) (:goal (through d1)))";

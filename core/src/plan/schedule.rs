@@ -649,8 +649,8 @@ impl State {
         ok
     }
 
-    /// A 64-bit hash of the facts and values (not the timing): states that differ only in timing are
-    /// the same search state, kept with the best makespan.
+    /// A 64-bit hash of the facts, values, open ends and windows (not the timing): states that differ
+    /// only in timing are the same search state, kept with the best makespan.
     pub fn hash(&self, task: &Task) -> u64 {
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         let mut mix = |x: u64| {
@@ -666,6 +666,13 @@ impl State {
         }
         for &(f, _) in &self.open_ends {
             mix(u64::from(f.0) | 1 << 63);
+        }
+        // A window left behind is state too: after a doorknob turned and released, a door can be
+        // opened inside the turn, which the same facts without the window do not allow.
+        for (f, w) in self.window.iter().enumerate().take(task.facts.len()) {
+            if w.1 != INITIAL && self.on.get(f) == Some(&false) {
+                mix(f as u64 | 1 << 62);
+            }
         }
         h
     }
