@@ -18,8 +18,20 @@ fn read(path: &Path) -> String {
 /// (domain file, problem files) for every suite.
 fn suites() -> Vec<(PathBuf, Vec<PathBuf>)> {
     let mut suites = Vec::new();
-    for suite in ["rovers-time-simple", "rovers-time", "satellite-time-simple", "satellite-time"] {
-        let dir = bench().join("ipc2002").join(suite);
+    let ipc2002 =
+        ["rovers-time-simple", "rovers-time", "satellite-time-simple", "satellite-time"].map(|s| ("ipc2002", s));
+    let ipc2008 = [
+        "crew-planning-strips",
+        "elevator-numeric-fluents",
+        "elevator-strips",
+        "peg-solitaire-strips",
+        "sokoban-strips",
+        "transport-numeric-fluents",
+        "woodworking-numeric-fluents",
+    ]
+    .map(|s| ("ipc2008", s));
+    for (competition, suite) in ipc2002.into_iter().chain(ipc2008) {
+        let dir = bench().join(competition).join(suite);
         let mut problems: Vec<PathBuf> =
             std::fs::read_dir(dir.join("instances")).unwrap().map(|e| e.unwrap().path()).collect();
         problems.sort();
@@ -73,7 +85,7 @@ fn every_bench_file_parses_and_round_trips() {
             problems_checked += 1;
         }
     }
-    assert_eq!(problems_checked, 80 + 6 + 2);
+    assert_eq!(problems_checked, 80 + 35 + 6 + 2);
 }
 
 #[test]

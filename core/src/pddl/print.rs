@@ -146,6 +146,13 @@ impl Display for Domain<'_> {
         requirements(f, self.requirements)?;
         if self.types.len() > 1 {
             f.write_str("  (:types")?;
+            // Consecutive types of one parent share a line (`a b - p`), as they are usually declared:
+            // read back, a parent named after its subtypes then gets the same id.
+            let mut open: Option<TypeId> = None;
+            let close = |f: &mut fmt::Formatter<'_>, open: &mut Option<TypeId>| match open.take() {
+                Some(parent) => write!(f, " - {}", self.type_name(parent)),
+                None => Ok(()),
+            };
             // An `(either ...)` parameter type is named by its text: printed where it is used.
             for (i, (name, &parent)) in self.types.iter().enumerate().skip(1).filter(|(_, (n, _))| !n.starts_with('('))
             {
@@ -154,9 +161,16 @@ impl Display for Domain<'_> {
                 let mut linked =
                     self.links.iter().filter(|&&(t, sup)| usize::from(t.0) == i && declared(sup)).peekable();
                 if linked.peek().is_none() {
-                    write!(f, "\n    {name} - {}", self.type_name(parent))?;
+                    if open == Some(parent) {
+                        write!(f, " {name}")?;
+                    } else {
+                        close(f, &mut open)?;
+                        write!(f, "\n    {name}")?;
+                        open = Some(parent);
+                    }
                     continue;
                 }
+                close(f, &mut open)?;
                 write!(f, "\n    {name} - (either")?;
                 if parent != TypeId::OBJECT {
                     write!(f, " {}", self.type_name(parent))?;
@@ -166,6 +180,7 @@ impl Display for Domain<'_> {
                 }
                 f.write_char(')')?;
             }
+            close(f, &mut open)?;
             f.write_str(")\n")?;
         }
         if !self.constants.is_empty() {
