@@ -30,14 +30,14 @@ impl std::fmt::Display for Known {
 /// The best-known metrics of `PEERS.md`.
 #[derive(Clone, Debug, Default)]
 pub struct BestKnown {
-    /// `- suite: v1 v2 ...`: instance N is index N-1.
-    pub suites: BTreeMap<String, Vec<Known>>,
+    /// `- suite: v1 v2 ...`: instance N is index N-1; `-` where no planner found a plan.
+    pub suites: BTreeMap<String, Vec<Option<Known>>>,
     /// Table rows `| name | metric ... |`.
     pub problems: BTreeMap<String, Known>,
 }
 
 impl BestKnown {
-    /// Reads the `- suite: v1 v2 ...` lines (every value a number) and the rows of the tables whose header's
+    /// Reads the `- suite: v1 v2 ...` lines (every value a number or `-`) and the rows of the tables whose header's
     /// second column is `best known metric`: a one-word first cell and a second cell starting with a number
     /// (`| p00-seed | 119 (optimal; ...) | ... |`).
     pub fn parse(text: &str) -> BestKnown {
@@ -53,7 +53,8 @@ impl BestKnown {
                     && !suite.trim().is_empty()
                     && !suite.trim().contains(char::is_whitespace)
                 {
-                    let values: Option<Vec<Known>> = values.split_whitespace().map(Known::parse).collect();
+                    let value = |v: &str| if v == "-" { Some(None) } else { Known::parse(v).map(Some) };
+                    let values: Option<Vec<Option<Known>>> = values.split_whitespace().map(value).collect();
                     if let Some(values) = values.filter(|v| !v.is_empty()) {
                         out.suites.insert(suite.trim().to_string(), values);
                     }
@@ -80,7 +81,7 @@ impl BestKnown {
     /// The best-known metric of `name` (`instance-N` or a table row) in `suite`.
     pub fn get(&self, suite: &str, name: &str) -> Option<Known> {
         if let Some(n) = name.strip_prefix("instance-").and_then(|n| n.parse::<usize>().ok()) {
-            return self.suites.get(suite)?.get(n.checked_sub(1)?).copied();
+            return self.suites.get(suite)?.get(n.checked_sub(1)?).copied().flatten();
         }
         self.problems.get(name).copied()
     }
@@ -133,8 +134,13 @@ mod tests {
     fn reads_best_known_from_peers() {
         let text = std::fs::read_to_string(bench_dir().join("PEERS.md")).unwrap();
         let best = BestKnown::parse(&text);
-        assert_eq!(best.suites.len(), 4);
-        assert!(best.suites.values().all(|v| v.len() == 20));
+        // Four IPC-2002 suites of 20 instances, seven IPC-2008 domains of 5.
+        assert_eq!(best.suites.len(), 11);
+        assert_eq!(best.suites.values().filter(|v| v.len() == 20).count(), 4);
+        assert_eq!(best.suites.values().filter(|v| v.len() == 5).count(), 7);
+        assert_eq!(best.get("crew-planning-strips", "instance-5").map(|k| k.value), Some(fixed("1440")));
+        // No planner has found a plan for it.
+        assert_eq!(best.get("transport-numeric-fluents", "instance-4"), None);
         assert_eq!(best.get("rovers-time-simple", "instance-1").map(|k| k.value), Some(fixed("57.01")));
         assert_eq!(best.get("rovers-time", "instance-6").map(|k| k.value), Some(fixed("219.10")));
         assert_eq!(best.get("satellite-time", "instance-20").map(|k| k.value), Some(fixed("229.61")));
