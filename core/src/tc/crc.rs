@@ -4,11 +4,33 @@
 use core::fmt;
 
 /// CRC-32/ISO-HDLC (the CRC of zlib, PNG and Ethernet): polynomial 0x04C11DB7 reflected, initial value
-/// and final xor 0xFFFFFFFF; check value `crc32(b"123456789") == 0xCBF43926`. Bitwise, without a
-/// table: files are a few hundred bytes, and this saves 1 KiB.
+/// and final xor 0xFFFFFFFF; check value `crc32(b"123456789") == 0xCBF43926`. A byte at a time from a
+/// 1 KiB table in flash: the checkpoint is sealed after every tick, and the bitwise loop cost about 35
+/// instructions per byte.
 pub fn crc32(bytes: &[u8]) -> u32 {
     Crc32::new().update(bytes).value()
 }
+
+/// The CRC of each byte value alone: eight steps of the bitwise division, done at compile time (an
+/// index out of bounds would fail the build, not panic on board).
+#[allow(clippy::indexing_slicing)]
+const TABLE: [u32; 256] = {
+    let mut table = [0u32; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut c = i as u32;
+        let mut bit = 0;
+        while bit < 8 {
+            // All ones when the low bit is set: xor the polynomial in without a branch.
+            let mask = (c & 1).wrapping_neg();
+            c = (c >> 1) ^ (0xEDB8_8320 & mask);
+            bit += 1;
+        }
+        table[i] = c;
+        i += 1;
+    }
+    table
+};
 
 /// [`crc32`] of bytes given in pieces: `Crc32::new().update(a).update(b).value() == crc32(a ++ b)`.
 #[derive(Clone, Copy, Debug)]
@@ -28,12 +50,8 @@ impl Crc32 {
     #[must_use]
     pub fn update(mut self, bytes: &[u8]) -> Crc32 {
         for &b in bytes {
-            self.0 ^= u32::from(b);
-            for _ in 0..8 {
-                // All ones when the low bit is set: xor the polynomial in without a branch.
-                let mask = (self.0 & 1).wrapping_neg();
-                self.0 = (self.0 >> 1) ^ (0xEDB8_8320 & mask);
-            }
+            let index = (self.0 ^ u32::from(b)) & 0xFF;
+            self.0 = (self.0 >> 8) ^ TABLE.get(index as usize).copied().unwrap_or(0);
         }
         self
     }
