@@ -421,11 +421,13 @@ impl State {
         // An achiever of an open end must make it true one epsilon before that end, and an action
         // cannot meet its own.
         let opens = |f: FactId| lits(AT_END).iter().any(|&l| l.fact() == f && self.left_open(task, act, l));
-        for (&l, at) in adds(0).iter().map(|l| (l, s)).chain(adds(1).iter().map(|l| (l, e))) {
-            if self.open_ends.iter().any(|&(f, by)| f == l.fact() && at.plus(EPSILON) > by)
-                || (at == e && opens(l.fact()))
-            {
-                return Err(NotApplicable::Condition);
+        if !self.open_ends.is_empty() || !lits(AT_END).is_empty() {
+            for (&l, at) in adds(0).iter().map(|l| (l, s)).chain(adds(1).iter().map(|l| (l, e))) {
+                if self.open_ends.iter().any(|&(f, by)| f == l.fact() && at.plus(EPSILON) > by)
+                    || (at == e && opens(l.fact()))
+                {
+                    return Err(NotApplicable::Condition);
+                }
             }
         }
 
