@@ -301,6 +301,31 @@ fn a_longer_duration_is_taken_when_the_shortest_fits_no_window() {
     assert_eq!(no_plan(bridge, &too_late), Some(Outcome::NotFound));
 }
 
+#[test]
+fn a_match_is_lit_late_when_the_hand_is_busy_until_then() {
+    // One hand, three fuses, 5 s matches: the first match lights two mends (2 s each); a match lit at
+    // its earliest (0) is out before the hand is free for the third, so one is lit after them.
+    let matches = "(define (domain matches) (:requirements :typing :durative-actions)
+      (:types match fuse)
+      (:predicates (handfree) (unused ?m - match) (mended ?f - fuse) (light ?m - match))
+      (:durative-action light_match :parameters (?m - match) :duration (= ?duration 5)
+        :condition (at start (unused ?m))
+        :effect (and (at start (not (unused ?m))) (at start (light ?m)) (at end (not (light ?m)))))
+      (:durative-action mend_fuse :parameters (?f - fuse ?m - match) :duration (= ?duration 2)
+        :condition (and (at start (handfree)) (over all (light ?m)))
+        :effect (and (at start (not (handfree))) (at end (mended ?f)) (at end (handfree)))))";
+    let problem = "(define (problem p) (:domain matches) (:objects m1 m2 m3 - match f1 f2 f3 - fuse)
+      (:init (handfree) (unused m1) (unused m2) (unused m3)) (:goal (and (mended f1) (mended f2) (mended f3))))";
+    let r = plan(matches, problem, false).unwrap();
+    let lights: Vec<_> = r.plan.steps.iter().filter(|s| s.action == 0).collect();
+    assert!(lights.iter().any(|l| l.start.0 > 0), "{}", r.text);
+    for mend in r.plan.steps.iter().filter(|s| s.action == 1) {
+        // Each mend inside the light of its own match (its second argument).
+        let light = lights.iter().find(|l| l.args[0] == mend.args[1]).unwrap();
+        assert!(light.start <= mend.start && mend.end() <= light.end(), "{}", r.text);
+    }
+}
+
 /// Goal relevance (the grounder keeps only what can serve the goals) loses no plan: each domain below
 /// is solvable only through an action that serves the goal indirectly (`tests/ground.rs` has the locks).
 #[test]

@@ -272,6 +272,29 @@ impl State {
     /// # Errors
     /// [`NotApplicable`] (the state is then unchanged).
     pub fn apply(&mut self, task: &Task, a: ActionId, journal: &mut Journal) -> Result<Placement, NotApplicable> {
+        self.apply_after(task, a, Time::ZERO, journal)
+    }
+
+    /// Whether `a` holds a fact only while it runs (adds it at its start, deletes it at its end): the
+    /// window it leaves may have to open later than its earliest start (a match lit for the next fuse).
+    pub fn makes_window(task: &Task, a: ActionId) -> bool {
+        task.action(a).is_some_and(|act| {
+            let dels = act.del[1].of(&task.lits);
+            act.add[0].of(&task.lits).iter().any(|l| dels.iter().any(|d| d.fact() == l.fact()))
+        })
+    }
+
+    /// [`State::apply`], starting no earlier than `not_before`.
+    ///
+    /// # Errors
+    /// [`NotApplicable`] (the state is then unchanged).
+    pub fn apply_after(
+        &mut self,
+        task: &Task,
+        a: ActionId,
+        not_before: Time,
+        journal: &mut Journal,
+    ) -> Result<Placement, NotApplicable> {
         let act = task.action(a).ok_or(NotApplicable::Condition)?;
         let lits = |i: usize| act.pre.get(i).map_or(&[][..], |s| s.of(&task.lits));
         let nums = |i: usize| act.num_pre.get(i).map_or(&[][..], |s| s.of(&task.conditions));
@@ -322,7 +345,7 @@ impl State {
 
             // Earliest start.
             let dur = Duration::from_seconds(d);
-            let mut s = Time::ZERO;
+            let mut s = not_before;
             let after_change = |t: Time| if t == INITIAL { Time::ZERO } else { t.plus(EPSILON) };
             let before_end = |t: Time| Time(t.0.saturating_sub(dur.0));
             let own = |f: FactId| added_at_start(f) || dels(0).iter().any(|l| l.fact() == f);
@@ -651,8 +674,8 @@ impl State {
         ok
     }
 
-    /// A 64-bit hash of the facts, values, open ends and windows (not the timing): states that differ
-    /// only in timing are the same search state, kept with the best makespan.
+    /// A 64-bit hash of the facts, values, open ends and windows (with their opening, but no other
+    /// timing): states that differ only in timing are the same search state, kept with the best makespan.
     pub fn hash(&self, task: &Task) -> u64 {
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         let mut mix = |x: u64| {
@@ -669,11 +692,13 @@ impl State {
         for &(f, _) in &self.open_ends {
             mix(u64::from(f.0) | 1 << 63);
         }
-        // A window left behind is state too: after a doorknob turned and released, a door can be
-        // opened inside the turn, which the same facts without the window do not allow.
+        // A window left behind is state too, and when it opens: after a doorknob turned and released,
+        // a door can be opened inside the turn, which the same facts without the window do not allow;
+        // a match lit later lights a later mend.
         for (f, w) in self.window.iter().enumerate().take(task.facts.len()) {
             if w.1 != INITIAL && self.on.get(f) == Some(&false) {
                 mix(f as u64 | 1 << 62);
+                mix(w.0.0 as u64);
             }
         }
         h

@@ -34,6 +34,11 @@ use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
 
 const NO_PARENT: u32 = u32::MAX;
+/// An action of a search node or open-list entry with this bit starts after every happening so far,
+/// not at its earliest: the window it holds (a match lit) then opens when a later action (the next
+/// fuse's mend) can use it. Ground action ids stay below it.
+const LATE: u16 = 0x8000;
+const _: () = assert!(crate::limits::MAX_GROUND_ACTIONS <= LATE as usize);
 const PREFERRED: usize = MAX_OPEN / 4;
 /// States hill-climbing may expand on one plateau before giving way to the complete search.
 const PLATEAU: u32 = 64;
@@ -713,7 +718,7 @@ impl Planner {
         let node = *self.node(n).ok_or(Limit::Nodes)?;
         if node.parent == self.loaded && node.parent != NO_PARENT {
             self.journal.clear();
-            self.state.apply(task, ActionId(node.action), &mut self.journal).map_err(|_| Limit::Nodes)?;
+            Self::place(&mut self.state, task, node.action, &mut self.journal).map_err(|_| Limit::Nodes)?;
             self.loaded = n;
             self.undo_to = node.parent;
             return Ok(());
@@ -730,7 +735,7 @@ impl Planner {
         self.state.reset(task);
         for &a in self.path.iter().rev() {
             self.journal.clear();
-            self.state.apply(task, ActionId(a), &mut self.journal).map_err(|_| Limit::Nodes)?;
+            Self::place(&mut self.state, task, a, &mut self.journal).map_err(|_| Limit::Nodes)?;
         }
         self.loaded = n;
         self.undo_to = node.parent;
@@ -747,7 +752,7 @@ impl Planner {
         self.load(task, parent)?;
         self.journal.clear();
         self.undo_to = NO_PARENT;
-        let Ok(placement) = self.state.apply(task, ActionId(action), &mut self.journal) else { return Ok(()) };
+        let Ok(placement) = Self::place(&mut self.state, task, action, &mut self.journal) else { return Ok(()) };
         // The state is now the child's, whatever happens next (`admit` names it); undoing the journal
         // gives the parent back for its next successor.
         self.loaded = NO_PARENT;
@@ -831,8 +836,23 @@ impl Planner {
             if est.helpful.binary_search(&a).is_ok() {
                 let _ = self.preferred.push(entry); // an accelerator only: full is fine
             }
+            if makespan > Time::ZERO && State::makes_window(task, a) {
+                self.sequence = self.sequence.wrapping_add(1);
+                self.open.push((est.actions, tie, id, a.0 | LATE)).map_err(|_| Limit::Open)?;
+            }
         }
         Ok(())
+    }
+
+    /// Applies the action of a node or entry (with [`LATE`], after every happening so far).
+    fn place(
+        state: &mut State,
+        task: &Task,
+        action: u16,
+        journal: &mut Journal,
+    ) -> Result<Placement, super::schedule::NotApplicable> {
+        let not_before = if action & LATE != 0 { state.makespan() } else { Time::ZERO };
+        state.apply_after(task, ActionId(action & !LATE), not_before, journal)
     }
 
     fn is_goal(&self, task: &Task) -> bool {
@@ -909,7 +929,7 @@ impl Planner {
             if node.parent == NO_PARENT {
                 break;
             }
-            if sol.steps.push((ActionId(node.action), node.placement)).is_err() {
+            if sol.steps.push((ActionId(node.action & !LATE), node.placement)).is_err() {
                 return; // longer than a plan can be: not recorded
             }
             at = node.parent;
