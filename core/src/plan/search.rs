@@ -227,6 +227,9 @@ pub struct Planner {
     boost: u32,
     /// Alternates the two queues when there is no boost.
     turn: bool,
+    /// Some action of the task holds a fact only while it runs ([`State::makes_window`]): only then
+    /// are [`LATE`] successors worth generating.
+    windows: bool,
     /// `expanded` when the current search began.
     restarted_at: u32,
     best_estimate: u32,
@@ -277,6 +280,7 @@ impl Planner {
             sequence: 0,
             boost: 0,
             turn: false,
+            windows: false,
             restarted_at: 0,
             best_estimate: 0,
             table: [0; TABLE],
@@ -313,6 +317,7 @@ impl Planner {
     /// The [`Limit`] a preparation step ran out of.
     pub fn start_within(&mut self, task: &Task, horizon: Option<Time>) -> Result<(), Limit> {
         self.horizon = horizon;
+        self.windows = (0..task.actions.len()).any(|a| State::makes_window(task, ActionId(a as u16)));
         self.best = None;
         self.sweep = Local::Idle;
         self.local_credit = 0;
@@ -836,7 +841,7 @@ impl Planner {
             if est.helpful.binary_search(&a).is_ok() {
                 let _ = self.preferred.push(entry); // an accelerator only: full is fine
             }
-            if makespan > Time::ZERO && State::makes_window(task, a) {
+            if self.windows && makespan > Time::ZERO && State::makes_window(task, a) {
                 self.sequence = self.sequence.wrapping_add(1);
                 self.open.push((est.actions, tie, id, a.0 | LATE)).map_err(|_| Limit::Open)?;
             }
