@@ -7,6 +7,7 @@ pub mod heuristic;
 pub mod schedule;
 pub mod search;
 pub mod text;
+pub mod trail;
 pub mod validate;
 
 use crate::limits::{MAX_ARITY, MAX_PLAN_STEPS};

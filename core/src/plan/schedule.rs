@@ -15,11 +15,11 @@
 //!
 //! Every write is journalled, so a successor is evaluated in place and undone, not copied.
 
-use crate::limits::{MAX_FACTS, MAX_VARS};
+use crate::limits::{MAX_FACTS, MAX_PLAN_STEPS, MAX_VARS};
 use crate::num::Fixed;
 use crate::task::{AT_END, AT_START, ActionId, FactId, Lit, NumCondition, NumOp, OVER_ALL, Sign, Task, VarId};
 use crate::time::{Duration, EPSILON, Time};
-use heapless::Vec;
+use heapless::{Deque, Vec};
 
 /// New values of the variables one happening writes.
 type Updates = Vec<(VarId, Fixed), 16>;
@@ -27,13 +27,15 @@ type Updates = Vec<(VarId, Fixed), 16>;
 /// "Never changed or read since the initial state."
 const INITIAL: Time = Time(i64::MIN);
 
-/// Entries a journal holds: the writes of one action application (each fact or variable it touches
-/// is saved once per happening).
+/// Entries a journal holds: the writes of the newest applications, about six each in the rover domain
+/// (each fact or variable an action touches is saved once per kind of write).
 pub const JOURNAL: usize = 128;
 
 /// At-end conditions a state holds open at once, waiting for an action placed inside their own.
 pub const OPEN_ENDS: usize = 2;
 
+/// One write's undo. 24 bytes: a fact's window and a variable's value, which few writes change, are
+/// saved apart from the times every write changes.
 #[derive(Clone, Copy, Debug)]
 enum Saved {
     Fact {
@@ -41,13 +43,19 @@ enum Saved {
         on: bool,
         changed: Time,
         read: Time,
+    },
+    Window {
+        fact: u16,
         window: (Time, Time),
     },
     Var {
         var: u16,
-        value: Option<Fixed>,
         changed: Time,
         read: Time,
+    },
+    Value {
+        var: u16,
+        value: Option<Fixed>,
     },
     Makespan(Time),
     /// An open end was added (undo: remove the last one).
@@ -56,22 +64,75 @@ enum Saved {
     Met(u8, FactId, Time),
 }
 
-/// The writes of one application, to undo it.
+/// The writes of the applications that led to a state, one level per application, to undo them newest
+/// first. When it is full, the oldest level's entries make room: the levels from `floor` on can be
+/// undone.
 #[derive(Default, Debug)]
 pub struct Journal {
-    saved: Vec<Saved, JOURNAL>,
-    /// A write that did not fit: the state cannot be restored and must be rebuilt.
-    overflow: bool,
+    saved: Deque<Saved, JOURNAL>,
+    /// How many entries each level from `floor` on holds, the newest last.
+    levels: Deque<u16, MAX_PLAN_STEPS>,
+    /// Levels below this one lost their entries.
+    floor: usize,
+    /// The newest level alone outgrew the journal: it cannot be undone.
+    lost: bool,
 }
 
 impl Journal {
     pub const fn new() -> Self {
-        Journal { saved: Vec::new(), overflow: false }
+        Journal { saved: Deque::new(), levels: Deque::new(), floor: 0, lost: false }
     }
 
+    /// Forgets every level: the state is a new base.
     pub fn clear(&mut self) {
         self.saved.clear();
-        self.overflow = false;
+        self.levels.clear();
+        self.floor = 0;
+        self.lost = false;
+    }
+
+    /// Opens a level for the next application's writes (the state's depth is `depth`, this level's).
+    pub fn begin(&mut self, depth: usize) {
+        if self.lost || self.floor + self.levels.len() != depth {
+            // The last level could not be kept: none below this one can be undone.
+            self.saved.clear();
+            self.levels.clear();
+            self.floor = depth;
+            self.lost = false;
+        }
+        if self.levels.is_full() {
+            self.drop_oldest();
+        }
+        let _ = self.levels.push_back(0);
+    }
+
+    /// The lowest depth undoing can reach.
+    pub fn floor(&self) -> usize {
+        if self.lost { self.floor + self.levels.len() } else { self.floor }
+    }
+
+    fn drop_oldest(&mut self) {
+        if let Some(n) = self.levels.pop_front() {
+            for _ in 0..n {
+                self.saved.pop_front();
+            }
+            self.floor += 1;
+        }
+    }
+
+    fn save(&mut self, s: Saved) {
+        if self.saved.is_full() {
+            if self.levels.len() > 1 {
+                self.drop_oldest();
+            } else {
+                self.lost = true;
+            }
+        }
+        if self.saved.push_back(s).is_ok()
+            && let Some(n) = self.levels.back_mut()
+        {
+            *n += 1;
+        }
     }
 }
 
@@ -466,7 +527,7 @@ impl State {
         for &l in lits(AT_END) {
             if self.left_open(task, act, l) {
                 if self.open_ends.push((l.fact(), e)).is_ok() {
-                    save(journal, Saved::Opened);
+                    journal.save(Saved::Opened);
                 }
             } else {
                 self.note_read(l.fact(), e.plus(EPSILON), journal);
@@ -487,10 +548,8 @@ impl State {
         self.write_values(&start_updates, s, journal);
         for &l in dels(1) {
             self.write_fact(l.fact(), false, e, journal);
-            if added_at_start(l.fact())
-                && let Some(w) = self.window.get_mut(usize::from(l.fact().0))
-            {
-                *w = (s, e); // held only while this action ran: others may run inside
+            if added_at_start(l.fact()) {
+                self.set_window(l.fact(), (s, e), journal); // held only while this action ran: others may run inside
             }
         }
         for &l in adds(1) {
@@ -500,7 +559,7 @@ impl State {
         self.updates(task, effects(1), d, &mut end_updates)?;
         self.write_values(&end_updates, e, journal);
         if e > self.makespan {
-            save(journal, Saved::Makespan(self.makespan));
+            journal.save(Saved::Makespan(self.makespan));
             self.makespan = e;
         }
         Ok(Placement { start: s, duration: dur })
@@ -539,19 +598,25 @@ impl State {
 
     fn save_fact(&self, f: FactId, journal: &mut Journal) {
         let i = usize::from(f.0);
-        if let (Some(&on), Some(&changed), Some(&read), Some(&window)) =
-            (self.on.get(i), self.changed.get(i), self.read.get(i), self.window.get(i))
+        if let (Some(&on), Some(&changed), Some(&read)) = (self.on.get(i), self.changed.get(i), self.read.get(i)) {
+            journal.save(Saved::Fact { fact: f.0, on, changed, read });
+        }
+    }
+
+    /// Sets the window fact `f` was last held in, journalled if it changes.
+    fn set_window(&mut self, f: FactId, to: (Time, Time), journal: &mut Journal) {
+        if let Some(w) = self.window.get_mut(usize::from(f.0))
+            && *w != to
         {
-            save(journal, Saved::Fact { fact: f.0, on, changed, read, window });
+            journal.save(Saved::Window { fact: f.0, window: *w });
+            *w = to;
         }
     }
 
     fn save_var(&self, v: VarId, journal: &mut Journal) {
         let i = usize::from(v.0);
-        if let (Some(&value), Some(&changed), Some(&read)) =
-            (self.values.get(i), self.var_changed.get(i), self.var_read.get(i))
-        {
-            save(journal, Saved::Var { var: v.0, value, changed, read });
+        if let (Some(&changed), Some(&read)) = (self.var_changed.get(i), self.var_read.get(i)) {
+            journal.save(Saved::Var { var: v.0, changed, read });
         }
     }
 
@@ -580,17 +645,15 @@ impl State {
         // true until that end reads it.
         if on && let Some(i) = self.open_ends.iter().position(|&(g, _)| g == f) {
             let (_, by) = self.open_ends.remove(i);
-            save(journal, Saved::Met(i as u8, f, by));
+            journal.save(Saved::Met(i as u8, f, by));
             self.note_read(f, by.plus(EPSILON), journal);
         }
         self.save_fact(f, journal);
+        if on {
+            self.set_window(f, (INITIAL, INITIAL), journal);
+        }
         let i = usize::from(f.0);
-        if let (Some(o), Some(c), Some(r), Some(w)) =
-            (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i), self.window.get_mut(i))
-        {
-            if on {
-                *w = (INITIAL, INITIAL);
-            }
+        if let (Some(o), Some(c), Some(r)) = (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i)) {
             *o = on;
             *c = at;
             *r = (*r).max(at);
@@ -626,6 +689,7 @@ impl State {
     fn write_values(&mut self, updates: &Updates, at: Time, journal: &mut Journal) {
         for &(var, new) in updates {
             self.save_var(var, journal);
+            journal.save(Saved::Value { var: var.0, value: self.value(var) });
             let i = usize::from(var.0);
             if let (Some(v), Some(c), Some(r)) =
                 (self.values.get_mut(i), self.var_changed.get_mut(i), self.var_read.get_mut(i))
@@ -637,27 +701,39 @@ impl State {
         }
     }
 
-    /// Restores the state to before the writes in `journal` (newest first), and empties it.
-    ///
-    /// # Errors
-    /// `Err(())`-like `false` when the journal overflowed: the caller must rebuild the state.
+    /// Undoes the newest application journalled: restores the state from before it (newest write
+    /// first). False when it cannot be undone (it outgrew the journal, or its entries made room for
+    /// newer ones): the caller must rebuild the state.
     pub fn undo(&mut self, journal: &mut Journal) -> bool {
-        while let Some(s) = journal.saved.pop() {
+        if journal.lost {
+            return false;
+        }
+        let Some(n) = journal.levels.pop_back() else { return false };
+        for _ in 0..n {
+            let Some(s) = journal.saved.pop_back() else { break };
             match s {
-                Saved::Fact { fact, on, changed, read, window } => {
+                Saved::Fact { fact, on, changed, read } => {
                     let i = usize::from(fact);
-                    if let (Some(o), Some(c), Some(r), Some(w)) =
-                        (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i), self.window.get_mut(i))
+                    if let (Some(o), Some(c), Some(r)) =
+                        (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i))
                     {
-                        (*o, *c, *r, *w) = (on, changed, read, window);
+                        (*o, *c, *r) = (on, changed, read);
                     }
                 }
-                Saved::Var { var, value, changed, read } => {
+                Saved::Window { fact, window } => {
+                    if let Some(w) = self.window.get_mut(usize::from(fact)) {
+                        *w = window;
+                    }
+                }
+                Saved::Var { var, changed, read } => {
                     let i = usize::from(var);
-                    if let (Some(v), Some(c), Some(r)) =
-                        (self.values.get_mut(i), self.var_changed.get_mut(i), self.var_read.get_mut(i))
-                    {
-                        (*v, *c, *r) = (value, changed, read);
+                    if let (Some(c), Some(r)) = (self.var_changed.get_mut(i), self.var_read.get_mut(i)) {
+                        (*c, *r) = (changed, read);
+                    }
+                }
+                Saved::Value { var, value } => {
+                    if let Some(v) = self.values.get_mut(usize::from(var)) {
+                        *v = value;
                     }
                 }
                 Saved::Makespan(t) => self.makespan = t,
@@ -669,9 +745,7 @@ impl State {
                 }
             }
         }
-        let ok = !journal.overflow;
-        journal.overflow = false;
-        ok
+        true
     }
 
     /// A 64-bit hash of the facts, values, open ends and windows (with their opening, but no other
@@ -708,12 +782,6 @@ impl State {
 impl Default for State {
     fn default() -> Self {
         Self::new()
-    }
-}
-
-fn save(journal: &mut Journal, s: Saved) {
-    if journal.saved.push(s).is_err() {
-        journal.overflow = true;
     }
 }
 

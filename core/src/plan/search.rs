@@ -1,7 +1,8 @@
 //! Forward search over schedules, anytime and resumable.
 //!
 //! A node is a sequence of ground actions, each placed at its earliest start by [`State::apply`]. Nodes
-//! keep only their parent, action and placement: a state is rebuilt by replaying its path. As in Fast
+//! keep only their parent, action and placement: a state is reached on the [`Trail`], which keeps the
+//! prefix it shares with the last one and applies the rest of its path. As in Fast
 //! Downward's lazy search, the open lists hold (parent, action) pairs, and a node is made only when
 //! its pair is popped, so memory grows with the states expanded, not with every successor seen. Duplicates (same facts and values) are detected by a
 //! 64-bit hash and kept only with a better makespan; a collision could only hide a state, never make
@@ -25,7 +26,8 @@
 //! search's plans.
 
 use super::heuristic::{Estimate, Heuristic};
-use super::schedule::{Journal, Placement, State};
+use super::schedule::{Placement, State};
+use super::trail::{Placing, Trail};
 use crate::limits::{Limit, MAX_NODES, MAX_OPEN, MAX_PLAN_STEPS};
 use crate::num::Fixed;
 use crate::task::{ActionId, FactId, Task};
@@ -34,11 +36,6 @@ use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
 
 const NO_PARENT: u32 = u32::MAX;
-/// An action of a search node or open-list entry with this bit starts after every happening so far,
-/// not at its earliest: the window it holds (a match lit) then opens when a later action (the next
-/// fuse's mend) can use it. Ground action ids stay below it.
-const LATE: u16 = 0x8000;
-const _: () = assert!(crate::limits::MAX_GROUND_ACTIONS <= LATE as usize);
 const PREFERRED: usize = MAX_OPEN / 4;
 /// States hill-climbing may expand on one plateau before giving way to the complete search.
 const PLATEAU: u32 = 64;
@@ -49,7 +46,7 @@ const TABLE: usize = (2 * MAX_NODES).next_power_of_two();
 #[derive(Clone, Copy, Debug)]
 struct Node {
     parent: u32,
-    action: u16,
+    action: Placing,
     /// Actions from the initial state (a node deeper than a plan can be is never made).
     depth: u16,
     /// Where the action was placed (kept so a plan is read off the nodes, without a replay).
@@ -108,7 +105,7 @@ pub enum Progress {
 
 /// An open-list entry: the parent's relaxed plan size, the order of generation (newest first: depth
 /// first on plateaus, deterministic), the parent node and the action to apply.
-type Entry = (u32, u32, u32, u16);
+type Entry = (u32, u32, u32, Placing);
 
 /// Which search is running.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -228,21 +225,17 @@ pub struct Planner {
     /// Alternates the two queues when there is no boost.
     turn: bool,
     /// Some action of the task holds a fact only while it runs ([`State::makes_window`]): only then
-    /// are [`LATE`] successors worth generating.
+    /// are late successors ([`Placing::late`]) worth generating.
     windows: bool,
     /// `expanded` when the current search began.
     restarted_at: u32,
     best_estimate: u32,
     table: [u32; TABLE],
-    state: State,
-    journal: Journal,
+    /// The state of the node or candidate plan last worked on, with the actions that lead to it.
+    trail: Trail,
     heuristic: Heuristic,
     successors: Successors,
-    path: Vec<u16, MAX_PLAN_STEPS>,
-    /// The node whose state `state` holds.
-    loaded: u32,
-    /// The node `journal` restores when undone: the parent of the last application.
-    undo_to: u32,
+    path: Vec<Placing, MAX_PLAN_STEPS>,
     best: Option<Solution>,
     /// The local search on the best plan; `None` when the best plan is a local optimum.
     sweep: Local,
@@ -284,13 +277,10 @@ impl Planner {
             restarted_at: 0,
             best_estimate: 0,
             table: [0; TABLE],
-            state: State::new(),
-            journal: Journal::new(),
+            trail: Trail::new(),
             heuristic: Heuristic::new(),
             successors: Successors::new(),
             path: Vec::new(),
-            loaded: 0,
-            undo_to: 0,
             best: None,
             sweep: Local::Idle,
             local_credit: 0,
@@ -340,11 +330,9 @@ impl Planner {
         self.turn = false;
         self.best_estimate = u32::MAX;
         self.table.iter_mut().for_each(|s| *s = 0);
-        self.state.reset(task);
-        self.undo_to = NO_PARENT;
-        self.loaded = NO_PARENT;
+        self.trail.reset(task);
         let placement = Placement { start: Time::ZERO, duration: crate::time::Duration::ZERO };
-        self.admit(task, NO_PARENT, 0, placement)
+        self.admit(task, NO_PARENT, Placing::default(), placement)
     }
 
     /// Finishes dropping from the best plan every step it does not need (the first moves of the local
@@ -459,12 +447,20 @@ impl Planner {
         beat: (Fixed, i64),
     ) -> (Option<Solution>, bool) {
         self.local_work = self.local_work.wrapping_add(1);
-        self.state.reset(task);
-        self.loaded = NO_PARENT; // `state` no longer holds a node's state
-        self.undo_to = NO_PARENT;
         let mut sol = Solution::default();
         let mut missed = false;
         for &a in actions {
+            // The trail's first steps are the candidate's so far: a step it holds next is not replayed.
+            let depth = sol.steps.len();
+            if let Some(&(p, placement)) = self.trail.steps().get(depth)
+                && p == Placing::earliest(a)
+            {
+                if sol.steps.push((a, placement)).is_err() {
+                    return (None, missed);
+                }
+                continue;
+            }
+            self.trail.truncate(task, depth);
             let placed = match self.try_apply(task, a) {
                 Some(p) => Some((a, p)),
                 None => {
@@ -474,16 +470,17 @@ impl Planner {
             };
             if let Some(step) = placed
                 && (sol.steps.push(step).is_err()
-                    || self.cannot_beat(task, self.state.makespan(), Fixed::ZERO, (beat.0, true)))
+                    || self.cannot_beat(task, self.trail.state().makespan(), Fixed::ZERO, (beat.0, true)))
             {
                 return (None, missed);
             }
         }
+        self.trail.truncate(task, sol.steps.len());
         let reached = self.is_goal(task) || (how == Replay::Reassign && self.complete(task, &mut sol, beat));
         if !reached {
             return (None, missed);
         }
-        sol.makespan = self.state.makespan();
+        sol.makespan = self.trail.state().makespan();
         if self.beyond(sol.makespan) {
             return (None, missed);
         }
@@ -501,23 +498,22 @@ impl Planner {
                 return true;
             }
             self.local_work = self.local_work.wrapping_add(1);
-            let Ok(est) = self.heuristic.evaluate(task, &self.state, true) else { return false };
+            let Ok(est) = self.heuristic.evaluate(task, self.trail.state(), true) else { return false };
             if est.dead_end
-                || self.cannot_beat(task, self.state.makespan().max(est.makespan), est.forgone, (beat.0, true))
+                || self.cannot_beat(task, self.trail.state().makespan().max(est.makespan), est.forgone, (beat.0, true))
             {
                 return false;
             }
             let mut choice: Option<((Time, u32), ActionId)> = None;
+            let depth = self.trail.steps().len();
             for &a in est.helpful.iter() {
                 if self.try_apply(task, a).is_none() {
                     continue;
                 }
                 self.local_work = self.local_work.wrapping_add(1);
-                let after = self.heuristic.evaluate(task, &self.state, true);
-                let end = self.state.makespan();
-                if !self.state.undo(&mut self.journal) {
-                    return false; // the state cannot be restored
-                }
+                let after = self.heuristic.evaluate(task, self.trail.state(), true);
+                let end = self.trail.state().makespan();
+                self.trail.truncate(task, depth);
                 let Ok(after) = after else { continue };
                 let key = (end.max(after.makespan), after.actions);
                 if !after.dead_end && choice.is_none_or(|(k, _)| key < k) {
@@ -533,16 +529,9 @@ impl Planner {
         self.is_goal(task)
     }
 
-    /// Applies `a` to the state, leaving it unchanged when `a` does not apply.
+    /// Applies `a` at its earliest to the trail, leaving it unchanged when `a` does not apply.
     fn try_apply(&mut self, task: &Task, a: ActionId) -> Option<Placement> {
-        self.journal.clear();
-        match self.state.apply(task, a, &mut self.journal) {
-            Ok(p) => Some(p),
-            Err(_) => {
-                self.state.undo(&mut self.journal);
-                None
-            }
-        }
+        self.trail.push(task, Placing::earliest(a)).ok()
     }
 
     /// Applies the first action (in task order) that instantiates the same schema as `a` with the same
@@ -581,9 +570,8 @@ impl Planner {
     /// The [`Limit`] the relaxation ran out of.
     pub fn earliest(&mut self, task: &Task, facts: &[FactId], out: &mut [Option<Time>]) -> Result<(), Limit> {
         // The search's state is reloaded from its node the next time it is needed.
-        self.state.reset(task);
-        (self.loaded, self.undo_to) = (NO_PARENT, NO_PARENT);
-        self.heuristic.evaluate(task, &self.state, true)?;
+        self.trail.reset(task);
+        self.heuristic.evaluate(task, self.trail.state(), true)?;
         // With durations that depend on the state the relaxed times bound nothing: reachable is all.
         let fixed = self.heuristic.durations_fixed(task);
         for (&f, slot) in facts.iter().zip(out.iter_mut()) {
@@ -686,10 +674,12 @@ impl Planner {
     /// start and shortest fitting duration, few open ends, duplicates dropped), so its exhaustion
     /// proves nothing.
     fn without_plan(&mut self, task: &Task) -> Outcome {
-        self.state.reset(task);
-        self.loaded = NO_PARENT;
-        self.undo_to = NO_PARENT;
-        if self.heuristic.proves_unreachable(task, &self.state) { Outcome::Unsolvable } else { Outcome::NotFound }
+        self.trail.reset(task);
+        if self.heuristic.proves_unreachable(task, self.trail.state()) {
+            Outcome::Unsolvable
+        } else {
+            Outcome::NotFound
+        }
     }
 
     fn switch(&mut self, task: &Task, mode: Mode) -> Result<(), Limit> {
@@ -707,27 +697,9 @@ impl Planner {
         self.nodes.get(n as usize)
     }
 
-    /// Loads node `n`'s state: one application from its parent when that is loaded, else a replay.
+    /// Loads node `n`'s state: its path from the initial state, the prefix the trail shares with it
+    /// kept (one application from its parent, when the trail holds that).
     fn load(&mut self, task: &Task, n: u32) -> Result<(), Limit> {
-        if n == self.loaded {
-            return Ok(());
-        }
-        // A sibling of the last successor tried: undo that successor's action.
-        if n == self.undo_to && n != NO_PARENT {
-            self.undo_to = NO_PARENT;
-            if self.state.undo(&mut self.journal) {
-                self.loaded = n;
-                return Ok(());
-            }
-        }
-        let node = *self.node(n).ok_or(Limit::Nodes)?;
-        if node.parent == self.loaded && node.parent != NO_PARENT {
-            self.journal.clear();
-            Self::place(&mut self.state, task, node.action, &mut self.journal).map_err(|_| Limit::Nodes)?;
-            self.loaded = n;
-            self.undo_to = node.parent;
-            return Ok(());
-        }
         self.path.clear();
         let mut at = n;
         while let Some(&node) = self.node(at) {
@@ -737,41 +709,30 @@ impl Planner {
             self.path.push(node.action).map_err(|_| Limit::PlanSteps)?;
             at = node.parent;
         }
-        self.state.reset(task);
-        for &a in self.path.iter().rev() {
-            self.journal.clear();
-            Self::place(&mut self.state, task, a, &mut self.journal).map_err(|_| Limit::Nodes)?;
-        }
-        self.loaded = n;
-        self.undo_to = node.parent;
-        Ok(())
+        self.path.reverse();
+        self.trail.follow(task, &self.path).map_err(|_| Limit::Nodes)
     }
 
     /// Applies `action` to `parent`'s state and, if the result is applicable and new (or better timed),
     /// admits it as a node.
-    fn pop(&mut self, task: &Task, parent: u32, action: u16) -> Result<(), Limit> {
+    fn pop(&mut self, task: &Task, parent: u32, action: Placing) -> Result<(), Limit> {
         let Some(&p) = self.node(parent) else { return Ok(()) };
         if self.pruned(task, p.makespan, Fixed::ZERO) {
             return Ok(());
         }
         self.load(task, parent)?;
-        self.journal.clear();
-        self.undo_to = NO_PARENT;
-        let Ok(placement) = Self::place(&mut self.state, task, action, &mut self.journal) else { return Ok(()) };
-        // The state is now the child's, whatever happens next (`admit` names it); undoing the journal
-        // gives the parent back for its next successor.
-        self.loaded = NO_PARENT;
-        self.undo_to = parent;
+        // Refused when it does not apply, or when it would be deeper than any plan of the profile.
+        let Ok(placement) = self.trail.push(task, action) else { return Ok(()) };
         self.admit(task, parent, action, placement)
     }
 
     /// The loaded state, reached from `parent` by `action`: skip it if a node with the same facts and
     /// values is at least as early, else make it a node, record it if it reaches the goals, evaluate it
     /// and queue its successors.
-    fn admit(&mut self, task: &Task, parent: u32, action: u16, placement: Placement) -> Result<(), Limit> {
+    fn admit(&mut self, task: &Task, parent: u32, action: Placing, placement: Placement) -> Result<(), Limit> {
         self.generated += 1;
-        let makespan = self.state.makespan();
-        let hash = self.state.hash(task);
+        let makespan = self.trail.state().makespan();
+        let hash = self.trail.state().hash(task);
         // Until a plan is found any duplicate is dropped (reopening a state for a better makespan would
         // re-expand whole subtrees on every reordering of independent actions); afterwards a state
         // reached earlier than before is worth expanding again, since the makespan is what is left
@@ -790,12 +751,11 @@ impl Planner {
             return Ok(()); // longer than any plan this profile holds: a dead branch, not a failure
         }
         self.nodes.push(Node { parent, action, depth, placement, makespan, hash }).map_err(|_| Limit::Nodes)?;
-        self.loaded = id;
         self.remember(id, hash);
         if self.is_goal(task) {
             self.record(task, id);
         }
-        let est: Estimate = self.heuristic.evaluate(task, &self.state, self.best.is_some())?;
+        let est: Estimate = self.heuristic.evaluate(task, self.trail.state(), self.best.is_some())?;
         if est.dead_end || self.pruned(task, makespan.max(est.makespan), est.forgone) {
             return Ok(());
         }
@@ -816,16 +776,16 @@ impl Planner {
                 self.mode = Mode::HillClimbing(from, plateau + 1);
             }
             for &a in est.helpful.iter() {
-                if self.state.may_apply(task, a) {
+                if self.trail.state().may_apply(task, a) {
                     self.sequence = self.sequence.wrapping_add(1);
-                    self.open.push((0, self.sequence, id, a.0)).map_err(|_| Limit::Open)?;
+                    self.open.push((0, self.sequence, id, Placing::earliest(a))).map_err(|_| Limit::Open)?;
                 }
             }
             return Ok(());
         }
-        for i in 0..self.successors.candidates(task, &self.state) {
+        for i in 0..self.successors.candidates(task, self.trail.state()) {
             let Some(a) = self.successors.candidate(i) else { break };
-            if !self.state.may_apply(task, a) {
+            if !self.trail.state().may_apply(task, a) {
                 continue;
             }
             self.sequence = self.sequence.wrapping_add(1);
@@ -836,33 +796,22 @@ impl Planner {
                 None => u32::MAX - self.sequence,
                 Some(_) => u32::try_from(makespan.0 / 1000).unwrap_or(u32::MAX),
             };
-            let entry = (est.actions, tie, id, a.0);
+            let entry = (est.actions, tie, id, Placing::earliest(a));
             self.open.push(entry).map_err(|_| Limit::Open)?;
             if est.helpful.binary_search(&a).is_ok() {
                 let _ = self.preferred.push(entry); // an accelerator only: full is fine
             }
             if self.windows && makespan > Time::ZERO && State::makes_window(task, a) {
                 self.sequence = self.sequence.wrapping_add(1);
-                self.open.push((est.actions, tie, id, a.0 | LATE)).map_err(|_| Limit::Open)?;
+                self.open.push((est.actions, tie, id, Placing::late(a))).map_err(|_| Limit::Open)?;
             }
         }
         Ok(())
     }
 
-    /// Applies the action of a node or entry (with [`LATE`], after every happening so far).
-    fn place(
-        state: &mut State,
-        task: &Task,
-        action: u16,
-        journal: &mut Journal,
-    ) -> Result<Placement, super::schedule::NotApplicable> {
-        let not_before = if action & LATE != 0 { state.makespan() } else { Time::ZERO };
-        state.apply_after(task, ActionId(action & !LATE), not_before, journal)
-    }
-
     fn is_goal(&self, task: &Task) -> bool {
-        self.state.settled()
-            && self.state.satisfies(task, task.goal, task.goal_conditions)
+        self.trail.state().settled()
+            && self.trail.state().satisfies(task, task.goal, task.goal_conditions)
             && self.on_time(task, task.goal)
     }
 
@@ -873,7 +822,7 @@ impl Planner {
             || lits
                 .of(&task.lits)
                 .iter()
-                .all(|l| task.deadline(l.fact()).is_none_or(|d| self.state.since(l.fact()) <= d))
+                .all(|l| task.deadline(l.fact()).is_none_or(|d| self.trail.state().since(l.fact()) <= d))
     }
 
     /// The metric of the loaded state, a goal state.
@@ -881,10 +830,12 @@ impl Planner {
         let mut m = task
             .metric
             .constant
-            .checked_add(task.metric.per_time.checked_mul(self.state.makespan().seconds()).unwrap_or(Fixed::MAX))
+            .checked_add(
+                task.metric.per_time.checked_mul(self.trail.state().makespan().seconds()).unwrap_or(Fixed::MAX),
+            )
             .unwrap_or(Fixed::MAX);
         for p in task.preferences.iter() {
-            if !self.state.satisfies(task, p.lits, p.conditions) || !self.on_time(task, p.lits) {
+            if !self.trail.state().satisfies(task, p.lits, p.conditions) || !self.on_time(task, p.lits) {
                 m = m.checked_add(p.penalty).unwrap_or(Fixed::MAX);
             }
         }
@@ -925,16 +876,16 @@ impl Planner {
     /// Records node `n`, whose state is loaded and reaches the goals, if it beats the best solution.
     fn record(&mut self, task: &Task, n: u32) {
         let metric = self.metric(task);
-        if self.beyond(self.state.makespan()) || self.best.as_ref().is_some_and(|b| b.metric <= metric) {
+        if self.beyond(self.trail.state().makespan()) || self.best.as_ref().is_some_and(|b| b.metric <= metric) {
             return;
         }
-        let mut sol = Solution { steps: Vec::new(), makespan: self.state.makespan(), metric };
+        let mut sol = Solution { steps: Vec::new(), makespan: self.trail.state().makespan(), metric };
         let mut at = n;
         while let Some(node) = self.node(at) {
             if node.parent == NO_PARENT {
                 break;
             }
-            if sol.steps.push((ActionId(node.action & !LATE), node.placement)).is_err() {
+            if sol.steps.push((node.action.action(), node.placement)).is_err() {
                 return; // longer than a plan can be: not recorded
             }
             at = node.parent;
