@@ -30,7 +30,7 @@ use super::schedule::{Placement, State};
 use super::trail::{Placing, Trail};
 use crate::limits::{Limit, MAX_NODES, MAX_OPEN, MAX_PLAN_STEPS};
 use crate::num::Fixed;
-use crate::task::{ActionId, FactId, Task};
+use crate::task::{AT_END, ActionId, FactId, GroundAction, Task, VarId};
 use crate::time::Time;
 use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
@@ -168,6 +168,40 @@ fn achieves_goal(task: &Task, a: ActionId) -> bool {
     task.action(a).is_some_and(|act| {
         act.add.iter().flat_map(|s| s.of(&task.lits)).any(|l| goal.iter().any(|g| g.positive() && g.fact() == l.fact()))
     })
+}
+
+/// The facts an action's conditions and effects name.
+fn facts<'a>(task: &'a Task, act: &'a GroundAction) -> impl Iterator<Item = FactId> + 'a {
+    act.pre.iter().chain(&act.add).chain(&act.del).flat_map(|s| s.of(&task.lits)).map(|l| l.fact())
+}
+
+/// The variables an action's duration, numeric conditions and numeric effects read or write.
+fn vars<'a>(task: &'a Task, act: &'a GroundAction) -> impl Iterator<Item = VarId> + 'a {
+    let effects = act.num_eff.iter().flat_map(|s| s.of(&task.effects));
+    let conditions = act.num_pre.iter().flat_map(|s| s.of(&task.conditions)).map(|c| c.expr);
+    let read = act.duration.iter().copied().chain(conditions).chain(effects.clone().map(|e| e.value));
+    let terms = read.flat_map(|e| task.linear(e).map_or(&[][..], |l| l.terms.of(&task.terms))).map(|&(v, _)| v);
+    terms.chain(effects.map(|e| e.var))
+}
+
+/// Whether the order of actions `a` and `b` in a plan changes no placement: they name no fact or
+/// variable in common (each is placed after the last change and read of what it names), and neither
+/// has an at-end condition (one may be left open, and how many are open at once depends on the order).
+fn commute(task: &Task, a: ActionId, b: ActionId) -> bool {
+    let (Some(x), Some(y)) = (task.action(a), task.action(b)) else { return false };
+    let at_end = |act: &GroundAction| !act.pre[AT_END].of(&task.lits).is_empty();
+    !at_end(x)
+        && !at_end(y)
+        && facts(task, x).all(|f| facts(task, y).all(|g| f != g))
+        && vars(task, x).all(|v| vars(task, y).all(|w| v != w))
+}
+
+/// Whether step `j` of `plan`, moved to index `to` among the others, passes only steps it commutes with.
+fn passes_only_commuting(task: &Task, plan: &Solution, j: usize, to: usize) -> bool {
+    // Among the others, index `to` is the original `to` before `j`, `to + 1` after it.
+    let passed = if to < j { to..j } else { j + 1..to + 1 };
+    let Some(&(a, _)) = plan.steps.get(j) else { return false };
+    plan.steps.get(passed).unwrap_or_default().iter().all(|&(b, _)| commute(task, a, b))
 }
 
 /// Where shift `k` (1, 2, 3, ... for -1, +1, -2, +2, ...) moves step `j` of `n`: its index among the
@@ -387,8 +421,10 @@ impl Planner {
                     if j >= n {
                         break;
                     }
+                    // A step moved only past steps it commutes with gives the same schedule: not a candidate.
                     if k <= 2 * REORDER
                         && let Some(to) = shifted(j, k, n)
+                        && !passes_only_commuting(task, best, j, to)
                     {
                         found = Some(to);
                         break;
@@ -1021,5 +1057,54 @@ impl Successors {
 
     fn candidate(&self, i: usize) -> Option<ActionId> {
         self.found.get(i).map(|&a| ActionId(a))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::agent::controller::tests::zeroed;
+    use crate::ground::Grounder;
+    use crate::pddl::{Domain, Problem};
+    use std::boxed::Box;
+    use std::string::String;
+    use std::vec::Vec;
+
+    const DOMAIN: &str = include_str!("../../../domains/rover/domain.pddl");
+    const SEED: &str = include_str!("../../../domains/rover/seed.pddl");
+
+    /// The seed's ground action whose printed form starts with `name`.
+    fn action(task: &Task, domain: &Domain, problem: &Problem, name: &str) -> ActionId {
+        let found = (0..task.actions.len()).find(|&a| {
+            let act = &task.actions[a];
+            let schema = domain.actions.name(usize::from(act.schema)).unwrap();
+            let args = act.args.of(&task.args).iter().map(|&o| problem.object_name(domain, o));
+            let text: String = core::iter::once(schema).chain(args).collect::<Vec<_>>().join(" ");
+            text == name
+        });
+        ActionId(found.unwrap() as u16)
+    }
+
+    #[test]
+    fn steps_on_separate_devices_commute_and_steps_sharing_a_fact_do_not() {
+        let mut domain = Box::new(Domain::new());
+        domain.parse(DOMAIN).unwrap();
+        let mut problem = Box::new(Problem::new());
+        problem.parse(SEED, &domain).unwrap();
+        let mut task = zeroed::<Task>();
+        zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
+        let a = |name: &str| action(&task, &domain, &problem, name);
+        let drive = a("robotbase_goingto r1 w0-0 w5-2");
+        let turn = a("ptu_pointingat r1 h0-0 h55-45");
+        let picture = a("camera_takingpicture r1 f2 w5-2 h55-45");
+        let send = a("communication_communicating r1 f1 w4-5 h35-45");
+        // The drive and the turn name disjoint facts; the picture reads where the rover is and where
+        // the unit points; sending f1 shares nothing with taking f2.
+        assert!(commute(&task, drive, turn));
+        assert!(!commute(&task, drive, picture));
+        assert!(!commute(&task, turn, picture));
+        assert!(commute(&task, picture, send));
+        assert!(!commute(&task, drive, drive));
     }
 }
