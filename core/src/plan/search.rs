@@ -170,30 +170,26 @@ fn achieves_goal(task: &Task, a: ActionId) -> bool {
     })
 }
 
-/// The facts an action's conditions and effects name.
-fn facts<'a>(task: &'a Task, act: &'a GroundAction) -> impl Iterator<Item = FactId> + 'a {
-    act.pre.iter().chain(&act.add).chain(&act.del).flat_map(|s| s.of(&task.lits)).map(|l| l.fact())
-}
-
-/// The variables an action's duration, numeric conditions and numeric effects read or write.
-fn vars<'a>(task: &'a Task, act: &'a GroundAction) -> impl Iterator<Item = VarId> + 'a {
+/// The facts and variables an action's conditions, duration and effects name, as bits of a mask
+/// (facts modulo 48, variables modulo 16 above them): disjoint masks mean nothing in common.
+fn names(task: &Task, act: &GroundAction) -> u64 {
+    let facts = act.pre.iter().chain(&act.add).chain(&act.del).flat_map(|s| s.of(&task.lits)).map(|l| l.fact().0 % 48);
     let effects = act.num_eff.iter().flat_map(|s| s.of(&task.effects));
     let conditions = act.num_pre.iter().flat_map(|s| s.of(&task.conditions)).map(|c| c.expr);
     let read = act.duration.iter().copied().chain(conditions).chain(effects.clone().map(|e| e.value));
     let terms = read.flat_map(|e| task.linear(e).map_or(&[][..], |l| l.terms.of(&task.terms))).map(|&(v, _)| v);
-    terms.chain(effects.map(|e| e.var))
+    let vars = terms.chain(effects.map(|e| e.var)).map(|v: VarId| 48 + v.0 % 16);
+    facts.chain(vars).fold(0u64, |mask, bit| mask | 1 << bit)
 }
 
 /// Whether the order of actions `a` and `b` in a plan changes no placement: they name no fact or
 /// variable in common (each is placed after the last change and read of what it names), and neither
 /// has an at-end condition (one may be left open, and how many are open at once depends on the order).
+/// Conservative: a shared bit of their masks ([`names`]) counts as something in common.
 fn commute(task: &Task, a: ActionId, b: ActionId) -> bool {
     let (Some(x), Some(y)) = (task.action(a), task.action(b)) else { return false };
     let at_end = |act: &GroundAction| !act.pre[AT_END].of(&task.lits).is_empty();
-    !at_end(x)
-        && !at_end(y)
-        && facts(task, x).all(|f| facts(task, y).all(|g| f != g))
-        && vars(task, x).all(|v| vars(task, y).all(|w| v != w))
+    !at_end(x) && !at_end(y) && names(task, x) & names(task, y) == 0
 }
 
 /// Whether step `j` of `plan`, moved to index `to` among the others, passes only steps it commutes with.
