@@ -394,8 +394,11 @@ impl<'r> Agent<'r> {
             if self.outbox.is_empty() {
                 return;
             }
-            let messages = core::mem::take(&mut self.outbox);
-            for m in messages {
+            // Cloned (the messages present) and cleared, not taken: taking moves the whole 4 KiB list,
+            // twice with its iterator, on every tick that routes anything.
+            let messages = self.outbox.clone();
+            self.outbox.clear();
+            for &m in &messages {
                 match m {
                     Message::Goal(g, from) => {
                         if self.queue.push(g).is_err() {
@@ -580,19 +583,22 @@ impl<'r> Agent<'r> {
             if self.slots.get(usize::from(r)).is_none_or(|s| s.failed) {
                 continue;
             }
-            let heard: Vec<(TimelineId, Value), MAX_MESSAGES> = if self.announce {
+            // Told in place, not collected: a list of observations is 2.6 KiB to copy, per reactor and tick.
+            let Some(slot) = self.slots.get_mut(usize::from(r)) else { continue };
+            if self.announce {
                 // The first tick: what every external timeline holds, whoever observed it when (the
                 // owners' first observations were made at init, or before a reset).
-                let holds = |&(s, t): &(u8, TimelineId)| (s == r).then(|| self.timelines.value(t).map(|v| (t, *v)))?;
-                self.subscriptions.iter().filter_map(holds).take(MAX_MESSAGES).collect()
+                let held = self.subscriptions.iter().filter(|&&(s, _)| s == r);
+                for (t, v) in held.filter_map(|&(_, t)| self.timelines.value(t).map(|v| (t, v))).take(MAX_MESSAGES) {
+                    slot.reactor.notify(t, v);
+                }
             } else {
-                self.observations.iter().filter(|(t, _)| self.subscriptions.contains(&(r, *t))).copied().collect()
-            };
+                for (t, v) in self.observations.iter().filter(|(t, _)| self.subscriptions.contains(&(r, *t))) {
+                    slot.reactor.notify(*t, v);
+                }
+            }
             let (mut cx, slot) = self.context(r);
             let Some(slot) = slot else { continue };
-            for (t, v) in &heard {
-                slot.reactor.notify(*t, v);
-            }
             if slot.reactor.synchronize(&mut cx).is_err() {
                 slot.failed = true;
                 self.isolate(r);
