@@ -456,34 +456,37 @@ impl Stn {
     }
 
     /// `d[i][j] = min(d[i][j], d[i][a] + w + d[b][j])` for every pair, on a closed network that the new
-    /// edge `a -> b` keeps consistent. Row `b` and column `a` do not change (`w + d[b][a] >= 0`), so row `b`
-    /// is read in place and `d[i][a]` once per row.
+    /// edge `a -> b` keeps consistent. Only rows `i` with `d[i][a] + w < d[i][b]` and columns `j` with
+    /// `w + d[b][j] < d[a][j]` can change (a pair that improves improves both, by the triangle
+    /// inequalities of the closed matrix), so the update costs O(n) plus their product, not O(n^2):
+    /// fixing a dispatched step's start moves few bounds.
     fn relax_through(&mut self, a: usize, b: usize, w: i64, result: &mut Tightened) {
         let n = self.points();
-        let rows = self.d.get_mut(..n).unwrap_or_default();
-        let Some((head, tail)) = rows.split_at_mut_checked(b) else { return };
-        let Some((row_b, tail)) = tail.split_first_mut() else { return };
-        let row_b = row_b.get(..n).unwrap_or_default();
-        let others = head.iter_mut().enumerate().chain(tail.iter_mut().enumerate().map(|(k, r)| (b + 1 + k, r)));
-        for (i, row) in others.take(n - 1) {
-            let dia = row.get(a).copied().unwrap_or(INF);
-            if dia == INF {
-                continue;
+        let mut rows: heapless::Vec<(u16, i64), MAX_TIME_POINTS> = heapless::Vec::new();
+        let mut cols: heapless::Vec<(u16, i64), MAX_TIME_POINTS> = heapless::Vec::new();
+        for k in 0..n {
+            let (dka, dkb) = (self.entry(k, a), self.entry(k, b));
+            if dka != INF && dka.saturating_add(w) < dkb {
+                let _ = rows.push((k as u16, dka.saturating_add(w)));
             }
-            let through = dia.saturating_add(w);
-            for (j, (dij, &dbj)) in row.iter_mut().zip(row_b).enumerate() {
-                if dbj == INF {
-                    continue;
-                }
+            let (dbk, dak) = (self.entry(b, k), self.entry(a, k));
+            if dbk != INF && w.saturating_add(dbk) < dak {
+                let _ = cols.push((k as u16, dbk));
+            }
+        }
+        for &(i, through) in &rows {
+            let Some(row) = self.d.get_mut(usize::from(i)) else { continue };
+            for &(j, dbj) in &cols {
+                let Some(dij) = row.get_mut(usize::from(j)) else { continue };
                 let via = through.saturating_add(dbj);
                 if via < *dij {
                     *dij = via;
                     result.entries = result.entries.saturating_add(1);
                     if i == 0 {
-                        result.moved.insert(j);
+                        result.moved.insert(usize::from(j));
                     }
                     if j == 0 {
-                        result.moved.insert(i);
+                        result.moved.insert(usize::from(i));
                     }
                 }
             }
