@@ -5,7 +5,9 @@
  *   mark=ADDR  also report the count each time the instruction at ADDR runs (the images' `gotcha_stage`
  *              function, called at each pipeline boundary), as "insns mark N COUNT".
  *   profile=1  also print, at exit, instructions per translation block start address ("insns tb ADDR
- *              COUNT", unsorted), which ports/run-images maps to function names.
+ *              COUNT", unsorted), which ports/run-images maps to function names, and each block's
+ *              length ("insns size ADDR N": COUNT / N is how often it ran).
+ *   from=M, to=N  profile only while the marks seen so far number M to N - 1 (one stage or tick).
  * At exit: "insns total COUNT". Counting is per translation block when it starts, so an exception
  * leaving a block early overcounts by at most a block; the figure is deterministic run to run. */
 #include <stdint.h>
@@ -38,6 +40,7 @@ static uint64_t executed;
 static uint64_t mark_addr = UINT64_MAX;
 static unsigned marks;
 static int profile;
+static unsigned profile_from, profile_to = ~0u;
 
 /* Profile: one slot per translated block (the user data of its callback), in a fixed pool. */
 struct block { uint64_t vaddr; uint64_t n; uint64_t executed; };
@@ -49,7 +52,8 @@ static void on_tb_profiled(unsigned int vcpu, void *b) {
     struct block *blk = b;
     (void)vcpu;
     executed += blk->n;
-    blk->executed += blk->n;
+    if (marks >= profile_from && marks < profile_to)
+        blk->executed += blk->n;
 }
 
 static void on_tb(unsigned int vcpu, void *n) {
@@ -92,6 +96,9 @@ static void at_exit(qemu_plugin_id_t id, void *unused) {
             snprintf(line, sizeof line, "insns tb 0x%llx %llu\n", (unsigned long long)blocks[i].vaddr,
                      (unsigned long long)blocks[i].executed);
             qemu_plugin_outs(line);
+            snprintf(line, sizeof line, "insns size 0x%llx %llu\n", (unsigned long long)blocks[i].vaddr,
+                     (unsigned long long)blocks[i].n);
+            qemu_plugin_outs(line);
         }
     snprintf(line, sizeof line, "insns total %llu\n", (unsigned long long)executed);
     qemu_plugin_outs(line);
@@ -105,6 +112,10 @@ __attribute__((visibility("default"))) int qemu_plugin_install(qemu_plugin_id_t 
             mark_addr = strtoull(argv[i] + 5, NULL, 0);
         else if (strcmp(argv[i], "profile=1") == 0)
             profile = 1;
+        else if (strncmp(argv[i], "from=", 5) == 0)
+            profile_from = (unsigned)strtoul(argv[i] + 5, NULL, 0);
+        else if (strncmp(argv[i], "to=", 3) == 0)
+            profile_to = (unsigned)strtoul(argv[i] + 3, NULL, 0);
     qemu_plugin_register_vcpu_tb_trans_cb(id, on_translate);
     qemu_plugin_register_atexit_cb(id, at_exit, NULL);
     return 0;
