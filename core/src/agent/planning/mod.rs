@@ -372,9 +372,11 @@ impl Reactor for PlanningReactor<'_> {
         // A step a reset interrupts has not happened: the world is kept without its start effects, as
         // for a step that failed (a copy: the plan in force goes on from the real world).
         let mut world = self.mem.world.clone();
+        let mut undone = monitor::Changes::default();
         for i in running {
-            let (changes, _) = self.changes(i, AT_START, true).map_err(|_| SaveError::Encode)?;
-            for (g, v) in changes {
+            undone.0.clear();
+            self.changes(i, AT_START, true, &mut undone).map_err(|_| SaveError::Encode)?;
+            for &(g, v) in &undone.0 {
                 world.set(g, v).map_err(|_| SaveError::Encode)?;
             }
         }

@@ -163,22 +163,24 @@ impl PlanningReactor<'_> {
     /// that failed is assumed to have left (the resources it spent stay spent; observations then say
     /// where things really are).
     fn effects(&mut self, i: usize, which: usize, undo: bool) -> Result<(), Limit> {
-        let (changes, updates) = self.changes(i, which, undo)?;
-        for (g, v) in changes {
+        let mut out = Changes::default();
+        self.changes(i, which, undo, &mut out)?;
+        for &(g, v) in &out.0 {
             self.mem.world.set(g, v)?;
         }
-        for (g, v) in updates {
+        for &(g, v) in &out.1 {
             self.mem.world.set_value(g, v)?;
         }
         Ok(())
     }
 
-    /// What [`Self::effects`] changes in the world: facts made true or false, fluents' new values.
-    pub(super) fn changes(&self, i: usize, which: usize, undo: bool) -> Result<Changes, Limit> {
-        let (mut changes, mut updates) = (Vec::new(), Vec::new());
+    /// What [`Self::effects`] changes in the world, into `out` (empty; filled in place, as the lists are
+    /// 0.8 KiB to move): facts made true or false, fluents' new values.
+    pub(super) fn changes(&self, i: usize, which: usize, undo: bool, out: &mut Changes) -> Result<(), Limit> {
+        let (changes, updates) = out;
         let mem = &*self.mem;
-        let Some(&(a, placement)) = mem.solution.steps.get(i) else { return Ok((changes, updates)) };
-        let Some(act) = mem.task.action(a).copied() else { return Ok((changes, updates)) };
+        let Some(&(a, placement)) = mem.solution.steps.get(i) else { return Ok(()) };
+        let Some(act) = mem.task.action(a).copied() else { return Ok(()) };
         let ([del_start, del_end], [add_start, add_end], [num_start, num_end]) = (act.del, act.add, act.num_eff);
         let (del, add, num) =
             if which == AT_START { (del_start, add_start, num_start) } else { (del_end, add_end, num_end) };
@@ -212,7 +214,7 @@ impl PlanningReactor<'_> {
                 updates.push((g, n)).map_err(|_| Limit::WorldValues)?;
             }
         }
-        Ok((changes, updates))
+        Ok(())
     }
 
     /// Whether step `i` runs (started, its end not yet observed).
