@@ -4,8 +4,11 @@ use crate::limits::{Limit, MAX_NAME, MAX_VALUE_ARGS};
 use core::fmt;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// A name of at most [`MAX_NAME`] bytes, stored inline (`Copy`, no borrow, no allocator).
+/// A name of at most [`MAX_NAME`] bytes, stored inline (`Copy`, no borrow, no allocator). Word-aligned
+/// (its 16 bytes take no padding): names and values are copied every tick, and on a 32-bit target an
+/// unaligned copy goes byte by byte, five times the instructions of a word copy.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[repr(align(4))]
 pub struct Name {
     len: u8,
     bytes: [u8; MAX_NAME],
