@@ -30,7 +30,7 @@ use super::schedule::{Placement, State};
 use super::trail::{Placing, Trail};
 use crate::limits::{Limit, MAX_NODES, MAX_OPEN, MAX_PLAN_STEPS};
 use crate::num::Fixed;
-use crate::task::{AT_END, ActionId, FactId, GroundAction, Task, VarId};
+use crate::task::{AT_END, ActionId, FactId, Task, VarId};
 use crate::time::Time;
 use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
@@ -170,34 +170,42 @@ fn achieves_goal(task: &Task, a: ActionId) -> bool {
     })
 }
 
-/// The facts and variables an action's conditions, duration and effects name, as bits of a mask
-/// (facts modulo 48, variables modulo 16 above them): disjoint masks mean nothing in common.
-fn names(task: &Task, act: &GroundAction) -> u64 {
-    let facts = act.pre.iter().chain(&act.add).chain(&act.del).flat_map(|s| s.of(&task.lits)).map(|l| l.fact().0 % 48);
-    let effects = act.num_eff.iter().flat_map(|s| s.of(&task.effects));
-    let conditions = act.num_pre.iter().flat_map(|s| s.of(&task.conditions)).map(|c| c.expr);
-    let read = act.duration.iter().copied().chain(conditions).chain(effects.clone().map(|e| e.value));
-    let terms = read.flat_map(|e| task.linear(e).map_or(&[][..], |l| l.terms.of(&task.terms))).map(|&(v, _)| v);
-    let vars = terms.chain(effects.map(|e| e.var)).map(|v: VarId| 48 + v.0 % 16);
-    facts.chain(vars).fold(0u64, |mask, bit| mask | 1 << bit)
-}
-
-/// Whether the order of actions `a` and `b` in a plan changes no placement: they name no fact or
-/// variable in common (each is placed after the last change and read of what it names), and neither
+/// The facts and variables action `a`'s conditions, duration and effects name, as bits of a mask (facts
+/// modulo 48, variables modulo 16 above them; disjoint masks mean nothing in common), or `None` when it
 /// has an at-end condition (one may be left open, and how many are open at once depends on the order).
-/// Conservative: a shared bit of their masks ([`names`]) counts as something in common.
-fn commute(task: &Task, a: ActionId, b: ActionId) -> bool {
-    let (Some(x), Some(y)) = (task.action(a), task.action(b)) else { return false };
-    let at_end = |act: &GroundAction| !act.pre[AT_END].of(&task.lits).is_empty();
-    !at_end(x) && !at_end(y) && names(task, x) & names(task, y) == 0
+fn footprint(task: &Task, a: ActionId) -> Option<u64> {
+    let act = task.action(a)?;
+    if !act.pre[AT_END].of(&task.lits).is_empty() {
+        return None;
+    }
+    let mut mask = 0u64;
+    for span in act.pre.iter().chain(&act.add).chain(&act.del) {
+        for l in span.of(&task.lits) {
+            mask |= 1 << (l.fact().0 % 48);
+        }
+    }
+    let var = |v: VarId| 1u64 << (48 + v.0 % 16);
+    let reads = |e: crate::task::LinearId| {
+        task.linear(e).map_or(&[][..], |l| l.terms.of(&task.terms)).iter().fold(0, |m, &(v, _)| m | var(v))
+    };
+    act.duration.iter().for_each(|&e| mask |= reads(e));
+    act.num_pre.iter().flat_map(|s| s.of(&task.conditions)).for_each(|c| mask |= reads(c.expr));
+    for e in act.num_eff.iter().flat_map(|s| s.of(&task.effects)) {
+        mask |= reads(e.value) | var(e.var);
+    }
+    Some(mask)
 }
 
-/// Whether step `j` of `plan`, moved to index `to` among the others, passes only steps it commutes with.
+/// Whether step `j` of `plan`, moved to index `to` among the others, passes only steps it commutes with:
+/// then the order changes no placement (each action is placed after the last change and read of what it
+/// names), and the move gives the same schedule. Conservative: a shared bit of the [`footprint`]s counts
+/// as something in common.
 fn passes_only_commuting(task: &Task, plan: &Solution, j: usize, to: usize) -> bool {
     // Among the others, index `to` is the original `to` before `j`, `to + 1` after it.
     let passed = if to < j { to..j } else { j + 1..to + 1 };
-    let Some(&(a, _)) = plan.steps.get(j) else { return false };
-    plan.steps.get(passed).unwrap_or_default().iter().all(|&(b, _)| commute(task, a, b))
+    let Some(mask) = plan.steps.get(j).and_then(|&(a, _)| footprint(task, a)) else { return false };
+    let passed = plan.steps.get(passed).unwrap_or_default();
+    passed.iter().all(|&(b, _)| footprint(task, b).is_some_and(|m| m & mask == 0))
 }
 
 /// Where shift `k` (1, 2, 3, ... for -1, +1, -2, +2, ...) moves step `j` of `n`: its index among the
@@ -1064,6 +1072,11 @@ mod tests {
     use crate::ground::Grounder;
     use crate::pddl::{Domain, Problem};
     use std::boxed::Box;
+
+    /// Whether two actions commute, as the local search tells ([`passes_only_commuting`]).
+    fn commute(task: &Task, a: ActionId, b: ActionId) -> bool {
+        footprint(task, a).zip(footprint(task, b)).is_some_and(|(x, y)| x & y == 0)
+    }
     use std::string::String;
     use std::vec::Vec;
 
