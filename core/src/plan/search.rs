@@ -158,8 +158,8 @@ enum Move {
 
 /// The sum of the plan's step ends: with the same metric, the plan that finishes its work sooner leaves
 /// more room to improve (one image fewer on the busiest of two equally late satellites).
-fn flow(plan: &Solution) -> i64 {
-    plan.steps.iter().fold(0i64, |sum, (_, p)| sum.saturating_add(p.start.plus(p.duration).0))
+fn flow<'a>(placements: impl Iterator<Item = &'a Placement>) -> i64 {
+    placements.fold(0i64, |sum, p| sum.saturating_add(p.start.plus(p.duration).0))
 }
 
 /// Whether action `a` adds a positive literal of the hard goal.
@@ -451,7 +451,7 @@ impl Planner {
             }
         };
         // Ties on the metric: a smaller flow (sum of step ends) wins; any flow beats `i64::MAX`.
-        let tie = flow(best);
+        let tie = flow(best.steps.iter().map(|(_, p)| p));
         let better = match next {
             // Substitutes are only worth a second replay if a step did not apply.
             Move::Drop(_) => match self.replay(task, &candidate, Replay::Skip, (metric, i64::MAX)) {
@@ -461,78 +461,75 @@ impl Planner {
             Move::Shift(..) => self.replay(task, &candidate, Replay::Skip, (metric, tie)).0,
             Move::Reassign(_) => self.replay(task, &candidate, Replay::Reassign, (metric, tie)).0,
         };
+        if let Some(metric) = better {
+            self.take_trail(metric);
+        }
         self.sweep = Local::Sweeping(match (better, next) {
-            (Some(s), Move::Drop(_)) => {
-                self.best = Some(s);
-                Sweep { next, changed: true } // the same place again: it holds the next step now
-            }
-            (Some(s), Move::Shift(..) | Move::Reassign(_)) => {
-                self.best = Some(s);
-                Sweep { next: Move::Drop(0), changed: false }
-            }
+            // The same place again: it holds the next step now.
+            (Some(_), Move::Drop(_)) => Sweep { next, changed: true },
+            (Some(_), Move::Shift(..) | Move::Reassign(_)) => Sweep { next: Move::Drop(0), changed: false },
             (None, _) => Sweep { next: later, changed },
         });
     }
 
-    /// The solution the actions give when applied in order from the initial state, if it reaches the
-    /// goals with a better metric than `beat.0`, or the same and a smaller [`flow`] than `beat.1`, and
-    /// whether some action did not apply before the replay ended. Such an action is skipped or, unless
+    /// Makes the trail's steps, a replayed candidate scoring `metric`, the best solution (written in
+    /// place: a solution is 0.6 KiB to move).
+    fn take_trail(&mut self, metric: Fixed) {
+        let best = self.best.get_or_insert_with(Solution::default);
+        best.steps.clear();
+        for &(p, placement) in self.trail.steps() {
+            let _ = best.steps.push((p.action(), placement));
+        }
+        best.makespan = self.trail.state().makespan();
+        best.metric = metric;
+    }
+
+    /// The metric of the solution the actions give when applied in order from the initial state (left on
+    /// the trail), if it reaches the goals with a better metric than `beat.0`, or the same and a smaller
+    /// [`flow`] than `beat.1`, and whether some action did not apply before the replay ended. Such an action is skipped or, unless
     /// `how` skips, replaced by its first applicable variant. The replay ends as soon as the makespan
     /// so far rules the metric out.
-    fn replay(
-        &mut self,
-        task: &Task,
-        actions: &[ActionId],
-        how: Replay,
-        beat: (Fixed, i64),
-    ) -> (Option<Solution>, bool) {
+    fn replay(&mut self, task: &Task, actions: &[ActionId], how: Replay, beat: (Fixed, i64)) -> (Option<Fixed>, bool) {
         self.local_work = self.local_work.wrapping_add(1);
-        let mut sol = Solution::default();
+        // The candidate's steps so far: the trail's first `depth`.
+        let mut depth = 0;
         let mut missed = false;
         for &a in actions {
-            // The trail's first steps are the candidate's so far: a step it holds next is not replayed.
-            let depth = sol.steps.len();
-            if let Some(&(p, placement)) = self.trail.steps().get(depth)
-                && p == Placing::earliest(a)
-            {
-                if sol.steps.push((a, placement)).is_err() {
-                    return (None, missed);
-                }
+            if depth == MAX_PLAN_STEPS {
+                return (None, missed); // longer than a plan can be
+            }
+            // A step the trail holds next is not replayed.
+            if self.trail.steps().get(depth).is_some_and(|&(p, _)| p == Placing::earliest(a)) {
+                depth += 1;
                 continue;
             }
             self.trail.truncate(task, depth);
-            let placed = match self.try_apply(task, a) {
-                Some(p) => Some((a, p)),
-                None => {
-                    missed = true;
-                    if how == Replay::Skip { None } else { self.substitute(task, a) }
-                }
+            let placed = self.try_apply(task, a).is_some() || {
+                missed = true;
+                how != Replay::Skip && self.substitute(task, a)
             };
-            if let Some(step) = placed
-                && (sol.steps.push(step).is_err()
-                    || self.cannot_beat(task, self.trail.state().makespan(), Fixed::ZERO, (beat.0, true)))
-            {
-                return (None, missed);
+            if placed {
+                depth += 1;
+                if self.cannot_beat(task, self.trail.state().makespan(), Fixed::ZERO, (beat.0, true)) {
+                    return (None, missed);
+                }
             }
         }
-        self.trail.truncate(task, sol.steps.len());
-        let reached = self.is_goal(task) || (how == Replay::Reassign && self.complete(task, &mut sol, beat));
-        if !reached {
+        self.trail.truncate(task, depth);
+        let reached = self.is_goal(task) || (how == Replay::Reassign && self.complete(task, beat));
+        let makespan = self.trail.state().makespan();
+        if !reached || self.beyond(makespan) {
             return (None, missed);
         }
-        sol.makespan = self.trail.state().makespan();
-        if self.beyond(sol.makespan) {
-            return (None, missed);
-        }
-        sol.metric = self.metric(task);
-        let better = sol.metric < beat.0 || (sol.metric == beat.0 && flow(&sol) < beat.1);
-        (better.then_some(sol), missed)
+        let metric = self.metric(task);
+        let better = metric < beat.0 || (metric == beat.0 && flow(self.trail.steps().iter().map(|(_, p)| p)) < beat.1);
+        (better.then_some(metric), missed)
     }
 
-    /// Extends `sol`, whose replay is loaded and misses goals, greedily: each time with the helpful
+    /// Extends the replay on the trail, which misses goals, greedily: each time with the helpful
     /// action after which the schedule-aware relaxation promises the earliest end (then the fewest
     /// actions left), so that the goals go to the agent free soonest. Whether the goals are reached.
-    fn complete(&mut self, task: &Task, sol: &mut Solution, beat: (Fixed, i64)) -> bool {
+    fn complete(&mut self, task: &Task, beat: (Fixed, i64)) -> bool {
         for _ in 0..COMPLETE {
             if self.is_goal(task) {
                 return true;
@@ -561,8 +558,7 @@ impl Planner {
                 }
             }
             let Some((_, a)) = choice else { return false };
-            let Some(p) = self.try_apply(task, a) else { return false };
-            if sol.steps.push((a, p)).is_err() {
+            if self.try_apply(task, a).is_none() {
                 return false;
             }
         }
@@ -575,9 +571,9 @@ impl Planner {
     }
 
     /// Applies the first action (in task order) that instantiates the same schema as `a` with the same
-    /// arguments but one, and applies: the step re-targeted to where the plan now is.
-    fn substitute(&mut self, task: &Task, a: ActionId) -> Option<(ActionId, Placement)> {
-        let act = task.action(a)?;
+    /// arguments but one, and applies: the step re-targeted to where the plan now is. Whether one did.
+    fn substitute(&mut self, task: &Task, a: ActionId) -> bool {
+        let Some(act) = task.action(a) else { return false };
         let args = act.args.of(&task.args);
         for b in 0..task.actions.len() {
             let Some(other) = task.actions.get(b) else { break };
@@ -588,12 +584,11 @@ impl Planner {
             if theirs.len() != args.len() || theirs.iter().zip(args).filter(|(x, y)| x != y).count() != 1 {
                 continue;
             }
-            let b = ActionId(b as u16);
-            if let Some(p) = self.try_apply(task, b) {
-                return Some((b, p));
+            if self.try_apply(task, ActionId(b as u16)).is_some() {
+                return true;
             }
         }
-        None
+        false
     }
 
     /// The smallest relaxed plan met so far (search progress).
