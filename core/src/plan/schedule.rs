@@ -67,72 +67,114 @@ enum Saved {
 /// The writes of the applications that led to a state, one level per application, to undo them newest
 /// first. When it is full, the oldest level's entries make room: the levels from `floor` on can be
 /// undone.
-#[derive(Default, Debug)]
+#[derive(Debug)]
 pub struct Journal {
-    saved: Deque<Saved, JOURNAL>,
-    /// How many entries each level from `floor` on holds, the newest last.
-    levels: Deque<u16, MAX_PLAN_STEPS>,
+    /// A ring of the newest writes: `len` of them from `start`.
+    saved: [Saved; JOURNAL],
+    start: usize,
+    len: usize,
+    /// Levels held (from `floor` on), and the entries of each: the newest's in `newest`, the others'
+    /// in `older`, oldest first.
+    held: usize,
+    older: Deque<u16, MAX_PLAN_STEPS>,
+    newest: u16,
     /// Levels below this one lost their entries.
     floor: usize,
     /// The newest level alone outgrew the journal: it cannot be undone.
     lost: bool,
 }
 
+const _: () = assert!(JOURNAL.is_power_of_two());
+
+impl Default for Journal {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl Journal {
     pub const fn new() -> Self {
-        Journal { saved: Deque::new(), levels: Deque::new(), floor: 0, lost: false }
+        Journal {
+            // What zeroed memory holds (the planner lives in it): an entry of no level, never read.
+            saved: [Saved::Fact { fact: 0, on: false, changed: Time::ZERO, read: Time::ZERO }; JOURNAL],
+            start: 0,
+            len: 0,
+            held: 0,
+            older: Deque::new(),
+            newest: 0,
+            floor: 0,
+            lost: false,
+        }
     }
 
     /// Forgets every level: the state is a new base.
     pub fn clear(&mut self) {
-        self.saved.clear();
-        self.levels.clear();
-        self.floor = 0;
-        self.lost = false;
+        self.forget(0);
+    }
+
+    /// Forgets every level: the state, at `depth`, is a new base.
+    fn forget(&mut self, depth: usize) {
+        (self.start, self.len, self.held, self.newest, self.floor, self.lost) = (0, 0, 0, 0, depth, false);
+        self.older.clear();
     }
 
     /// Opens a level for the next application's writes (the state's depth is `depth`, this level's).
     pub fn begin(&mut self, depth: usize) {
-        if self.lost || self.floor + self.levels.len() != depth {
+        if self.lost || self.floor + self.held != depth {
             // The last level could not be kept: none below this one can be undone.
-            self.saved.clear();
-            self.levels.clear();
-            self.floor = depth;
-            self.lost = false;
+            self.forget(depth);
         }
-        if self.levels.is_full() {
-            self.drop_oldest();
+        if self.held > 0 {
+            if self.older.is_full() {
+                self.drop_oldest();
+            }
+            let _ = self.older.push_back(self.newest);
         }
-        let _ = self.levels.push_back(0);
+        self.newest = 0;
+        self.held += 1;
     }
 
     /// The lowest depth undoing can reach.
     pub fn floor(&self) -> usize {
-        if self.lost { self.floor + self.levels.len() } else { self.floor }
+        if self.lost { self.floor + self.held } else { self.floor }
     }
 
     fn drop_oldest(&mut self) {
-        if let Some(n) = self.levels.pop_front() {
-            for _ in 0..n {
-                self.saved.pop_front();
-            }
+        if let Some(n) = self.older.pop_front() {
+            let n = usize::from(n);
+            self.start = (self.start + n) & (JOURNAL - 1);
+            self.len -= n;
+            self.held -= 1;
             self.floor += 1;
         }
     }
 
     fn save(&mut self, s: Saved) {
-        if self.saved.is_full() {
-            if self.levels.len() > 1 {
-                self.drop_oldest();
-            } else {
+        if self.len == JOURNAL {
+            if self.older.is_empty() {
                 self.lost = true;
+                return;
             }
+            self.drop_oldest();
         }
-        if self.saved.push_back(s).is_ok()
-            && let Some(n) = self.levels.back_mut()
-        {
-            *n += 1;
+        if let Some(slot) = self.saved.get_mut((self.start + self.len) & (JOURNAL - 1)) {
+            *slot = s;
+            self.len += 1;
+            self.newest += 1;
         }
+    }
+
+    /// The newest level's writes, newest first, removed; `None` when it cannot be undone.
+    fn pop_level(&mut self) -> Option<impl Iterator<Item = Saved> + '_> {
+        if self.lost || self.held == 0 {
+            return None;
+        }
+        let n = usize::from(self.newest);
+        self.held -= 1;
+        self.newest = if self.held > 0 { self.older.pop_back().unwrap_or(0) } else { 0 };
+        self.len -= n;
+        let (start, len) = (self.start, self.len);
+        Some((0..n).rev().filter_map(move |k| self.saved.get((start + len + k) & (JOURNAL - 1)).copied()))
     }
 }
 
@@ -705,12 +747,8 @@ impl State {
     /// first). False when it cannot be undone (it outgrew the journal, or its entries made room for
     /// newer ones): the caller must rebuild the state.
     pub fn undo(&mut self, journal: &mut Journal) -> bool {
-        if journal.lost {
-            return false;
-        }
-        let Some(n) = journal.levels.pop_back() else { return false };
-        for _ in 0..n {
-            let Some(s) = journal.saved.pop_back() else { break };
+        let Some(writes) = journal.pop_level() else { return false };
+        for s in writes {
             match s {
                 Saved::Fact { fact, on, changed, read } => {
                     let i = usize::from(fact);
