@@ -196,17 +196,19 @@ fn footprint(task: &Task, a: ActionId) -> Option<u64> {
     Some(mask)
 }
 
-/// Whether step `j` of `plan`, moved to index `to` among the others, passes only steps it commutes with:
-/// then the order changes no placement (each action is placed after the last change and read of what it
-/// names), and the move gives the same schedule. Conservative: a shared bit of the [`footprint`]s counts
-/// as something in common.
-fn passes_only_commuting(task: &Task, plan: &Solution, j: usize, to: usize) -> bool {
+/// Whether step `j` of a plan whose steps have these [`footprint`]s, moved to index `to` among the
+/// others, passes only steps it commutes with: then the order changes no placement (each action is placed
+/// after the last change and read of what it names), and the move gives the same schedule. Conservative:
+/// a shared bit of the footprints counts as something in common.
+fn passes_only_commuting(footprints: &[u64], j: usize, to: usize) -> bool {
     // Among the others, index `to` is the original `to` before `j`, `to + 1` after it.
     let passed = if to < j { to..j } else { j + 1..to + 1 };
-    let Some(mask) = plan.steps.get(j).and_then(|&(a, _)| footprint(task, a)) else { return false };
-    let passed = plan.steps.get(passed).unwrap_or_default();
-    passed.iter().all(|&(b, _)| footprint(task, b).is_some_and(|m| m & mask == 0))
+    let Some(&mask) = footprints.get(j).filter(|&&m| m != NEVER_COMMUTES) else { return false };
+    footprints.get(passed).unwrap_or_default().iter().all(|&m| m != NEVER_COMMUTES && m & mask == 0)
 }
+
+/// The footprint kept for a step without one ([`footprint`]: an at-end condition).
+const NEVER_COMMUTES: u64 = u64::MAX;
 
 /// Where shift `k` (1, 2, 3, ... for -1, +1, -2, +2, ...) moves step `j` of `n`: its index among the
 /// others, if within the plan and the window.
@@ -277,6 +279,8 @@ pub struct Planner {
     best: Option<Solution>,
     /// The local search on the best plan; `None` when the best plan is a local optimum.
     sweep: Local,
+    /// The best plan's steps' [`footprint`]s while the local search shifts them.
+    footprints: Vec<u64, MAX_PLAN_STEPS>,
     /// Work the local search may still do before the search's next expansion (negative: owed).
     local_credit: i64,
     /// Replays and heuristic evaluations the local search has made.
@@ -321,6 +325,7 @@ impl Planner {
             path: Vec::new(),
             best: None,
             sweep: Local::Idle,
+            footprints: Vec::new(),
             local_credit: 0,
             local_work: 0,
             finished: Progress::Searching,
@@ -428,7 +433,7 @@ impl Planner {
                     // A step moved only past steps it commutes with gives the same schedule: not a candidate.
                     if k <= 2 * REORDER
                         && let Some(to) = shifted(j, k, n)
-                        && !passes_only_commuting(task, best, j, to)
+                        && !passes_only_commuting(&self.footprints, j, to)
                     {
                         found = Some(to);
                         break;
@@ -444,6 +449,11 @@ impl Planner {
             Move::Reassign(j) => {
                 // Only the steps that achieve a goal: what is left of their work the completion redoes.
                 let Some(j) = (j..n).find(|&j| best.steps.get(j).is_some_and(|&(a, _)| achieves_goal(task, a))) else {
+                    // The shifts of this plan next: its steps' footprints, once for all of them.
+                    self.footprints.clear();
+                    for &(a, _) in &best.steps {
+                        let _ = self.footprints.push(footprint(task, a).unwrap_or(NEVER_COMMUTES));
+                    }
                     self.sweep = Local::Sweeping(Sweep { next: Move::Shift(0, 1), changed: false });
                     return;
                 };
