@@ -464,12 +464,15 @@ impl Stn {
         let n = self.points();
         let mut rows: heapless::Vec<(u16, i64), MAX_TIME_POINTS> = heapless::Vec::new();
         let mut cols: heapless::Vec<(u16, i64), MAX_TIME_POINTS> = heapless::Vec::new();
-        for k in 0..n {
-            let (dka, dkb) = (self.entry(k, a), self.entry(k, b));
+        // Rows through column `a` and `b` of each row; columns along rows `a` and `b` (one pass each).
+        for (k, row) in self.d.iter().take(n).enumerate() {
+            let (Some(&dka), Some(&dkb)) = (row.get(a), row.get(b)) else { continue };
             if dka != INF && dka.saturating_add(w) < dkb {
                 let _ = rows.push((k as u16, dka.saturating_add(w)));
             }
-            let (dbk, dak) = (self.entry(b, k), self.entry(a, k));
+        }
+        let (Some(row_a), Some(row_b)) = (self.d.get(a), self.d.get(b)) else { return };
+        for (k, (&dak, &dbk)) in row_a.iter().zip(row_b).take(n).enumerate() {
             if dbk != INF && w.saturating_add(dbk) < dak {
                 let _ = cols.push((k as u16, dbk));
             }
