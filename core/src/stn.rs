@@ -467,8 +467,9 @@ impl Stn {
         // Rows through column `a` and `b` of each row; columns along rows `a` and `b` (one pass each).
         for (k, row) in self.d.iter().take(n).enumerate() {
             let (Some(&dka), Some(&dkb)) = (row.get(a), row.get(b)) else { continue };
-            if dka != INF && dka.saturating_add(w) < dkb {
-                let _ = rows.push((k as u16, dka.saturating_add(w)));
+            let through = dka.saturating_add(w);
+            if dka != INF && through < dkb {
+                let _ = rows.push((k as u16, through));
             }
         }
         let (Some(row_a), Some(row_b)) = (self.d.get(a), self.d.get(b)) else { return };

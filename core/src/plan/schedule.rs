@@ -150,7 +150,8 @@ impl Journal {
     }
 
     fn save(&mut self, s: Saved) {
-        if self.len == JOURNAL {
+        // The oldest levels make room (one may hold no entry, so as many as it takes).
+        while self.len == JOURNAL {
             if self.older.is_empty() {
                 self.lost = true;
                 return;
@@ -370,14 +371,6 @@ impl State {
         l.positive() && !at_start(act.add[0]) && (!self.available(l) || at_start(act.del[0]))
     }
 
-    /// Applies action `a` at its earliest valid start, journalling every write in `journal`.
-    ///
-    /// # Errors
-    /// [`NotApplicable`] (the state is then unchanged).
-    pub fn apply(&mut self, task: &Task, a: ActionId, journal: &mut Journal) -> Result<Placement, NotApplicable> {
-        self.apply_after(task, a, Time::ZERO, journal)
-    }
-
     /// Whether `a` holds a fact only while it runs (adds it at its start, deletes it at its end): the
     /// window it leaves may have to open later than its earliest start (a match lit for the next fuse).
     pub fn makes_window(task: &Task, a: ActionId) -> bool {
@@ -387,10 +380,12 @@ impl State {
         })
     }
 
-    /// [`State::apply`], starting no earlier than `not_before`.
+    /// Applies action `a` at its earliest valid start no earlier than `not_before`, journalling every
+    /// write in `journal`'s newest level.
     ///
     /// # Errors
-    /// [`NotApplicable`] (the state is then unchanged).
+    /// [`NotApplicable`]. An end effect found out of range is found after the start's writes, which the
+    /// level then holds: undo it ([`super::trail::Trail::push`] does).
     pub fn apply_after(
         &mut self,
         task: &Task,
@@ -886,4 +881,29 @@ fn timed_holds(task: &Task, lit: Lit, from: Time, to: Time, initially: bool) -> 
         }
     }
     value == lit.positive()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn makespan(t: i64) -> Saved {
+        Saved::Makespan(Time(t))
+    }
+
+    #[test]
+    fn a_full_journal_drops_as_many_old_levels_as_it_takes_even_empty_ones() {
+        let mut j = Journal::new();
+        j.begin(0); // an application that wrote nothing
+        j.begin(1);
+        (0..JOURNAL - 1).for_each(|t| j.save(makespan(t as i64)));
+        j.begin(2);
+        j.save(makespan(1000)); // the journal is full now
+        j.save(makespan(1001)); // makes room: the empty level and the next both go
+        assert_eq!(j.floor(), 2);
+        let undone: Vec<i64, 4> =
+            j.pop_level().unwrap().filter_map(|s| if let Saved::Makespan(t) = s { Some(t.0) } else { None }).collect();
+        assert_eq!(undone.as_slice(), &[1001, 1000]);
+        assert!(j.pop_level().is_none(), "the levels below the floor are gone");
+    }
 }

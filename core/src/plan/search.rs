@@ -1,6 +1,6 @@
 //! Forward search over schedules, anytime and resumable.
 //!
-//! A node is a sequence of ground actions, each placed at its earliest start by [`State::apply`]. Nodes
+//! A node is a sequence of ground actions, each placed at its earliest start by [`State::apply_after`]. Nodes
 //! keep only their parent, action and placement: a state is reached on the [`Trail`], which keeps the
 //! prefix it shares with the last one and applies the rest of its path. As in Fast
 //! Downward's lazy search, the open lists hold (parent, action) pairs, and a node is made only when
@@ -171,12 +171,13 @@ fn achieves_goal(task: &Task, a: ActionId) -> bool {
 }
 
 /// The facts and variables action `a`'s conditions, duration and effects name, as bits of a mask (facts
-/// modulo 48, variables modulo 16 above them; disjoint masks mean nothing in common), or `None` when it
-/// has an at-end condition (one may be left open, and how many are open at once depends on the order).
-fn footprint(task: &Task, a: ActionId) -> Option<u64> {
-    let act = task.action(a)?;
+/// modulo 48, variables modulo 16 above them; disjoint masks mean nothing in common), or
+/// [`NEVER_COMMUTES`] when it has an at-end condition (one may be left open, and how many are open at
+/// once depends on the order).
+fn footprint(task: &Task, a: ActionId) -> u64 {
+    let Some(act) = task.action(a) else { return NEVER_COMMUTES };
     if !act.pre[AT_END].of(&task.lits).is_empty() {
-        return None;
+        return NEVER_COMMUTES;
     }
     let mut mask = 0u64;
     for span in act.pre.iter().chain(&act.add).chain(&act.del) {
@@ -193,7 +194,7 @@ fn footprint(task: &Task, a: ActionId) -> Option<u64> {
     for e in act.num_eff.iter().flat_map(|s| s.of(&task.effects)) {
         mask |= reads(e.value) | var(e.var);
     }
-    Some(mask)
+    mask
 }
 
 /// Whether step `j` of a plan whose steps have these [`footprint`]s, moved to index `to` among the
@@ -204,10 +205,10 @@ fn passes_only_commuting(footprints: &[u64], j: usize, to: usize) -> bool {
     // Among the others, index `to` is the original `to` before `j`, `to + 1` after it.
     let passed = if to < j { to..j } else { j + 1..to + 1 };
     let Some(&mask) = footprints.get(j).filter(|&&m| m != NEVER_COMMUTES) else { return false };
-    footprints.get(passed).unwrap_or_default().iter().all(|&m| m != NEVER_COMMUTES && m & mask == 0)
+    footprints.get(passed).is_some_and(|ms| ms.iter().all(|&m| m != NEVER_COMMUTES && m & mask == 0))
 }
 
-/// The footprint kept for a step without one ([`footprint`]: an at-end condition).
+/// The [`footprint`] of an action that commutes with none.
 const NEVER_COMMUTES: u64 = u64::MAX;
 
 /// Where shift `k` (1, 2, 3, ... for -1, +1, -2, +2, ...) moves step `j` of `n`: its index among the
@@ -452,7 +453,7 @@ impl Planner {
                     // The shifts of this plan next: its steps' footprints, once for all of them.
                     self.footprints.clear();
                     for &(a, _) in &best.steps {
-                        let _ = self.footprints.push(footprint(task, a).unwrap_or(NEVER_COMMUTES));
+                        let _ = self.footprints.push(footprint(task, a));
                     }
                     self.sweep = Local::Sweeping(Sweep { next: Move::Shift(0, 1), changed: false });
                     return;
@@ -1078,9 +1079,9 @@ mod tests {
     use crate::pddl::{Domain, Problem};
     use std::boxed::Box;
 
-    /// Whether two actions commute, as the local search tells ([`passes_only_commuting`]).
+    /// Whether two actions commute, as the local search tells: the first moved past the second.
     fn commute(task: &Task, a: ActionId, b: ActionId) -> bool {
-        footprint(task, a).zip(footprint(task, b)).is_some_and(|(x, y)| x & y == 0)
+        passes_only_commuting(&[footprint(task, a), footprint(task, b)], 0, 1)
     }
     use std::string::String;
     use std::vec::Vec;
