@@ -176,3 +176,34 @@ fn goal_relevance_discounts_giving_back_only_a_true_lock() {
     let (d, p, t) = grounded(&taken, problem);
     assert_eq!(works(&t.unwrap(), &d, &p), ["a", "b"], "giving `free` back after `spoil` serves the goal");
 }
+
+#[test]
+fn parameters_range_over_their_types_objects_past_the_first_64_and_only_relevant_bindings() {
+    let domain = "(define (domain d) (:requirements :strips :typing)
+        (:types a b - thing)
+        (:predicates (touched ?x - thing) (given ?x - thing ?y - thing))
+        (:action touch :parameters (?x - b) :effect (touched ?x))
+        (:action give :parameters (?x - thing ?y - a) :effect (given ?x ?y)))";
+    // Seventy objects, even ones of type a and odd ones of type b: the sets span two 64-bit words.
+    let objects: String = (0..70).map(|i| format!("o{i} - {} ", if i % 2 == 0 { "a" } else { "b" })).collect();
+    let problem = format!(
+        "(define (problem p) (:domain d) (:objects {objects}) (:init)
+         (:goal (and (touched o3) (touched o69) (touched o64) (given o65 o2) (given o1 o67))))"
+    );
+    let (d, p, t) = grounded(domain, &problem);
+    let t = t.unwrap();
+    let args = |schema: &str| -> Vec<Vec<&str>> {
+        let schema = d.actions.find(schema).unwrap() as u8;
+        let mut out: Vec<Vec<&str>> = t
+            .actions
+            .iter()
+            .filter(|a| a.schema == schema)
+            .map(|a| a.args.of(&t.args).iter().map(|&o| p.object_name(&d, o)).collect())
+            .collect();
+        out.sort();
+        out
+    };
+    // o64 is of type a, which `touch` does not take; o67 is of type b, which `give`'s second does not.
+    assert_eq!(args("touch"), [["o3"], ["o69"]]);
+    assert_eq!(args("give"), [["o65", "o2"]]);
+}

@@ -7,9 +7,10 @@
 //!    grounded.
 //! 3. Relaxed reachability: starting from the initial facts and the timed literals, relevant action
 //!    instances whose positive conditions (at-end ones excepted: another action may achieve them while
-//!    it runs) are all reachable add their effects, until nothing new is reached. Parameters are bound one at a time, and each static condition is tested as soon as its
-//!    parameters are bound, so `(connected ?from ?to)` prunes the moves of a grid before the rest is
-//!    looked at.
+//!    it runs) are all reachable add their effects, until nothing new is reached. Parameters are bound
+//!    one at a time, and each static condition is tested as soon as its parameters are bound, so
+//!    `(connected ?from ?to)` prunes the moves of a grid before the rest is looked at; so is relevance,
+//!    so a picture of a file no goal names is dropped as soon as the file is bound.
 //! 4. The reachable instances become ground actions, with every numeric expression folded into a
 //!    [`Linear`](crate::task::Linear) over the variables and `?duration`.
 
@@ -108,6 +109,8 @@ pub struct Grounder {
     value_index: HashIndex<VALUE_SLOTS>,
     dynamic_predicates: [bool; MAX_PREDICATES],
     dynamic_functions: [bool; MAX_FUNCTIONS],
+    /// The objects of each type (its subtypes' included): the candidates of a parameter.
+    of_type: [Objects; MAX_TYPES],
     relevance: Relevance,
 }
 
@@ -119,6 +122,18 @@ impl Default for Grounder {
 
 /// A parameter binding of one action schema.
 type Binding = Vec<ObjectId, MAX_ARITY>;
+
+/// A set of a problem's objects (the domain's constants and the problem's), one bit each.
+type Objects = [u64; (2 * MAX_OBJECTS).div_ceil(64)];
+
+/// The least member of `set` that is at least `from`.
+fn next_member(set: &Objects, from: u16) -> Option<u16> {
+    let (first, shift) = (usize::from(from) / 64, u32::from(from) % 64);
+    set.iter().enumerate().skip(first).find_map(|(i, &word)| {
+        let word = if i == first { word & (u64::MAX << shift) } else { word };
+        (word != 0).then(|| (i * 64) as u16 + word.trailing_zeros() as u16)
+    })
+}
 
 /// What one pass over the instances of the schemas does with each instance.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -144,6 +159,7 @@ impl Grounder {
             value_index: HashIndex::new(),
             dynamic_predicates: [false; MAX_PREDICATES],
             dynamic_functions: [false; MAX_FUNCTIONS],
+            of_type: [[0; _]; MAX_TYPES],
             relevance: Relevance::new(),
         }
     }
@@ -183,7 +199,7 @@ impl Grounder {
         cx.task.validate().map_err(GroundError::Invalid)
     }
 
-    /// Which predicates and functions change, and hash indexes over `:init`.
+    /// Which predicates and functions change, the objects of each type, and hash indexes over `:init`.
     fn index(&mut self, domain: &Domain<'_>, problem: &Problem<'_>) -> Result<(), GroundError> {
         self.dynamic_predicates = [false; MAX_PREDICATES];
         self.dynamic_functions = [false; MAX_FUNCTIONS];
@@ -195,6 +211,16 @@ impl Grounder {
         }
         for t in problem.timed.iter() {
             set(&mut self.dynamic_predicates, t.atom.predicate.0);
+        }
+        for (t, set) in self.of_type.iter_mut().enumerate().take(domain.types.len()) {
+            *set = [0; _];
+            for o in 0..problem.object_count() {
+                if domain.is_subtype(problem.object_type(domain, ObjectId(o as u16)), TypeId(t as u8))
+                    && let Some(word) = set.get_mut(o / 64)
+                {
+                    *word |= 1 << (o % 64);
+                }
+            }
         }
         self.init_index.clear();
         for (i, a) in problem.init.iter().enumerate() {
@@ -338,8 +364,10 @@ impl Cx<'_, '_> {
             }
             let mut binding = Binding::new();
             let mut next: [u16; MAX_ARITY] = [0; MAX_ARITY];
-            let objects = self.problem.object_count() as u16;
-            if !self.passes(action, conds, &level, &binding, None)? {
+            let relevance = &self.g.relevance;
+            if !self.passes(action, conds, &level, &binding, None)?
+                || !relevance.wants(domain, schema as u8, action, &binding)
+            {
                 continue;
             }
             if params.is_empty() {
@@ -351,8 +379,7 @@ impl Cx<'_, '_> {
                 let depth = binding.len();
                 let Some(slot) = next.get_mut(depth) else { break };
                 let want = params.get(depth).map_or(TypeId::OBJECT, |p| p.ty);
-                let candidate =
-                    (*slot..objects).find(|&o| domain.is_subtype(self.problem.object_type(domain, ObjectId(o)), want));
+                let candidate = self.g.of_type.get(usize::from(want.0)).and_then(|set| next_member(set, *slot));
                 let Some(o) = candidate else {
                     // Exhausted this level: backtrack.
                     if binding.pop().is_none() {
@@ -362,7 +389,9 @@ impl Cx<'_, '_> {
                 };
                 *slot = o + 1;
                 let _ = binding.push(ObjectId(o));
-                if !self.passes(action, conds, &level, &binding, Some(depth as u8))? {
+                if !self.passes(action, conds, &level, &binding, Some(depth as u8))?
+                    || !relevance.wants(domain, schema as u8, action, &binding)
+                {
                     binding.pop();
                     continue;
                 }
@@ -521,10 +550,8 @@ impl Cx<'_, '_> {
         if self.g.is_dynamic_function(f) { None } else { Some(self.g.init_value(self.problem, f, args)) }
     }
 
+    /// Handles a relevant instance whose static conditions pass and whose positive conditions are reached.
     fn visit(&mut self, pass: Pass, schema: u8, action: &Action, binding: &[ObjectId]) -> Result<(), GroundError> {
-        if !self.g.relevance.wants(self.domain, schema, action, binding) {
-            return Ok(());
-        }
         match pass {
             Pass::Reach => {
                 for e in action.effects.of(&self.domain.effects) {

@@ -42,10 +42,12 @@ impl Pattern {
             && self.args.iter().zip(&other.args).all(|(&a, &b)| a == ANY || a == b)
     }
 
+    /// Whether some atom `self` stands for can be the atom `args` (an argument [`ANY`] there is a
+    /// parameter not bound yet).
     fn matches(&self, predicate: PredicateId, positive: bool, args: &[ObjectId]) -> bool {
         self.predicate == predicate
             && self.positive == positive
-            && self.args.iter().zip(args).all(|(&a, b)| a == ANY || a == b.0)
+            && self.args.iter().zip(args).all(|(&a, b)| a == ANY || b.0 == ANY || a == b.0)
     }
 }
 
@@ -148,7 +150,8 @@ impl Relevance {
         self.all = true;
     }
 
-    /// Whether the instance of `action` under `binding` is relevant.
+    /// Whether the instance of `action` under `binding` is relevant; for a partial binding (a prefix of
+    /// the parameters), whether one of its completions may be. A `false` there prunes every completion.
     pub fn wants(&self, domain: &Domain<'_>, schema: u8, action: &Action, binding: &[ObjectId]) -> bool {
         if self.all || flag(&self.whole, schema) {
             return true;
