@@ -128,6 +128,9 @@ enum Ties {
 /// States the newest-first search may expand without a plan before the oldest-first one takes over.
 const STALL: u32 = 4096;
 
+/// Units of work the search and the local search on the best plan each spend before the other's turn.
+const TURN: i64 = 16;
+
 /// How many places earlier or later the local search tries to move a step of the best plan.
 const REORDER: usize = 8;
 
@@ -317,6 +320,8 @@ pub struct Planner {
     footprints: Vec<u64, MAX_PLAN_STEPS>,
     /// Work the local search may still do before the search's next expansion (negative: owed).
     local_credit: i64,
+    /// The local search's turn lasts until it owes [`TURN`] units.
+    local_turn: bool,
     /// Replays and heuristic evaluations the local search has made.
     local_work: u32,
     finished: Progress,
@@ -361,6 +366,7 @@ impl Planner {
             sweep: Local::Idle,
             footprints: Vec::new(),
             local_credit: 0,
+            local_turn: false,
             local_work: 0,
             finished: Progress::Searching,
             horizon: None,
@@ -388,6 +394,7 @@ impl Planner {
         self.best = None;
         self.sweep = Local::Idle;
         self.local_credit = 0;
+        self.local_turn = false;
         self.finished = Progress::Searching;
         self.expanded = 0;
         self.generated = 0;
@@ -674,14 +681,15 @@ impl Planner {
         // of the local search.
         let mut left = budget;
         while left > 0 {
-            if self.sweep != Local::Idle && self.local_credit >= 0 {
+            if self.sweep != Local::Idle && (self.local_turn || self.local_credit >= 0) {
                 // The local search on the best plan gets as much work as the search: neither starves
-                // the other.
+                // the other. Each takes turns of about `TURN` units, as a switch reloads the trail.
                 let before = self.local_work;
                 self.improve_once(task);
                 let spent = self.local_work.wrapping_sub(before).max(1);
                 left = left.saturating_sub(spent);
                 self.local_credit -= i64::from(spent);
+                self.local_turn = self.sweep != Local::Idle && self.local_credit > -TURN;
                 continue;
             }
             left -= 1;
