@@ -214,39 +214,6 @@ fn passes_only_commuting(footprints: &[u64], j: usize, to: usize) -> bool {
 /// The [`footprint`] of an action that commutes with none.
 const NEVER_COMMUTES: u64 = u64::MAX;
 
-/// The action that led to a node, with its [`footprint`], to tell which of its successors are reached
-/// by another path too.
-#[derive(Clone, Copy, Debug)]
-struct Incoming {
-    action: ActionId,
-    footprint: u64,
-}
-
-impl Incoming {
-    /// `None` (the initial state, or no pruning wanted) and an action placed late (after the makespan,
-    /// which any other action may change) commute with nothing.
-    fn new(task: &Task, incoming: Option<Placing>) -> Self {
-        match incoming {
-            Some(p) if !p.is_late() => Incoming { action: p.action(), footprint: footprint(task, p.action()) },
-            _ => Incoming { action: ActionId(0), footprint: NEVER_COMMUTES },
-        }
-    }
-
-    /// Whether successor `b` (placed at its earliest) is reached by the other order too: two actions
-    /// that commute reach the same state, with the same schedule, in either order, and of the two only
-    /// the one with ascending ids is generated. Any path can be sorted so by swapping neighbours that
-    /// commute, so no state is lost but through duplicate detection (a state first reached by another
-    /// path prunes by that path's last action), which already keeps this search from being complete.
-    /// It prunes only once a plan is found: what is said of a search without one is unchanged.
-    fn reached_otherwise(&self, task: &Task, b: ActionId) -> bool {
-        if b >= self.action || self.footprint == NEVER_COMMUTES {
-            return false;
-        }
-        let other = footprint(task, b);
-        other != NEVER_COMMUTES && other & self.footprint == 0
-    }
-}
-
 /// Where shift `k` (1, 2, 3, ... for -1, +1, -2, +2, ...) moves step `j` of `n`: its index among the
 /// others, if within the plan and the window.
 fn shifted(j: usize, k: usize, n: usize) -> Option<usize> {
@@ -870,14 +837,6 @@ impl Planner {
             }
             return Ok(());
         }
-        // Once a plan is found, of two orders of commuting actions only one is generated. (Before, the
-        // dive follows the heuristic's order, which finds the first plan sooner.)
-        let incoming = match parent {
-            NO_PARENT => None,
-            _ if self.best.is_none() => None,
-            _ => Some(action),
-        };
-        let incoming = Incoming::new(task, incoming);
         for i in 0..self.successors.candidates(task, self.trail.state()) {
             let Some(a) = self.successors.candidate(i) else { break };
             if !self.trail.state().may_apply(task, a) {
@@ -892,11 +851,9 @@ impl Planner {
                 Some(_) => u32::try_from(makespan.0 / 1000).unwrap_or(u32::MAX),
             };
             let entry = (est.actions, tie, id, Placing::earliest(a));
-            if !incoming.reached_otherwise(task, a) {
-                self.open.push(entry).map_err(|_| Limit::Open)?;
-                if est.helpful.binary_search(&a).is_ok() {
-                    let _ = self.preferred.push(entry); // an accelerator only: full is fine
-                }
+            self.open.push(entry).map_err(|_| Limit::Open)?;
+            if est.helpful.binary_search(&a).is_ok() {
+                let _ = self.preferred.push(entry); // an accelerator only: full is fine
             }
             if self.windows && makespan > Time::ZERO && State::makes_window(task, a) {
                 self.sequence = self.sequence.wrapping_add(1);
@@ -1140,17 +1097,6 @@ mod tests {
     const DOMAIN: &str = include_str!("../../../domains/rover/domain.pddl");
     const SEED: &str = include_str!("../../../domains/rover/seed.pddl");
 
-    /// The seed problem, parsed and grounded.
-    fn seed() -> (Box<Domain<'static>>, Box<Problem<'static>>, Box<Task>) {
-        let mut domain = Box::new(Domain::new());
-        domain.parse(DOMAIN).unwrap();
-        let mut problem = Box::new(Problem::new());
-        problem.parse(SEED, &domain).unwrap();
-        let mut task = zeroed::<Task>();
-        zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
-        (domain, problem, task)
-    }
-
     /// The seed's ground action whose printed form starts with `name`.
     fn action(task: &Task, domain: &Domain, problem: &Problem, name: &str) -> ActionId {
         let found = (0..task.actions.len()).find(|&a| {
@@ -1165,7 +1111,12 @@ mod tests {
 
     #[test]
     fn steps_on_separate_devices_commute_and_steps_sharing_a_fact_do_not() {
-        let (domain, problem, task) = seed();
+        let mut domain = Box::new(Domain::new());
+        domain.parse(DOMAIN).unwrap();
+        let mut problem = Box::new(Problem::new());
+        problem.parse(SEED, &domain).unwrap();
+        let mut task = zeroed::<Task>();
+        zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
         let a = |name: &str| action(&task, &domain, &problem, name);
         let drive = a("robotbase_goingto r1 w0-0 w5-2");
         let turn = a("ptu_pointingat r1 h0-0 h55-45");
@@ -1178,27 +1129,5 @@ mod tests {
         assert!(!commute(&task, turn, picture));
         assert!(commute(&task, picture, send));
         assert!(!commute(&task, drive, drive));
-    }
-
-    #[test]
-    fn of_two_orders_of_commuting_actions_one_is_generated_and_late_placements_keep_both() {
-        let (domain, problem, task) = seed();
-        let a = |name: &str| action(&task, &domain, &problem, name);
-        let drive = a("robotbase_goingto r1 w0-0 w5-2");
-        let turn = a("ptu_pointingat r1 h0-0 h55-45");
-        let picture = a("camera_takingpicture r1 f2 w5-2 h55-45");
-        let after = |first: ActionId, late: bool, then: ActionId| {
-            let placing = if late { Placing::late(first) } else { Placing::earliest(first) };
-            Incoming::new(&task, Some(placing)).reached_otherwise(&task, then)
-        };
-        // The drive and the turn commute: exactly one of their two orders is pruned.
-        assert!(after(drive, false, turn) != after(turn, false, drive));
-        // The picture depends on both: never pruned after either, nor either after it.
-        for other in [drive, turn] {
-            assert!(!after(other, false, picture) && !after(picture, false, other));
-        }
-        // A late placement reads the makespan the other changes; the initial state has no incoming action.
-        assert!(!after(drive, true, turn) && !after(turn, true, drive));
-        assert!(!Incoming::new(&task, None).reached_otherwise(&task, drive));
     }
 }
