@@ -1,0 +1,92 @@
+//! The simulated rover's devices served as ROS 2 nodes, and commanded through `Ros2Device`s from another
+//! DDS participant, over loopback: what the executive would see, tick by tick.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
+
+use gotcha_core::port::Device;
+use gotcha_core::sim::{Map, PTU, ROBOT_BASE, Sim, SimDevice};
+use gotcha_core::time::Time;
+use gotcha_core::value::Value;
+use gotcha_ros2::{DeviceNode, Ros2Device, Routes, SimClock};
+use ros2_client::{Context, ContextOptions, NodeName, NodeOptions};
+use std::cell::RefCell;
+use std::time::{Duration, Instant};
+
+/// A DDS domain of this test run's own, away from any ROS 2 system on the machine (domain 0).
+fn context() -> Context {
+    Context::with_options(ContextOptions::new().domain_id(100 + (std::process::id() % 100) as u16)).unwrap()
+}
+
+fn s(t: i64) -> Time {
+    Time(t * 1_000_000)
+}
+
+#[test]
+fn a_drive_and_a_zero_time_turn_are_seen_through_the_middleware_as_the_executive_sees_them_locally() {
+    let routes = Routes::parse(include_str!("../../../domains/rover/ros2.txt")).unwrap();
+    let (base_route, ptu_route) = (routes.get("RobotBase").unwrap(), routes.get("PTU").unwrap());
+
+    // The functional layer: the simulated rover's base and PTU, each a device node.
+    let sim = RefCell::new(Sim::new(Map::open(7, 7).unwrap(), 100));
+    let (mut base, mut ptu) = (SimDevice { sim: &sim, device: ROBOT_BASE }, SimDevice { sim: &sim, device: PTU });
+    let rover = context();
+    let mut rover_node = rover.new_node(NodeName::new("/gotcha", "rover").unwrap(), NodeOptions::new()).unwrap();
+    let mut nodes = [
+        DeviceNode::new(&mut rover_node, base_route, &mut base).unwrap(),
+        DeviceNode::new(&mut rover_node, ptu_route, &mut ptu).unwrap(),
+    ];
+
+    // The controller, another participant.
+    let controller = context();
+    let mut node = controller.new_node(NodeName::new("/gotcha", "controller").unwrap(), NodeOptions::new()).unwrap();
+    let clock = SimClock::new(&mut node).unwrap();
+    let mut devices = [
+        Ros2Device::new(&mut node, base_route, clock.clone()).unwrap(),
+        Ros2Device::new(&mut node, ptu_route, clock).unwrap(),
+    ];
+
+    // One tick: the controller reads each state (publishing its clock), and the nodes get a few
+    // milliseconds to answer, as they would between two ticks.
+    let tick = |t: i64, nodes: &mut [DeviceNode<'_>], devices: &mut [Ros2Device]| -> Vec<String> {
+        let states: Vec<String> = devices.iter_mut().map(|d| d.state(s(t)).to_string()).collect();
+        let until = Instant::now() + Duration::from_millis(20);
+        while Instant::now() < until {
+            nodes.iter_mut().for_each(DeviceNode::spin_once);
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        states
+    };
+
+    // Discovery, bounded: until both nodes' rest states arrive.
+    let started = Instant::now();
+    let mut t = 0;
+    loop {
+        let states = tick(t, &mut nodes, &mut devices);
+        if states == ["At(w0-0)", "At(h0-0)"] {
+            break;
+        }
+        assert!(started.elapsed() < Duration::from_secs(20), "no state from the nodes in 20 s: {states:?}");
+        t += 1;
+    }
+
+    // A drive of 30 s and a turn to where the PTU already points, which takes no time.
+    let start = t + 1;
+    devices[0].command(&Value::parse("GoingTo(w2-1)").unwrap(), s(start)).unwrap();
+    devices[1].command(&Value::parse("PointingTo(h0-0)").unwrap(), s(start)).unwrap();
+    let mut seen: Vec<Vec<String>> = Vec::new();
+    for k in 0..40 {
+        seen.push(tick(start + k, &mut nodes, &mut devices));
+    }
+    let base: Vec<&str> = seen.iter().map(|s| s[0].as_str()).collect();
+    let ptu: Vec<&str> = seen.iter().map(|s| s[1].as_str()).collect();
+    // Each activity is seen from the tick it is commanded (a tick more than locally: the node's report
+    // of the start crosses the middleware), then its end, never skipped; the drive takes its 30 s.
+    let runs = |states: &[&str], activity: &str, rest: &str| {
+        let ended = states.iter().position(|&s| s == rest).expect("the activity ends");
+        assert!(ended >= 1 && states[..ended].iter().all(|&s| s == activity), "{states:?}");
+        assert!(states[ended..].iter().all(|&s| s == rest), "{states:?}");
+        ended
+    };
+    assert!(runs(&ptu, "PointingTo(h0-0)", "At(h0-0)") <= 2, "{ptu:?}");
+    let arrived = runs(&base, "GoingTo(w2-1)", "At(w2-1)");
+    assert!((30..=32).contains(&arrived), "the drive takes 30 s, seen within two ticks of latency: {arrived}");
+}
