@@ -11,9 +11,20 @@ use ros2_client::{Context, ContextOptions, NodeName, NodeOptions};
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
-/// A DDS domain of this test run's own, away from any ROS 2 system on the machine (domain 0).
-fn context() -> Context {
-    Context::with_options(ContextOptions::new().domain_id(100 + (std::process::id() % 100) as u16)).unwrap()
+/// A participant in DDS domain `test` of this run's own, away from any ROS 2 system on the machine (domain
+/// 0) and from the other tests, which run at the same time on the same topics.
+fn context(test: u16) -> Context {
+    let domain = 100 + 2 * (std::process::id() % 60) as u16 + test;
+    Context::with_options(ContextOptions::new().domain_id(domain)).unwrap()
+}
+
+/// The nodes' share of a tick: 20 ms to answer, as between two ticks of the controller.
+fn spin(nodes: &mut [DeviceNode<'_>]) {
+    let until = Instant::now() + Duration::from_millis(20);
+    while Instant::now() < until {
+        nodes.iter_mut().for_each(DeviceNode::spin_once);
+        std::thread::sleep(Duration::from_millis(2));
+    }
 }
 
 fn s(t: i64) -> Time {
@@ -28,7 +39,7 @@ fn a_drive_and_a_zero_time_turn_are_seen_through_the_middleware_as_the_executive
     // The functional layer: the simulated rover's base and PTU, each a device node.
     let sim = RefCell::new(Sim::new(Map::open(7, 7).unwrap(), 100));
     let (mut base, mut ptu) = (SimDevice { sim: &sim, device: ROBOT_BASE }, SimDevice { sim: &sim, device: PTU });
-    let rover = context();
+    let rover = context(0);
     let mut rover_node = rover.new_node(NodeName::new("/gotcha", "rover").unwrap(), NodeOptions::new()).unwrap();
     let mut nodes = [
         DeviceNode::new(&mut rover_node, base_route, &mut base).unwrap(),
@@ -36,7 +47,7 @@ fn a_drive_and_a_zero_time_turn_are_seen_through_the_middleware_as_the_executive
     ];
 
     // The controller, another participant.
-    let controller = context();
+    let controller = context(0);
     let mut node = controller.new_node(NodeName::new("/gotcha", "controller").unwrap(), NodeOptions::new()).unwrap();
     let clock = SimClock::new(&mut node).unwrap();
     let mut devices = [
@@ -44,15 +55,10 @@ fn a_drive_and_a_zero_time_turn_are_seen_through_the_middleware_as_the_executive
         Ros2Device::new(&mut node, ptu_route, clock).unwrap(),
     ];
 
-    // One tick: the controller reads each state (publishing its clock), and the nodes get a few
-    // milliseconds to answer, as they would between two ticks.
+    // One tick: the controller reads each state (publishing its clock), then the nodes answer.
     let tick = |t: i64, nodes: &mut [DeviceNode<'_>], devices: &mut [Ros2Device]| -> Vec<String> {
         let states: Vec<String> = devices.iter_mut().map(|d| d.state(s(t)).to_string()).collect();
-        let until = Instant::now() + Duration::from_millis(20);
-        while Instant::now() < until {
-            nodes.iter_mut().for_each(DeviceNode::spin_once);
-            std::thread::sleep(Duration::from_millis(2));
-        }
+        spin(nodes);
         states
     };
 
@@ -89,4 +95,50 @@ fn a_drive_and_a_zero_time_turn_are_seen_through_the_middleware_as_the_executive
     assert!(runs(&ptu, "PointingTo(h0-0)", "At(h0-0)") <= 2, "{ptu:?}");
     let arrived = runs(&base, "GoingTo(w2-1)", "At(w2-1)");
     assert!((30..=32).contains(&arrived), "the drive takes 30 s, seen within two ticks of latency: {arrived}");
+}
+
+#[test]
+fn a_node_that_is_not_there_shows_its_activity_running_and_a_late_joining_node_is_seen_and_commanded() {
+    let routes = Routes::parse(include_str!("../../../domains/rover/ros2.txt")).unwrap();
+    let route = routes.get("RobotBase").unwrap();
+    let controller = context(1);
+    let mut node = controller.new_node(NodeName::new("/gotcha", "controller").unwrap(), NodeOptions::new()).unwrap();
+    let clock = SimClock::new(&mut node).unwrap();
+    let mut base = Ros2Device::new(&mut node, route, clock).unwrap();
+
+    // No node yet: a drive commanded goes nowhere (commands are volatile), and the device shows it
+    // running, as a node that stopped answering would: the executive then sees its bound missed.
+    base.state(s(0));
+    base.command(&Value::parse("GoingTo(w2-1)").unwrap(), s(1)).unwrap();
+    for t in 1..20 {
+        assert_eq!(base.state(s(t)).to_string(), "GoingTo(w2-1)");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+
+    // The node joins late: its first report (its rest state: it never had the command) is seen.
+    let sim = RefCell::new(Sim::new(Map::open(7, 7).unwrap(), 100));
+    let mut device = SimDevice { sim: &sim, device: ROBOT_BASE };
+    let rover = context(1);
+    let mut rover_node = rover.new_node(NodeName::new("/gotcha", "rover").unwrap(), NodeOptions::new()).unwrap();
+    let mut served = DeviceNode::new(&mut rover_node, route, &mut device).unwrap();
+    let started = Instant::now();
+    let mut t = 20;
+    loop {
+        let state = base.state(s(t)).to_string();
+        if state == "At(w0-0)" {
+            break;
+        }
+        assert_eq!(state, "GoingTo(w2-1)", "until the node's first report");
+        assert!(started.elapsed() < Duration::from_secs(20), "the late node is not seen in 20 s");
+        spin(std::slice::from_mut(&mut served));
+        t += 1;
+    }
+    // And it is commanded from then on: a step of 10 s, to w1-0.
+    base.command(&Value::parse("GoingTo(w1-0)").unwrap(), s(t + 1)).unwrap();
+    let mut seen = Vec::new();
+    for k in 1..16 {
+        spin(std::slice::from_mut(&mut served));
+        seen.push(base.state(s(t + k)).to_string());
+    }
+    assert!(seen.iter().any(|s| s == "GoingTo(w1-0)") && seen.last().is_some_and(|s| s == "At(w1-0)"), "{seen:?}");
 }
