@@ -24,8 +24,8 @@ impl SimClock {
         Ok(Rc::new(SimClock { publisher, last: Cell::new(None) }))
     }
 
-    /// Publishes `now` unless it was the last time published. Best effort: a clock tick lost is
-    /// replaced by the next.
+    /// Publishes `now` unless it is no later than the last time published (a publish that fails is
+    /// tried again at the next call).
     pub fn tick(&self, now: Time) {
         if self.last.get().is_some_and(|t| t >= now) {
             return;
@@ -35,6 +35,9 @@ impl SimClock {
         }
     }
 }
+
+/// Reports a [`Ros2Device`] keeps until the executive reads them.
+const MAX_UNREAD: usize = 16;
 
 /// A timeline's [`Device`] over its route: commands go out on the command topic; what the node
 /// reports on the state topic comes back, one report per call of [`Device::state`] (the executive
@@ -80,6 +83,10 @@ impl Ros2Device {
     fn drain(&mut self) {
         while let Ok(Some((text, _))) = self.states.take() {
             if let Ok(value) = Value::parse(&text) {
+                // A node that reports faster than the controller reads loses its oldest reports.
+                if self.received.len() == MAX_UNREAD {
+                    self.received.pop_front();
+                }
                 self.received.push_back(value);
             }
         }

@@ -10,7 +10,7 @@
 //!
 //! QoS: states are reliable and transient-local with a depth of one, so a node that joins late or
 //! restarts is seen at once in its last state; commands are reliable and volatile (a command sent to a
-//! node that is not there is lost, and the executive sees the activity never start: a missed bound).
+//! node that is not there is lost, and the executive sees the activity run past its bound).
 
 mod device;
 mod node;
@@ -90,8 +90,7 @@ fn qos(kind: Kind) -> QosProfile {
 
 /// The topic of ROS 2 name `name` (`/gotcha/ptu/state`) carrying `kind`.
 fn topic(node: &Node, name: &str, kind: Kind) -> Result<Topic, Ros2Error> {
-    let (namespace, base) = name.rsplit_once('/').ok_or_else(|| Ros2Error(format!("{name}: not a ROS 2 name")))?;
-    let name = Name::new(if namespace.is_empty() { "/" } else { namespace }, base).map_err(|e| error(name, e))?;
+    let name = Name::parse(name).map_err(|e| error(name, e))?;
     let type_name = match kind {
         Kind::Command | Kind::State => MessageTypeName::new("std_msgs", "String"),
         Kind::Clock => MessageTypeName::new("rosgraph_msgs", "Clock"),

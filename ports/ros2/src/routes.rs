@@ -1,5 +1,7 @@
 //! `domains/rover/ros2.txt`: which topics each executive timeline's commands and states travel on.
 
+use ros2_client::Name;
+
 /// One timeline's topics (ROS 2 names: `/gotcha/ptu/command`).
 #[derive(Clone, PartialEq, Eq, Debug)]
 pub struct Route {
@@ -45,10 +47,12 @@ impl Routes {
                 [] => continue,
                 [(_, timeline), (c, command), (s, state)] => {
                     for &(column, topic) in [(*c, *command), (*s, *state)].iter() {
-                        if !is_ros2_name(topic) {
+                        if !topic.starts_with('/') || Name::parse(topic).is_err() {
                             return Err(at(
                                 column,
-                                format!("`{topic}` is not an absolute ROS 2 topic name (/a/b, letters, digits, _)"),
+                                format!(
+                                    "`{topic}` is not an absolute ROS 2 topic name (/a/b: letters, digits, single _)"
+                                ),
                             ));
                         }
                     }
@@ -78,16 +82,6 @@ impl Routes {
     }
 }
 
-/// `/` followed by tokens of letters, digits and `_` (not starting with a digit) separated by `/`.
-fn is_ros2_name(name: &str) -> bool {
-    let Some(rest) = name.strip_prefix('/') else { return false };
-    !rest.is_empty()
-        && rest.split('/').all(|token| {
-            token.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-                && token.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-        })
-}
-
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
@@ -111,5 +105,6 @@ mod tests {
         let e = Routes::parse("PTU /a/c /a/s\nPTU /b/c /b/s\n").unwrap_err();
         assert_eq!(e.to_string(), "2:1: timeline PTU is routed twice");
         assert!(Routes::parse("PTU /a/9c /a/s").is_err());
+        assert!(Routes::parse("PTU /a/c /a__b/s").is_err());
     }
 }
