@@ -231,7 +231,7 @@ struct Activity {
 }
 
 /// The simulated rover.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Sim {
     pub map: Map,
     pub params: Params,

@@ -36,6 +36,9 @@ pub enum Command {
     },
     /// Run a scenario file on the simulated rover, printing its progress and each adopted plan
     Run(Run),
+    /// Serve a scenario's simulated rover as ROS 2 nodes (the topics of domains/rover/ros2.txt) for
+    /// `gotcha run --ros2`, printing what the rover does
+    SimNode(SimNode),
     /// Plan and validate every benchmark problem, run Kairos too if installed, and print the table and the
     /// summary against PEERS.md
     Bench(bench::Args),
@@ -119,9 +122,17 @@ pub struct Run {
     /// plans and Gantt chart to target/gotcha-run/
     #[arg(long, value_name = "DIR")]
     pub uplink: Option<String>,
-    /// Simulated seconds per wall second (default: as fast as it goes, 10 with an uplink folder)
+    /// Simulated seconds per wall second (default: as fast as it goes, 10 with an uplink folder, 20 with
+    /// --ros2)
     #[arg(long, value_name = "X", value_parser = positive)]
     pub speed: Option<f64>,
+    /// Reach the rover's devices over ROS 2, as nodes in another process (`gotcha sim-node`, or the
+    /// rover's own), on the topics of domains/rover/ros2.txt
+    #[arg(long)]
+    pub ros2: bool,
+    /// The DDS domain of --ros2 (default: ROS_DOMAIN_ID, else 0)
+    #[arg(long, value_name = "ID", requires = "ros2", value_parser = clap::value_parser!(u16).range(0..=232))]
+    pub domain: Option<u16>,
     /// Print only the outcome, not the progress and the plans
     #[arg(long)]
     pub quiet: bool,
@@ -129,6 +140,20 @@ pub struct Run {
     /// planning (the model's `estimate` rules), to compare
     #[arg(long)]
     pub eager: bool,
+}
+
+/// `gotcha sim-node`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct SimNode {
+    /// The scenario file whose rover to serve (its map, start, battery, windows and faults); default the
+    /// seed mission's
+    pub scenario: Option<String>,
+    /// The DDS domain (default: ROS_DOMAIN_ID, else 0)
+    #[arg(long, value_name = "ID", value_parser = clap::value_parser!(u16).range(0..=232))]
+    pub domain: Option<u16>,
+    /// Stop after S seconds of wall time (default: serve until interrupted)
+    #[arg(long, value_name = "S", value_parser = seconds)]
+    pub seconds: Option<Duration>,
 }
 
 /// `gotcha campaign`'s arguments.

@@ -9,6 +9,7 @@ pub mod gantt;
 pub mod keys;
 pub mod mission;
 pub mod planning;
+pub mod ros2;
 pub mod scenario;
 pub mod uplink;
 

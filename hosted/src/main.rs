@@ -3,6 +3,7 @@
 use clap::{CommandFactory, Parser};
 use gotcha_core::ground::Grounder;
 use gotcha_core::pddl::{Domain, PddlError, Problem};
+use gotcha_core::sim::CellName;
 use gotcha_core::task::Task;
 use gotcha_hosted::cli::{self, Cli, Command};
 use gotcha_hosted::{check, diagnostic, keys, planning, uplink};
@@ -15,6 +16,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => run_plan(&args),
         Command::Validate { domain, problem, plan } => run_validate(&domain, &problem, &plan),
         Command::Run(args) => run_mission(&args),
+        Command::SimNode(args) => run_sim_node(&args),
         Command::Bench(args) => gotcha_hosted::bench::run(&args),
         Command::Campaign(args) => gotcha_hosted::campaign::run(&args),
         Command::Tc(command) => run_tc(command).unwrap_or_else(|e| {
@@ -318,6 +320,53 @@ impl gotcha_hosted::mission::Station for Ground {
     }
 }
 
+/// `gotcha sim-node`: the scenario's simulated rover served as ROS 2 nodes, printing what it does.
+fn run_sim_node(options: &cli::SimNode) -> ExitCode {
+    use gotcha_core::sim::Record;
+    use gotcha_hosted::scenario::{self, Loaded};
+    let loaded = match options.scenario.as_deref().map(|p| scenario::load(std::path::Path::new(p))).transpose() {
+        Ok(loaded) => loaded.unwrap_or_else(Loaded::seed),
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    let domain = match options.domain.map_or_else(gotcha_hosted::ros2::default_domain, Ok) {
+        Ok(domain) => domain,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    println!("serving the rover of {} on DDS domain {domain} (domains/rover/ros2.txt)", loaded.path.display());
+    let started = Instant::now();
+    let mut last = None;
+    let mut serving = |now: Option<gotcha_core::time::Time>| {
+        if now.is_some() && last.is_none() {
+            println!("the controller's clock is ticking");
+        }
+        if now < last {
+            println!("the controller's clock went back: a new mission, the rover back at its start");
+        }
+        last = now;
+        options.seconds.is_none_or(|s| started.elapsed() < s)
+    };
+    let mut did = |record: Record| match record {
+        Record::Command(at, value) => println!("{:>9} s  {value}", gotcha_core::plan::Seconds(at.0).to_string()),
+        Record::Picture(file, at, ptu) => {
+            println!("picture {file} taken at {} with the PTU at {}", CellName('w', at), CellName('h', ptu));
+        }
+        Record::Sent(file) => println!("{file} sent to ground"),
+    };
+    match gotcha_hosted::ros2::sim_node(&loaded.scenario, domain, &mut serving, &mut did) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 /// `gotcha run`: a scenario on the simulated rover, its progress as it happens, then the goals' fate,
 /// what the ticks cost and where the outputs went. Exit status 0 iff the scenario's expectation is met.
 fn run_mission(options: &cli::Run) -> ExitCode {
@@ -350,11 +399,31 @@ fn run_mission(options: &cli::Run) -> ExitCode {
     let mut ground = Ground {
         link,
         quiet: options.quiet,
-        pace: speed.map(|s| (started, s)),
+        // Over ROS 2 the ticks keep the wall's pace themselves.
+        pace: speed.filter(|_| !options.ros2).map(|s| (started, s)),
         values: Default::default(),
         dispatched: Default::default(),
     };
-    let out = mission::run_with(&loaded.scenario, &mut ground);
+    let out = if options.ros2 {
+        let domain = match options.domain.map_or_else(gotcha_hosted::ros2::default_domain, Ok) {
+            Ok(domain) => domain,
+            Err(e) => {
+                eprintln!("{e}");
+                return ExitCode::from(2);
+            }
+        };
+        println!("functional layer: ROS 2 nodes on DDS domain {domain} (domains/rover/ros2.txt)");
+        let period = std::time::Duration::from_secs_f64(1.0 / speed.unwrap_or(20.0));
+        match gotcha_hosted::ros2::run(&loaded.scenario, &mut ground, domain, period) {
+            Ok(out) => out,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    } else {
+        mission::run_with(&loaded.scenario, &mut ground)
+    };
     let wall = started.elapsed();
     let title = format!("gotcha run: {}", loaded.description);
     let link = &mut ground.link;

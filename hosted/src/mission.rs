@@ -18,7 +18,7 @@ use gotcha_core::agent::{
 use gotcha_core::limits::{Limit, MAX_CHECKPOINT};
 use gotcha_core::pddl::Domain;
 use gotcha_core::plan::validate::Validator;
-use gotcha_core::port::NvmMemory;
+use gotcha_core::port::{Device, NvmMemory};
 use gotcha_core::sim::{Cell, CellName, DEVICES, Fault, Map, PathPlanner, Record, Sim, SimDevice};
 use gotcha_core::tc::{self, Key, Keyring, Kind, Level, Staging, Telecommand};
 use gotcha_core::time::{Duration, Time};
@@ -317,16 +317,45 @@ pub fn run(scenario: &Scenario, each_tick: impl FnMut(Tick, &[Entry], &[String])
     run_with(scenario, &mut Listener(each_tick))
 }
 
-/// Runs `scenario` with `station` as its ground segment. The scenario's files are uplinked at their
-/// ticks, and the station's when none is waiting: one file per tick, the others wait their turn. At each
-/// of the scenario's resets the controller loses everything but its checkpoint (the rover's devices stop
-/// where they are) and, after its time down, starts again from the checkpoint; what ground sent while it
-/// was down waits for it.
+/// Runs `scenario` with `station` as its ground segment, on the simulated rover ([`run_on`]).
 ///
 /// # Panics
 /// As [`run`].
 pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
+    run_on(scenario, station, Layer::Simulated)
+}
+
+/// The rover's functional layer, as a mission reaches it.
+pub enum Layer<'d> {
+    /// The scenario's simulated rover, in this process, acting in the ticks' simulated time.
+    Simulated,
+    /// Devices elsewhere, one per timeline of [`DEVICES`] in its order (nodes over a middleware: the
+    /// simulated rover `gotcha sim-node` serves, a real functional layer), acting in wall time: each tick
+    /// takes `period` of it, for them to answer. The scenario's rover (its faults, its windows) is
+    /// theirs; here its map only costs the paths.
+    Remote { devices: Vec<&'d mut dyn Device>, period: Elapsed },
+}
+
+/// Runs `scenario` with `station` as its ground segment, on `layer`. The scenario's files are uplinked
+/// at their ticks, and the station's when none is waiting: one file per tick, the others wait their turn.
+/// At each of the scenario's resets the controller loses everything but its checkpoint (the rover's
+/// devices stop where they are) and, after its time down, starts again from the checkpoint; what ground
+/// sent while it was down waits for it.
+///
+/// # Panics
+/// As [`run`].
+pub fn run_on(scenario: &Scenario, station: &mut dyn Station, layer: Layer<'_>) -> Outcome {
     let sim = RefCell::new(scenario.rover().expect("the scenario fits the simulated rover"));
+    let mut local = Vec::new();
+    let (mut devices, period): (Vec<&mut dyn Device>, _) = match layer {
+        Layer::Simulated => {
+            local.extend((0..DEVICES.len()).map(|device| SimDevice { sim: &sim, device }));
+            (local.iter_mut().map(|d| d as &mut dyn Device).collect(), None)
+        }
+        Layer::Remote { devices, period } => {
+            (devices.into_iter().map(|d| d as &mut dyn Device).collect(), Some(period))
+        }
+    };
     // The non-volatile memory: what survives the resets.
     let mut nvm = vec![0u8; 2 * MAX_CHECKPOINT];
     let mut out = Outcome::default();
@@ -337,9 +366,15 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
     loop {
         let reset = resets.iter().find(|r| r.tick >= from && r.tick < scenario.ticks).copied();
         let until = reset.map_or(scenario.ticks, |r| r.tick);
-        boot(scenario, &sim, &mut nvm, &mut ground, &mut out, from..until);
+        let life = Life { sim: &sim, devices: &mut devices, period, ticks: from..until };
+        boot(scenario, life, &mut nvm, &mut ground, &mut out);
         let Some(reset) = reset else { break };
-        sim.borrow_mut().reset(Time(i64::from(until) * TICK.0));
+        let now = Time(i64::from(until) * TICK.0);
+        if period.is_some() {
+            devices.iter_mut().for_each(|d| d.stop(now));
+        } else {
+            sim.borrow_mut().reset(now);
+        }
         collect(&mut sim.borrow_mut(), &mut out);
         from = until.saturating_add(reset.down.max(1)).min(scenario.ticks);
         out.resets.push((until, from));
@@ -347,10 +382,24 @@ pub fn run_with(scenario: &Scenario, station: &mut dyn Station) -> Outcome {
         out.ticks.resize(from as usize, (Elapsed::ZERO, 0));
     }
     let s = sim.borrow();
-    out.at = s.at;
-    out.battery = s.battery;
+    (out.at, out.battery) = if period.is_some() { last_reported(&out) } else { (s.at, s.battery) };
     out.path_queries = s.path_queries();
     out
+}
+
+/// Where the base and the battery last reported to be, from the log: a remote rover's end.
+fn last_reported(out: &Outcome) -> (Cell, i64) {
+    let last = |timeline: &str, state: &str| {
+        out.log.iter().rev().find_map(|e| match e.event {
+            Event::Observed { timeline: t, value } if out.timeline(t) == timeline && value.state.is(state) => {
+                value.args().first().map(|a| a.to_string())
+            }
+            _ => None,
+        })
+    };
+    let at = last("RobotBase", "At").and_then(|w| gotcha_core::sim::cell(&w)).unwrap_or(out.at);
+    let battery = last("Power", "Level").and_then(|n| n.parse().ok()).unwrap_or(out.battery);
+    (at, battery)
 }
 
 /// Whether what ground sends at tick `at` reaches the controller at tick `t`: at once, or, sent while it
@@ -365,16 +414,20 @@ struct Ground<'s> {
     station: &'s mut dyn Station,
 }
 
-/// One life of the controller, from its start (a checkpoint restored, or the initial state) to a reset
-/// or the end: builds it over `sim` and `nvm`, runs `ticks`, and leaves in `out` what happened.
-fn boot(
-    scenario: &Scenario,
-    sim: &RefCell<Sim>,
-    nvm: &mut [u8],
-    ground: &mut Ground<'_>,
-    out: &mut Outcome,
+/// One life of the controller: its rover's map, its devices, and its ticks.
+struct Life<'l, 'd> {
+    sim: &'l RefCell<Sim>,
+    devices: &'l mut [&'d mut dyn Device],
+    /// Wall time a tick takes, for remote devices.
+    period: Option<Elapsed>,
     ticks: std::ops::Range<Tick>,
-) {
+}
+
+/// One life of the controller, from its start (a checkpoint restored, or the initial state) to a reset
+/// or the end: builds it over `life`'s devices and `nvm`, runs `life`'s ticks, and leaves in `out` what
+/// happened.
+fn boot(scenario: &Scenario, life: Life<'_, '_>, nvm: &mut [u8], ground: &mut Ground<'_>, out: &mut Outcome) {
+    let Life { sim, devices, period, ticks } = life;
     let mut paths = PathPlanner { sim };
     let (mut parsed, mut mem, mut validator) = (boxed::<Parsed>(), boxed::<PlanningMemory>(), boxed::<Validator>());
     let adopted = RefCell::new(Vec::new());
@@ -385,11 +438,10 @@ fn boot(
     let planning = controller::planning(&texts, &mut parsed, &mut paths, &mut mem, scenario.config)
         .expect("the rover's texts load");
     let mut planning = planning.reactor.with_validator(&mut validator).with_observer(&mut recorder);
-    let mut devices: Vec<SimDevice> = (0..DEVICES.len()).map(|device| SimDevice { sim, device }).collect();
     let mailbox = RefCell::new(Mailbox::new());
     let mut reactors = Reactors::new(&mailbox, scenario.level, scenario.keyring().expect("the scenario's keys fit"));
     for (d, name) in devices.iter_mut().zip(DEVICES) {
-        reactors.executive(name, d).expect("room for the executives");
+        reactors.executive(name, &mut **d).expect("room for the executives");
     }
     let mut agent = Agent::new(TICK);
     agent.start_at(ticks.start);
@@ -401,6 +453,7 @@ fn boot(
     let plans_before = out.plans.len();
     // Goals that arrive while the agent's queue is full wait for the next tick, as a platform would.
     let mut arrived: VecDeque<&GoalAt> = VecDeque::new();
+    let (first_tick, wall) = (ticks.start, std::time::Instant::now());
     for t in ticks {
         arrived.extend(scenario.goals.iter().filter(|g| arrives(g.tick, t, &out.resets)));
         while let Some(g) = arrived.front() {
@@ -441,6 +494,11 @@ fn boot(
         for plan in adopted.borrow().iter().skip(out.plans.len() - plans_before) {
             out.plans.push(plan.clone());
             ground.station.plan(t, out.plans.len(), plan, &out.timelines);
+        }
+        if let Some(period) = period {
+            // Remote devices act between the ticks: each tick takes its period of wall time.
+            let due = period.saturating_mul(t - first_tick + 1);
+            std::thread::sleep(due.saturating_sub(wall.elapsed()));
         }
     }
     // What the recovery logged when no tick followed it.

@@ -52,8 +52,8 @@ pub struct Ros2Device {
     received: VecDeque<Value>,
     /// The activity commanded, until the node reports again.
     pending: Option<Value>,
-    /// The last report shown (the default value until the node's first).
-    shown: Value,
+    /// The last report shown; none before the node's first.
+    shown: Option<Value>,
 }
 
 impl Ros2Device {
@@ -68,8 +68,13 @@ impl Ros2Device {
             clock,
             received: VecDeque::new(),
             pending: None,
-            shown: Value::default(),
+            shown: None,
         })
+    }
+
+    /// Whether the node has reported at least once (its state has been read since).
+    pub fn heard(&self) -> bool {
+        self.shown.is_some()
     }
 
     fn send(&mut self, text: String, now: Time) -> Result<(), DeviceError> {
@@ -117,8 +122,8 @@ impl Device for Ros2Device {
         self.drain();
         if let Some(report) = self.received.pop_front() {
             self.pending = None;
-            self.shown = report;
+            self.shown = Some(report);
         }
-        self.pending.unwrap_or(self.shown)
+        self.pending.or(self.shown).unwrap_or_default()
     }
 }

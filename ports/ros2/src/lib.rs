@@ -1,29 +1,33 @@
 //! The functional layer over ROS 2: each executive timeline reaches the node that runs its device through
 //! two topics, named in `domains/rover/ros2.txt` ([`Routes`]). On the controller's side a [`Ros2Device`]
-//! is the timeline's [`port::Device`](gotcha_core::port::Device); on the functional layer's side a
-//! [`DeviceNode`] serves any `Device` (the simulated rover's, a driver's) on the same topics. The
-//! controller is the clock: [`SimClock`] publishes its time on `/clock` as ROS 2 simulations do.
+//! is the timeline's [`port::Device`](gotcha_core::port::Device) ([`Ros2Link`]: one per timeline); on the
+//! functional layer's side a [`Ros2Host`] serves any `Device`s (the simulated rover's, a driver's) on the
+//! same topics. The controller is the clock: [`SimClock`] publishes its time on `/clock` as ROS 2
+//! simulations do.
 //!
 //! Wire: commands and states are `std_msgs/msg/String` (the timelines' values are symbols:
 //! `GoingTo(w4-5)`, `At(w4-5)`), the clock `rosgraph_msgs/msg/Clock`, DDS topics `rt/...`; ROS 2 nodes
 //! written against any DDS implementation interoperate (Eclipse Cyclone DDS was tried, both ways).
 //!
-//! QoS: states are reliable and transient-local with a depth of one, so a node that joins late or
-//! restarts is seen at once in its last state; commands are reliable and volatile (a command sent to a
-//! node that is not there is lost, and the executive sees the activity run past its bound).
+//! QoS: states and the clock are reliable and transient-local with a depth of one, so a node that joins
+//! late or restarts is seen at once in its last state, and learns the controller's time at once;
+//! commands are reliable and volatile (a command sent to a node that is not there is lost, and the
+//! executive sees the activity run past its bound).
 
 mod device;
+mod link;
 mod node;
 mod routes;
 
 pub use device::{Ros2Device, SimClock};
-pub use node::DeviceNode;
+pub use link::Ros2Link;
+pub use node::Ros2Host;
 pub use routes::{Route, Routes, RoutesError};
 
 use gotcha_core::time::Time;
 use ros2_client::dds::rustdds::Topic;
 use ros2_client::qos::{Durability, History, WhenFull};
-use ros2_client::{MessageTypeName, Name, Node, QosProfile};
+use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
 use serde::{Deserialize, Serialize};
 
 /// The command that stops what a device runs (`Device::stop`, the E1 command of the same name).
@@ -45,6 +49,15 @@ impl std::error::Error for Ros2Error {}
 
 fn error(what: &str, e: impl core::fmt::Debug) -> Ros2Error {
     Ros2Error(format!("{what}: {e:?}"))
+}
+
+/// A participant in DDS domain `domain` and its node `/gotcha/<name>`.
+fn participant(domain: u16, name: &str) -> Result<(Context, Node), Ros2Error> {
+    let context = Context::with_options(ContextOptions::new().domain_id(domain))
+        .map_err(|e| error(&format!("DDS domain {domain}"), e))?;
+    let name = NodeName::new("/gotcha", name).map_err(|e| error("node name", e))?;
+    let node = context.new_node(name, NodeOptions::new()).map_err(|e| error("node", e))?;
+    Ok((context, node))
 }
 
 /// `rosgraph_msgs/msg/Clock`.
@@ -84,7 +97,8 @@ fn qos(kind: Kind) -> QosProfile {
     match kind {
         Kind::Command => profile.durability(Durability::Volatile).history(History::KeepLast { depth: 8 }),
         Kind::State => profile.durability(Durability::TransientLocal).history(History::KeepLast { depth: 1 }),
-        Kind::Clock => profile.durability(Durability::Volatile).history(History::KeepLast { depth: 1 }),
+        // Transient-local: a node that joins between two ticks learns the time at once.
+        Kind::Clock => profile.durability(Durability::TransientLocal).history(History::KeepLast { depth: 1 }),
     }
 }
 

@@ -6,23 +6,26 @@ use gotcha_core::port::Device;
 use gotcha_core::sim::{Map, PTU, ROBOT_BASE, Sim, SimDevice};
 use gotcha_core::time::Time;
 use gotcha_core::value::Value;
-use gotcha_ros2::{DeviceNode, Ros2Device, Routes, SimClock};
+use gotcha_ros2::{Ros2Device, Ros2Host, Routes, SimClock};
 use ros2_client::{Context, ContextOptions, NodeName, NodeOptions};
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
 /// A participant in DDS domain `test` of this run's own, away from any ROS 2 system on the machine (domain
 /// 0) and from the other tests, which run at the same time on the same topics.
+fn domain(test: u16) -> u16 {
+    100 + 2 * (std::process::id() % 60) as u16 + test
+}
+
 fn context(test: u16) -> Context {
-    let domain = 100 + 2 * (std::process::id() % 60) as u16 + test;
-    Context::with_options(ContextOptions::new().domain_id(domain)).unwrap()
+    Context::with_options(ContextOptions::new().domain_id(domain(test))).unwrap()
 }
 
 /// The nodes' share of a tick: 20 ms to answer, as between two ticks of the controller.
-fn spin(nodes: &mut [DeviceNode<'_>]) {
+fn spin(host: &mut Ros2Host<'_>) {
     let until = Instant::now() + Duration::from_millis(20);
     while Instant::now() < until {
-        nodes.iter_mut().for_each(DeviceNode::spin_once);
+        host.spin_once(&mut |t| panic!("the controller's clock went back to {t:?}"));
         std::thread::sleep(Duration::from_millis(2));
     }
 }
@@ -39,12 +42,8 @@ fn a_drive_and_a_zero_time_turn_are_seen_through_the_middleware_as_the_executive
     // The functional layer: the simulated rover's base and PTU, each a device node.
     let sim = RefCell::new(Sim::new(Map::open(7, 7).unwrap(), 100));
     let (mut base, mut ptu) = (SimDevice { sim: &sim, device: ROBOT_BASE }, SimDevice { sim: &sim, device: PTU });
-    let rover = context(0);
-    let mut rover_node = rover.new_node(NodeName::new("/gotcha", "rover").unwrap(), NodeOptions::new()).unwrap();
-    let mut nodes = [
-        DeviceNode::new(&mut rover_node, base_route, &mut base).unwrap(),
-        DeviceNode::new(&mut rover_node, ptu_route, &mut ptu).unwrap(),
-    ];
+    let mut rover =
+        Ros2Host::serve(&routes, vec![("RobotBase", &mut base), ("PTU", &mut ptu)], domain(0), "rover").unwrap();
 
     // The controller, another participant.
     let controller = context(0);
@@ -56,9 +55,9 @@ fn a_drive_and_a_zero_time_turn_are_seen_through_the_middleware_as_the_executive
     ];
 
     // One tick: the controller reads each state (publishing its clock), then the nodes answer.
-    let tick = |t: i64, nodes: &mut [DeviceNode<'_>], devices: &mut [Ros2Device]| -> Vec<String> {
+    let tick = |t: i64, rover: &mut Ros2Host<'_>, devices: &mut [Ros2Device]| -> Vec<String> {
         let states: Vec<String> = devices.iter_mut().map(|d| d.state(s(t)).to_string()).collect();
-        spin(nodes);
+        spin(rover);
         states
     };
 
@@ -66,7 +65,7 @@ fn a_drive_and_a_zero_time_turn_are_seen_through_the_middleware_as_the_executive
     let started = Instant::now();
     let mut t = 0;
     loop {
-        let states = tick(t, &mut nodes, &mut devices);
+        let states = tick(t, &mut rover, &mut devices);
         if states == ["At(w0-0)", "At(h0-0)"] {
             break;
         }
@@ -80,7 +79,7 @@ fn a_drive_and_a_zero_time_turn_are_seen_through_the_middleware_as_the_executive
     devices[1].command(&Value::parse("PointingTo(h0-0)").unwrap(), s(start)).unwrap();
     let mut seen: Vec<Vec<String>> = Vec::new();
     for k in 0..40 {
-        seen.push(tick(start + k, &mut nodes, &mut devices));
+        seen.push(tick(start + k, &mut rover, &mut devices));
     }
     let base: Vec<&str> = seen.iter().map(|s| s[0].as_str()).collect();
     let ptu: Vec<&str> = seen.iter().map(|s| s[1].as_str()).collect();
@@ -118,9 +117,7 @@ fn a_node_that_is_not_there_shows_its_activity_running_and_a_late_joining_node_i
     // The node joins late: its first report (its rest state: it never had the command) is seen.
     let sim = RefCell::new(Sim::new(Map::open(7, 7).unwrap(), 100));
     let mut device = SimDevice { sim: &sim, device: ROBOT_BASE };
-    let rover = context(1);
-    let mut rover_node = rover.new_node(NodeName::new("/gotcha", "rover").unwrap(), NodeOptions::new()).unwrap();
-    let mut served = DeviceNode::new(&mut rover_node, route, &mut device).unwrap();
+    let mut served = Ros2Host::serve(&routes, vec![("RobotBase", &mut device)], domain(1), "rover").unwrap();
     let started = Instant::now();
     let mut t = 20;
     loop {
@@ -130,14 +127,14 @@ fn a_node_that_is_not_there_shows_its_activity_running_and_a_late_joining_node_i
         }
         assert_eq!(state, "GoingTo(w2-1)", "until the node's first report");
         assert!(started.elapsed() < Duration::from_secs(20), "the late node is not seen in 20 s");
-        spin(std::slice::from_mut(&mut served));
+        spin(&mut served);
         t += 1;
     }
     // And it is commanded from then on: a step of 10 s, to w1-0.
     base.command(&Value::parse("GoingTo(w1-0)").unwrap(), s(t + 1)).unwrap();
     let mut seen = Vec::new();
     for k in 1..16 {
-        spin(std::slice::from_mut(&mut served));
+        spin(&mut served);
         seen.push(base.state(s(t + k)).to_string());
     }
     assert!(seen.iter().any(|s| s == "GoingTo(w1-0)") && seen.last().is_some_and(|s| s == "At(w1-0)"), "{seen:?}");
