@@ -478,23 +478,25 @@ impl Stn {
                 let _ = cols.push((k as u16, dbk));
             }
         }
+        let mut entries = 0u32;
         for &(i, through) in &rows {
             let Some(row) = self.d.get_mut(usize::from(i)) else { continue };
             for &(j, dbj) in &cols {
                 let Some(dij) = row.get_mut(usize::from(j)) else { continue };
-                let via = through.saturating_add(dbj);
+                // Both finite: the sum stays within the bound the module keeps every sum in.
+                let via = through.wrapping_add(dbj);
                 if via < *dij {
                     *dij = via;
-                    result.entries = result.entries.saturating_add(1);
-                    if i == 0 {
-                        result.moved.insert(usize::from(j));
-                    }
-                    if j == 0 {
-                        result.moved.insert(usize::from(i));
+                    entries += 1;
+                    // A point's window relative to the origin: row 0 or column 0 (never both: d[0][0]
+                    // cannot fall on a consistent network).
+                    if i == 0 || j == 0 {
+                        result.moved.insert(usize::from(i | j));
                     }
                 }
             }
         }
+        result.entries = result.entries.saturating_add(entries);
     }
 
     /// The tightest upper bound on `t(b) - t(a)` ([`INFINITY`] for none): implied by all constraints once

@@ -7,11 +7,25 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 /// A name of at most [`MAX_NAME`] bytes, stored inline (`Copy`, no borrow, no allocator). Word-aligned
 /// (its 16 bytes take no padding): names and values are copied every tick, and on a 32-bit target an
 /// unaligned copy goes byte by byte, five times the instructions of a word copy.
-#[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(Clone, Copy, Eq, Default)]
 #[repr(align(4))]
 pub struct Name {
     len: u8,
     bytes: [u8; MAX_NAME],
+}
+
+impl core::hash::Hash for Name {
+    fn hash<H: core::hash::Hasher>(&self, state: &mut H) {
+        self.used().hash(state);
+    }
+}
+
+impl PartialEq for Name {
+    /// By the used bytes only: names are compared every tick (a timeline's value against the plan's),
+    /// and most are a few bytes of the fifteen.
+    fn eq(&self, other: &Name) -> bool {
+        self.len == other.len && self.used() == other.used()
+    }
 }
 
 impl Name {
@@ -25,9 +39,12 @@ impl Name {
         Ok(Name { len: text.len() as u8, bytes })
     }
 
+    fn used(&self) -> &[u8] {
+        self.bytes.get(..usize::from(self.len)).unwrap_or_default()
+    }
+
     pub fn as_str(&self) -> &str {
-        let bytes = self.bytes.get(..usize::from(self.len)).unwrap_or_default();
-        core::str::from_utf8(bytes).unwrap_or("?")
+        core::str::from_utf8(self.used()).unwrap_or("?")
     }
 
     /// PDDL names are case-insensitive.
