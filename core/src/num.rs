@@ -134,8 +134,10 @@ impl Fixed {
         if self == Fixed::ONE {
             return Ok(rhs);
         }
-        if let Some(product) = self.0.checked_mul(rhs.0) {
-            return Ok(Fixed(round_div64(product, Self::SCALE)));
+        if let Some(product) = self.0.checked_mul(rhs.0)
+            && let Some(q) = round_div64(product, Self::SCALE)
+        {
+            return Ok(Fixed(q));
         }
         let wide = i128::from(self.0) * i128::from(rhs.0);
         Self::narrow(round_div(wide, i128::from(Self::SCALE)))
@@ -148,6 +150,16 @@ impl Fixed {
     pub fn checked_div(self, rhs: Fixed) -> Result<Fixed, NumError> {
         if rhs.0 == 0 {
             return Err(NumError::DivisionByZero);
+        }
+        // As in `checked_mul`: by one (a linear form's usual divisor) or in 64 bits when they hold the
+        // scaled dividend; the 128-bit division took 1,700 instructions a call on the Cortex-M4.
+        if rhs == Fixed::ONE {
+            return Ok(self);
+        }
+        if let Some(scaled) = self.0.checked_mul(Self::SCALE)
+            && let Some(q) = round_div64(scaled, rhs.0)
+        {
+            return Ok(Fixed(q));
         }
         let wide = i128::from(self.0) * i128::from(Self::SCALE);
         Self::narrow(round_div(wide, i128::from(rhs.0)))
@@ -166,11 +178,11 @@ impl Fixed {
     }
 }
 
-/// [`round_div`] in 64 bits; `d > 0`.
-fn round_div64(n: i64, d: i64) -> i64 {
-    let q = n / d;
-    let r = n % d;
-    if r.unsigned_abs() * 2 >= d.unsigned_abs() { if n < 0 { q - 1 } else { q + 1 } } else { q }
+/// [`round_div`] in 64 bits; `None` for a zero divisor or a quotient beyond `i64` (`MIN / -1`).
+fn round_div64(n: i64, d: i64) -> Option<i64> {
+    let (q, r) = (n.checked_div(d)?, n.checked_rem(d)?);
+    // A remainder rounds only for |d| >= 2, so |q| < 2^62 and the step cannot overflow.
+    Some(if r.unsigned_abs() * 2 >= d.unsigned_abs() { if (n < 0) == (d < 0) { q + 1 } else { q - 1 } } else { q })
 }
 
 /// Integer division rounding half away from zero; `d != 0`.
@@ -204,6 +216,24 @@ mod tests {
     extern crate std;
     use super::*;
     use std::format;
+
+    #[test]
+    fn products_and_quotients_in_64_bits_are_the_128_bit_ones() {
+        let raw = [0, 1, -1, 2, -2, 3, 499_999, 500_000, -500_000, 1_000_000, -1_000_000, 1_500_001, 7_777_777_777];
+        let big = [i64::MAX, i64::MIN, i64::MAX / 3, i64::MIN / 7, -9_223_372_036_854];
+        for &a in raw.iter().chain(&big) {
+            for &b in raw.iter().chain(&big) {
+                let (x, y) = (Fixed(a), Fixed(b));
+                let wide = |n: i128, d: i128| Fixed::narrow(round_div(n, d));
+                let product = wide(i128::from(a) * i128::from(b), i128::from(Fixed::SCALE));
+                assert_eq!(x.checked_mul(y), product, "{a} * {b}");
+                if b != 0 {
+                    let quotient = wide(i128::from(a) * i128::from(Fixed::SCALE), i128::from(b));
+                    assert_eq!(x.checked_div(y), quotient, "{a} / {b}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn parses_and_prints_exactly() {
