@@ -257,9 +257,13 @@ pub(super) fn hex_tag(word: &str) -> Option<[u8; MAC_BYTES]> {
     if word.len() != 2 * MAC_BYTES || !word.bytes().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f')) {
         return None;
     }
+    // The digits are checked above: each is its value's ASCII code.
+    let nibble = |b: u8| if b.is_ascii_digit() { b - b'0' } else { b - b'a' + 10 };
     let mut tag = [0u8; MAC_BYTES];
     for (byte, pair) in tag.iter_mut().zip(word.as_bytes().chunks_exact(2)) {
-        *byte = u8::from_str_radix(core::str::from_utf8(pair).ok()?, 16).ok()?;
+        if let [high, low] = *pair {
+            *byte = nibble(high) << 4 | nibble(low);
+        }
     }
     Some(tag)
 }

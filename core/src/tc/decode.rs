@@ -384,17 +384,19 @@ impl<'a> Iterator for Tokens<'a> {
     fn next(&mut self) -> Option<&'a str> {
         let rest = self.0.trim_start_matches(|c: char| c.is_ascii_whitespace());
         let mut depth = 0u32;
+        // By bytes, not characters: every delimiter is ASCII, so every split falls on a character
+        // boundary, and no character needs decoding.
         let end = rest
-            .char_indices()
-            .find(|&(_, c)| {
-                match c {
-                    '(' => depth = depth.saturating_add(1),
-                    ')' => depth = depth.saturating_sub(1),
+            .bytes()
+            .position(|b| {
+                match b {
+                    b'(' => depth = depth.saturating_add(1),
+                    b')' => depth = depth.saturating_sub(1),
                     _ => {}
                 }
-                depth == 0 && c.is_ascii_whitespace()
+                depth == 0 && b.is_ascii_whitespace()
             })
-            .map_or(rest.len(), |(i, _)| i);
+            .unwrap_or(rest.len());
         let (word, tail) = rest.split_at_checked(end)?;
         self.0 = tail;
         (!word.is_empty()).then_some(word)
