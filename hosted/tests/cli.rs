@@ -48,7 +48,7 @@ fn each_subcommand_has_its_help() {
         assert!(help.contains(option), "bench --help lacks {option}:\n{help}");
     }
     let help = text(&gotcha(&["run", "--help"]).stdout);
-    for option in ["[SCENARIO]", "--uplink <DIR>", "--speed <X>", "--quiet"] {
+    for option in ["[SCENARIO]", "--uplink <DIR>", "--speed <X>", "--quiet", "--ros2", "--domain <ID>"] {
         assert!(help.contains(option), "run --help lacks {option}:\n{help}");
     }
 }
@@ -59,7 +59,7 @@ fn prints_a_bash_completion_script() {
     assert_eq!(out.status.code(), Some(0));
     let script = text(&out.stdout);
     assert!(script.contains("complete -F _gotcha"), "{script}");
-    for sub in ["check", "plan", "validate", "run", "bench", "completions"] {
+    for sub in ["check", "plan", "validate", "run", "sim-node", "bench", "completions"] {
         assert!(script.contains(&format!("gotcha,{sub})")), "no completion for {sub}:\n{script}");
     }
     assert!(script.contains("--time-limit"), "{script}");
@@ -146,5 +146,50 @@ fn plan_prints_a_plan_the_validator_accepts() {
     let mut scratch: Box<Validator> = gotcha_hosted::boxed();
     if let Err(e) = validate(&domain, &problem, &plan, &mut scratch) {
         panic!("the printed plan is invalid: {}\n{stdout}", e.display(&domain, &problem, &plan));
+    }
+}
+
+/// The sim-node process, killed when the test ends, however it ends.
+struct Served(std::process::Child);
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn the_seed_mission_runs_across_two_processes_over_ros2() {
+    use std::io::Read;
+    // A DDS domain of this run's own (tests/ros2.rs takes 100 to 219), away from ROS 2 systems on 0.
+    let domain = (220 + std::process::id() % 12).to_string();
+    let mut node = Served(
+        Command::new(env!("CARGO_BIN_EXE_gotcha"))
+            .args(["sim-node", "--domain", &domain, "--seconds", "60"])
+            .current_dir(ROOT)
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
+    let dir = scratch("ros2");
+    let out =
+        gotcha(&["run", "--ros2", "--domain", &domain, "--speed", "40", "--quiet", "--uplink", dir.to_str().unwrap()]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains(&format!("functional layer: ROS 2 nodes on DDS domain {domain}")), "{stdout}");
+    assert!(stdout.contains("goals achieved: 1 of 1 hard, 1 of 1 soft"), "{stdout}");
+    assert!(stdout.contains("rover at w4-5, battery 89"), "{stdout}");
+    let _ = node.0.kill();
+    let mut served = String::new();
+    node.0.stdout.take().unwrap().read_to_string(&mut served).unwrap();
+    // What the rover did, on the far side of the middleware.
+    for line in [
+        "picture f2 taken at w5-2 with the PTU at h55-45",
+        "picture f1 taken at w4-5 with the PTU at h35-45",
+        "f2 sent to ground",
+        "f1 sent to ground",
+    ] {
+        assert!(served.contains(line), "sim-node did not print {line}:\n{served}");
     }
 }
