@@ -131,7 +131,7 @@ pub struct Run {
     #[arg(long)]
     pub ros2: bool,
     /// The DDS domain of --ros2 (default: ROS_DOMAIN_ID, else 0)
-    #[arg(long, value_name = "ID", requires = "ros2", value_parser = clap::value_parser!(u16).range(0..=232))]
+    #[arg(long, value_name = "ID", requires = "ros2", value_parser = crate::ros2::domain_id)]
     pub domain: Option<u16>,
     /// Print only the outcome, not the progress and the plans
     #[arg(long)]
@@ -149,7 +149,7 @@ pub struct SimNode {
     /// seed mission's
     pub scenario: Option<String>,
     /// The DDS domain (default: ROS_DOMAIN_ID, else 0)
-    #[arg(long, value_name = "ID", value_parser = clap::value_parser!(u16).range(0..=232))]
+    #[arg(long, value_name = "ID", value_parser = crate::ros2::domain_id)]
     pub domain: Option<u16>,
     /// Stop after S seconds of wall time (default: serve until interrupted)
     #[arg(long, value_name = "S", value_parser = seconds)]

@@ -320,23 +320,32 @@ impl gotcha_hosted::mission::Station for Ground {
     }
 }
 
+/// The scenario file at `path`, or the seed mission; a file that does not load is bad usage (status 2).
+fn load_scenario(path: Option<&str>) -> Result<gotcha_hosted::scenario::Loaded, ExitCode> {
+    use gotcha_hosted::scenario::{self, Loaded};
+    match path.map(|p| scenario::load(std::path::Path::new(p))).transpose() {
+        Ok(loaded) => Ok(loaded.unwrap_or_else(Loaded::seed)),
+        Err(e) => {
+            eprintln!("{e}");
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
+/// The DDS domain given, else `ROS_DOMAIN_ID`'s; a bad `ROS_DOMAIN_ID` is bad usage (status 2).
+fn dds_domain(given: Option<u16>) -> Result<u16, ExitCode> {
+    given.map_or_else(gotcha_hosted::ros2::default_domain, Ok).map_err(|e| {
+        eprintln!("{e}");
+        ExitCode::from(2)
+    })
+}
+
 /// `gotcha sim-node`: the scenario's simulated rover served as ROS 2 nodes, printing what it does.
 fn run_sim_node(options: &cli::SimNode) -> ExitCode {
     use gotcha_core::sim::Record;
-    use gotcha_hosted::scenario::{self, Loaded};
-    let loaded = match options.scenario.as_deref().map(|p| scenario::load(std::path::Path::new(p))).transpose() {
-        Ok(loaded) => loaded.unwrap_or_else(Loaded::seed),
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
-    };
-    let domain = match options.domain.map_or_else(gotcha_hosted::ros2::default_domain, Ok) {
-        Ok(domain) => domain,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
+    let (loaded, domain) = match (load_scenario(options.scenario.as_deref()), dds_domain(options.domain)) {
+        (Ok(loaded), Ok(domain)) => (loaded, domain),
+        (Err(code), _) | (_, Err(code)) => return code,
     };
     println!("serving the rover of {} on DDS domain {domain} (domains/rover/ros2.txt)", loaded.path.display());
     let started = Instant::now();
@@ -370,16 +379,13 @@ fn run_sim_node(options: &cli::SimNode) -> ExitCode {
 /// `gotcha run`: a scenario on the simulated rover, its progress as it happens, then the goals' fate,
 /// what the ticks cost and where the outputs went. Exit status 0 iff the scenario's expectation is met.
 fn run_mission(options: &cli::Run) -> ExitCode {
-    use gotcha_hosted::scenario::{self, Expect, Loaded};
+    use gotcha_hosted::scenario::Expect;
     use gotcha_hosted::uplink::Link;
     use gotcha_hosted::{gantt, mission};
     use std::path::{Path, PathBuf};
-    let mut loaded = match options.scenario.as_deref().map(|p| scenario::load(Path::new(p))).transpose() {
-        Ok(loaded) => loaded.unwrap_or_else(Loaded::seed),
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
+    let mut loaded = match load_scenario(options.scenario.as_deref()) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
     };
     let dir = options.uplink.as_deref().map(PathBuf::from).or_else(|| loaded.uplink.clone());
     let link = match Link::open(dir.as_deref(), Path::new("target/gotcha-run")) {
@@ -405,12 +411,9 @@ fn run_mission(options: &cli::Run) -> ExitCode {
         dispatched: Default::default(),
     };
     let out = if options.ros2 {
-        let domain = match options.domain.map_or_else(gotcha_hosted::ros2::default_domain, Ok) {
+        let domain = match dds_domain(options.domain) {
             Ok(domain) => domain,
-            Err(e) => {
-                eprintln!("{e}");
-                return ExitCode::from(2);
-            }
+            Err(code) => return code,
         };
         println!("functional layer: ROS 2 nodes on DDS domain {domain} (domains/rover/ros2.txt)");
         let period = std::time::Duration::from_secs_f64(1.0 / speed.unwrap_or(20.0));

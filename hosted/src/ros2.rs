@@ -22,19 +22,26 @@ pub fn routes() -> Result<Routes, String> {
     Routes::parse(ROUTES).map_err(|e| format!("domains/rover/ros2.txt:{e}"))
 }
 
+/// The largest DDS domain id ROS 2 takes (its port mapping fits below 65536).
+pub const MAX_DOMAIN: u16 = 232;
+
+/// A DDS domain id, 0 to [`MAX_DOMAIN`].
+///
+/// # Errors
+/// Anything else, said so.
+pub fn domain_id(text: &str) -> Result<u16, String> {
+    text.parse()
+        .ok()
+        .filter(|&d: &u16| d <= MAX_DOMAIN)
+        .ok_or(format!("'{text}' is not a DDS domain id (0 to {MAX_DOMAIN})"))
+}
+
 /// The DDS domain of ROS 2 (`ROS_DOMAIN_ID`), 0 when unset.
 ///
 /// # Errors
-/// A `ROS_DOMAIN_ID` that is not a domain id (0 to 232).
+/// A `ROS_DOMAIN_ID` that is not a domain id.
 pub fn default_domain() -> Result<u16, String> {
-    match std::env::var("ROS_DOMAIN_ID") {
-        Err(_) => Ok(0),
-        Ok(text) => text
-            .parse()
-            .ok()
-            .filter(|&d: &u16| d <= 232)
-            .ok_or(format!("ROS_DOMAIN_ID={text} is not a DDS domain id (0 to 232)")),
-    }
+    std::env::var("ROS_DOMAIN_ID").map_or(Ok(0), |text| domain_id(&text).map_err(|e| format!("ROS_DOMAIN_ID: {e}")))
 }
 
 /// Runs `scenario` with its functional layer on ROS 2 domain `domain`: a tick every `period` of wall

@@ -51,6 +51,13 @@ fn error(what: &str, e: impl core::fmt::Debug) -> Ros2Error {
     Ros2Error(format!("{what}: {e:?}"))
 }
 
+impl Routes {
+    /// The route of `timeline`, which a link or a host cannot do without.
+    fn of(&self, timeline: &str) -> Result<&Route, Ros2Error> {
+        self.get(timeline).ok_or_else(|| Ros2Error(format!("no route for timeline {timeline}")))
+    }
+}
+
 /// A participant in DDS domain `domain` and its node `/gotcha/<name>`.
 fn participant(domain: u16, name: &str) -> Result<(Context, Node), Ros2Error> {
     let context = Context::with_options(ContextOptions::new().domain_id(domain))

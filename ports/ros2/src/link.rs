@@ -27,7 +27,7 @@ impl Ros2Link {
         let clock = SimClock::new(&mut node)?;
         let mut devices = Vec::new();
         for &timeline in timelines {
-            let route = routes.get(timeline).ok_or_else(|| Ros2Error(format!("no route for timeline {timeline}")))?;
+            let route = routes.of(timeline)?;
             devices.push((timeline.to_string(), Ros2Device::new(&mut node, route, clock.clone())?));
         }
         Ok(Ros2Link { devices, _node: node, _context: context })

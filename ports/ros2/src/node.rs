@@ -86,7 +86,7 @@ impl<'d> Ros2Host<'d> {
         let clock = node.create_subscription(&clock, None).map_err(|e| error("clock subscription", e))?;
         let mut nodes = Vec::new();
         for (timeline, device) in devices {
-            let route = routes.get(timeline).ok_or_else(|| Ros2Error(format!("no route for timeline {timeline}")))?;
+            let route = routes.of(timeline)?;
             nodes.push(DeviceNode::new(&mut node, route, device)?);
         }
         Ok(Ros2Host { nodes, clock, now: None, _node: node, _context: context })
