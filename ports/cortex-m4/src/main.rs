@@ -4,6 +4,7 @@
 #![no_std]
 #![no_main]
 
+mod memcpy;
 #[path = "../../common/mission.rs"]
 mod mission;
 
@@ -44,6 +45,10 @@ fn main() -> ! {
     // which nothing uses yet; both ends are word aligned (cortex-m-rt aligns `__sheap` to 4).
     unsafe { mission::paint(lo, ((sp - 256) & !3) as *mut u32) };
     let Ok(mut out) = hio::hstdout() else { exit(false) };
+    if !memcpy::works() {
+        let _ = writeln!(out, "memcpy self-check FAILED");
+        exit(false);
+    }
     let ok = mission::print_sizes(&mut out).is_ok()
         // SAFETY: `run` is called once.
         && unsafe { mission::run::<{ mission::VALIDATE }>(&mut out, |s| gotcha_stage(s), stack) } == Ok(true);
