@@ -467,36 +467,51 @@ impl Stn {
         // Rows through column `a` and `b` of each row; columns along rows `a` and `b` (one pass each).
         for (k, row) in self.d.iter().take(n).enumerate() {
             let (Some(&dka), Some(&dkb)) = (row.get(a), row.get(b)) else { continue };
-            let through = dka.saturating_add(w);
-            if dka != INF && through < dkb {
-                let _ = rows.push((k as u16, through));
+            // Finite terms (the edge's weight is): the sum stays within the module's bound.
+            if dka != INF && dka.wrapping_add(w) < dkb {
+                let _ = rows.push((k as u16, dka.wrapping_add(w)));
             }
         }
         let (Some(row_a), Some(row_b)) = (self.d.get(a), self.d.get(b)) else { return };
         for (k, (&dak, &dbk)) in row_a.iter().zip(row_b).take(n).enumerate() {
-            if dbk != INF && w.saturating_add(dbk) < dak {
+            if dbk != INF && w.wrapping_add(dbk) < dak {
                 let _ = cols.push((k as u16, dbk));
             }
         }
+        // A point's window relative to the origin is row 0 or column 0 (never both: d[0][0] cannot fall
+        // on a consistent network); noted apart, so that the product's loop only relaxes.
+        let zero_col = cols.first().filter(|&&(j, _)| j == 0).map(|&(_, db0)| db0);
         let mut entries = 0u32;
         for &(i, through) in &rows {
             let Some(row) = self.d.get_mut(usize::from(i)) else { continue };
-            for &(j, dbj) in &cols {
-                let Some(dij) = row.get_mut(usize::from(j)) else { continue };
-                // Both finite: the sum stays within the bound the module keeps every sum in.
+            if i == 0 {
+                for &(j, dbj) in &cols {
+                    if row.get(usize::from(j)).is_some_and(|&d0j| through.wrapping_add(dbj) < d0j) {
+                        result.moved.insert(usize::from(j));
+                    }
+                }
+            } else if zero_col.is_some_and(|db0| row.first().is_some_and(|&di0| through.wrapping_add(db0) < di0)) {
+                result.moved.insert(usize::from(i));
+            }
+            entries += Self::relax_row(row, through, &cols);
+        }
+        result.entries = result.entries.saturating_add(entries);
+    }
+
+    /// `row[j] = min(row[j], through + d_bj)` for each column `(j, d_bj)`; how many entries fell. Both terms
+    /// are finite: the sum stays within the bound the module keeps every sum in.
+    fn relax_row(row: &mut [i64; MAX_TIME_POINTS], through: i64, cols: &[(u16, i64)]) -> u32 {
+        let mut fell = 0;
+        for &(j, dbj) in cols {
+            if let Some(dij) = row.get_mut(usize::from(j)) {
                 let via = through.wrapping_add(dbj);
                 if via < *dij {
                     *dij = via;
-                    entries += 1;
-                    // A point's window relative to the origin: row 0 or column 0 (never both: d[0][0]
-                    // cannot fall on a consistent network).
-                    if i == 0 || j == 0 {
-                        result.moved.insert(usize::from(i | j));
-                    }
+                    fell += 1;
                 }
             }
         }
-        result.entries = result.entries.saturating_add(entries);
+        fell
     }
 
     /// The tightest upper bound on `t(b) - t(a)` ([`INFINITY`] for none): implied by all constraints once

@@ -86,8 +86,10 @@ impl PlanningReactor<'_> {
         let at = self.rel(cx.now);
         for i in 0..self.mem.steps.len() {
             let mem = &*self.mem;
-            let (Some(s), Ok(w)) = (mem.steps.get(i).copied(), mem.flexible.window(&mem.stn, i)) else { continue };
-            if s.exec != Exec::Pending || s.estimated || at < w.start.0 || at > w.start.1 || !self.enabled(i) {
+            // Only a pending step's window is worth reading.
+            let Some(s) = mem.steps.get(i).copied().filter(|s| s.is_pending() && !s.estimated) else { continue };
+            let Ok(w) = mem.flexible.window(&mem.stn, i) else { continue };
+            if at < w.start.0 || at > w.start.1 || !self.enabled(i) {
                 continue;
             }
             let Some(timeline) = s.timeline else {

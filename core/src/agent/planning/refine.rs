@@ -103,8 +103,11 @@ impl PlanningReactor<'_> {
         let horizon = self.rel(cx.now).plus(self.model.refine);
         for i in 0..self.mem.steps.len() {
             let mem = &*self.mem;
-            let (Some(s), Ok(w)) = (mem.steps.get(i), mem.flexible.window(&mem.stn, i)) else { continue };
-            if !s.estimated || !s.is_pending() || w.start.0 > horizon {
+            // Only a pending estimated step's window is worth reading.
+            if !mem.steps.get(i).is_some_and(|s| s.estimated && s.is_pending()) {
+                continue;
+            }
+            if !mem.flexible.window(&mem.stn, i).is_ok_and(|w| w.start.0 <= horizon) {
                 continue;
             }
             let uses = match self.estimated_uses(i) {
