@@ -47,9 +47,10 @@ impl Name {
         core::str::from_utf8(self.used()).unwrap_or("?")
     }
 
-    /// PDDL names are case-insensitive.
+    /// PDDL names are case-insensitive. Compared as bytes (ASCII case folding leaves every other byte
+    /// alone), with no UTF-8 check of the name.
     pub fn is(&self, text: &str) -> bool {
-        self.as_str().eq_ignore_ascii_case(text)
+        self.used().eq_ignore_ascii_case(text.as_bytes())
     }
 }
 

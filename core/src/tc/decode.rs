@@ -1,15 +1,15 @@
-//! Reading telecommand files, all or nothing: integrity and header first, then every line in two passes.
+//! Reading telecommand files, all or nothing: integrity and header first, then every line, staged as it is checked.
 
 use super::auth::{Keyring, Seal, Signer, hex_tag};
 use super::{Accepted, Command, GoalSpec, Kind, Level, Reason, Recall, Rejection, Staging, Telecommand, crc32};
-use crate::limits::{Limit, MAX_TELECOMMANDS};
+use crate::limits::Limit;
 use crate::num::Fixed;
 use crate::time::Time;
 use crate::value::{Name, Value, ValueError};
 
 /// Decodes a whole telecommand file for a controller at level `current` whose keys, and the last
-/// sequence number accepted under each, are `keys`. On success the staging area holds the file's
-/// telecommands, and nothing else; on failure it is left unchanged.
+/// sequence number accepted under each, are `keys`. The staging area is emptied first; on success it
+/// holds the file's telecommands, and on failure nothing: no telecommand of a rejected file is staged.
 ///
 /// # Errors
 /// A [`Rejection`] naming the first fault's line and [`Reason`]: integrity (trailer, CRC) first, then
@@ -20,19 +20,9 @@ pub fn decode<'s>(
     keys: &Keyring,
     staging: &'s mut Staging,
 ) -> Result<Accepted<'s>, Rejection> {
-    let file = check(text, current, keys)?;
-    // First pass: validate everything and count, touching nothing.
-    let mut count = 0usize;
-    walk(&file, |_| {
-        if count >= MAX_TELECOMMANDS {
-            return Err(Reason::TooManyCommands);
-        }
-        count += 1;
-        Ok(())
-    })?;
-    // Second pass over the same text cannot fail; if it ever did, an empty staging area is safer than
-    // half a file.
     staging.clear();
+    let file = check(text, current, keys)?;
+    // One pass: each line is staged as it is checked, and a fault anywhere empties the staging area.
     let filled = walk(&file, |tc| staging.items.push(tc).map_err(|_| Reason::TooManyCommands));
     if let Err(rejection) = filled {
         staging.clear();
@@ -47,7 +37,6 @@ struct File<'a> {
     /// Everything before the trailer.
     content: &'a str,
     header_line: u32,
-    trailer_line: u32,
     signer: Signer,
     sequence: u32,
     kind: Kind,
@@ -57,6 +46,15 @@ impl File<'_> {
     fn reject(&self, line: u32, reason: Reason) -> Rejection {
         Rejection { line, reason, sequence: Some(self.sequence) }
     }
+
+    fn trailer_line(&self) -> u32 {
+        trailer_line(self.content)
+    }
+}
+
+/// The trailer's line number, after the lines of `content` (counted only for a rejection's message).
+fn trailer_line(content: &str) -> u32 {
+    u32::try_from(content.bytes().filter(|&b| b == b'\n').count()).unwrap_or(u32::MAX).saturating_add(1)
 }
 
 /// Whether the header of `text` names a `STOP` file. A peek, neither checked nor authenticated: it
@@ -73,7 +71,6 @@ fn check<'a>(text: &'a str, current: Level, keys: &Keyring) -> Result<File<'a>, 
         Some(i) => body.split_at_checked(i + 1).unwrap_or((body, "")),
         None => ("", body),
     };
-    let trailer_line = count_lines(content).saturating_add(1);
     let reject = |line, reason| Rejection { line, reason, sequence: None };
 
     // Integrity before anything else: the lines of a corrupted file would give misleading faults. The
@@ -81,15 +78,18 @@ fn check<'a>(text: &'a str, current: Level, keys: &Keyring) -> Result<File<'a>, 
     // more or less. A MAC is checked once the header has named its key.
     let trailer = trailer.strip_suffix('\r').unwrap_or(trailer);
     let seal = if let Some(digits) = trailer.strip_prefix("CRC32") {
-        let crc = digits.strip_prefix(' ').and_then(hex32).ok_or(reject(trailer_line, Reason::BadCrc))?;
+        let crc =
+            digits.strip_prefix(' ').and_then(hex32).ok_or_else(|| reject(trailer_line(content), Reason::BadCrc))?;
         if crc != crc32(content.as_bytes()) {
-            return Err(reject(trailer_line, Reason::BadCrc));
+            return Err(reject(trailer_line(content), Reason::BadCrc));
         }
         Seal::Crc
     } else if let Some(digits) = trailer.strip_prefix("HMAC-SHA256") {
-        Seal::Mac(digits.strip_prefix(' ').and_then(hex_tag).ok_or(reject(trailer_line, Reason::BadMac))?)
+        Seal::Mac(
+            digits.strip_prefix(' ').and_then(hex_tag).ok_or_else(|| reject(trailer_line(content), Reason::BadMac))?,
+        )
     } else {
-        return Err(reject(trailer_line, Reason::MissingTrailer));
+        return Err(reject(trailer_line(content), Reason::MissingTrailer));
     };
 
     // `TCFILE SEQUENCE KIND [KEY ID]`.
@@ -114,11 +114,11 @@ fn check<'a>(text: &'a str, current: Level, keys: &Keyring) -> Result<File<'a>, 
     };
     let signer = keys.signer(key, content.as_bytes(), seal).map_err(|reason| {
         // A MAC is the trailer's; the rest is the header's.
-        let line = if reason == Reason::BadMac { trailer_line } else { header_line };
+        let line = if reason == Reason::BadMac { trailer_line(content) } else { header_line };
         reject(line, reason)
     })?;
 
-    let file = File { content, header_line, trailer_line, signer, sequence, kind };
+    let file = File { content, header_line, signer, sequence, kind };
     if keys.last(signer).is_some_and(|last| sequence <= last) {
         return Err(file.reject(header_line, Reason::Replayed));
     }
@@ -154,8 +154,8 @@ fn walk(file: &File<'_>, mut emit: impl FnMut(Telecommand) -> Result<(), Reason>
         return Err(file.reject(line, Reason::BadBlock));
     }
     match (file.kind, at.levels) {
-        (Kind::SetLevel, 0) => return Err(file.reject(file.trailer_line, Reason::MissingLevel)),
-        (Kind::Stop, 0) => return Err(file.reject(file.trailer_line, Reason::MissingStop)),
+        (Kind::SetLevel, 0) => return Err(file.reject(file.trailer_line(), Reason::MissingLevel)),
+        (Kind::Stop, 0) => return Err(file.reject(file.trailer_line(), Reason::MissingStop)),
         _ => {}
     }
     Ok(())
@@ -360,10 +360,6 @@ fn hex32(word: &str) -> Option<u32> {
     u32::from_str_radix(word, 16).ok()
 }
 
-fn count_lines(text: &str) -> u32 {
-    u32::try_from(text.bytes().filter(|&b| b == b'\n').count()).unwrap_or(u32::MAX)
-}
-
 /// The lines of `content`, numbered from 1, as words with comments removed.
 fn lines(content: &str) -> impl Iterator<Item = (u32, Tokens<'_>)> {
     content.split_terminator('\n').enumerate().map(|(i, raw)| {
@@ -409,6 +405,7 @@ mod tests {
     use super::super::examples::*;
     use super::super::{Key, seal};
     use super::*;
+    use crate::limits::MAX_TELECOMMANDS;
     use std::format;
     use std::string::String as StdString;
 
@@ -419,20 +416,25 @@ mod tests {
         text
     }
 
-    /// A staging area holding an accepted file (sequence 10), to show that rejections leave it alone.
+    /// A staging area holding an accepted file (sequence 10), to show that a rejection empties it.
     fn primed() -> Staging {
         let mut staging = Staging::new();
         decode(&sealed("TCFILE 10 LEVEL\nLEVEL E2\n"), Level::E1, &open(), &mut staging).unwrap();
         staging
     }
 
+    /// `text` is rejected at `line` for `reason`, and the staging area it found full is left empty.
+    #[track_caller]
+    fn rejected_by(keys: &Keyring, text: &str, current: Level, line: u32, reason: Reason) {
+        let mut staging = primed();
+        let got = decode(text, current, keys, &mut staging).unwrap_err();
+        assert_eq!((got.line, got.reason), (line, reason), "{text}");
+        assert_eq!(staging, Staging::new(), "a rejected file left telecommands staged");
+    }
+
     #[track_caller]
     fn rejected_raw(text: &str, current: Level, line: u32, reason: Reason) {
-        let mut staging = primed();
-        let before = staging.clone();
-        let got = decode(text, current, &after(10), &mut staging).unwrap_err();
-        assert_eq!((got.line, got.reason), (line, reason), "{text}");
-        assert_eq!(staging, before, "a rejected file changed the staging area");
+        rejected_by(&after(10), text, current, line, reason);
     }
 
     #[track_caller]
@@ -648,11 +650,7 @@ mod tests {
 
     #[track_caller]
     fn refused(text: &str, keys: &Keyring, line: u32, reason: Reason) {
-        let mut staging = primed();
-        let before = staging.clone();
-        let got = decode(text, Level::E1, keys, &mut staging).unwrap_err();
-        assert_eq!((got.line, got.reason), (line, reason), "{text}");
-        assert_eq!(staging, before, "a rejected file changed the staging area");
+        rejected_by(keys, text, Level::E1, line, reason);
     }
 
     #[test]
