@@ -16,9 +16,10 @@ SECTIONS
 }
 INSERT AFTER .bss;
 
-/* The measured stack high-water mark is 24.5 KiB by the end of the twelve-goal mission (the Planning
-   Reactor grounding, planning and validating); ports/run-images checks it stays within the reserve. */
-STACK_RESERVE = 27K;
+/* The measured stack high-water mark is 20.1 KiB by the end of the twelve-goal mission (the Planning
+   Reactor grounding, planning and validating); ports/run-images checks it stays within the reserve.
+   26 KiB (27 until the keyring kept its keys' HMAC pads) leaves 5.9 KiB of margin. */
+STACK_RESERVE = 26K;
 
 /* cortex-m-rt puts the stack at the top of RAM, growing down towards the end of the statics (__sheap). */
 ASSERT(ORIGIN(RAM) + LENGTH(RAM) - __sheap >= STACK_RESERVE,

@@ -14,10 +14,10 @@ MEMORY
   NVM : ORIGIN = 0x400C0000, LENGTH = 18K
 }
 
-/* The measured stack high-water mark is 25.2 KiB by the end of the twelve-goal mission, register-window
+/* The measured stack high-water mark is 20.7 KiB by the end of the twelve-goal mission, register-window
    spills included (the Planning Reactor grounding, planning and validating); ports/run-images checks it
-   stays within. */
-STACK_RESERVE = 27K;
+   stays within. 26 KiB (27 until the keyring kept its keys' HMAC pads) leaves 5.3 KiB of margin. */
+STACK_RESERVE = 26K;
 
 SECTIONS
 {

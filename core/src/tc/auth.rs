@@ -35,14 +35,12 @@ use super::Reason;
 use crate::limits::{Limit, MAX_KEYS};
 use core::fmt;
 use heapless::Vec;
-use hmac::{KeyInit, Mac};
+use sha2::block_api::compress256;
 
 /// Bytes of a key's secret: 256 bits, the hash's block strength.
 pub const SECRET_BYTES: usize = 32;
 /// Bytes of an HMAC-SHA256 tag.
 pub const MAC_BYTES: usize = 32;
-
-type HmacSha256 = hmac::Hmac<sha2::Sha256>;
 
 /// A provisioned key. `Debug` shows its id only: secrets do not go to logs.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -66,16 +64,12 @@ impl Key {
 
     /// The HMAC-SHA256 of `content` under this key.
     pub fn mac(&self, content: &[u8]) -> [u8; MAC_BYTES] {
-        let mut mac = hmac(&self.secret);
-        mac.update(content);
-        mac.finalize().into_bytes().into()
+        Pads::of(&self.secret).mac(content)
     }
 
     /// Whether `tag` is the MAC of `content`, compared in constant time.
     pub fn verify(&self, content: &[u8], tag: &[u8; MAC_BYTES]) -> bool {
-        let mut mac = hmac(&self.secret);
-        mac.update(content);
-        mac.verify_slice(tag).is_ok()
+        Pads::of(&self.secret).verify(content, tag)
     }
 }
 
@@ -120,14 +114,80 @@ impl Key {
     }
 }
 
-fn hmac(secret: &[u8; SECRET_BYTES]) -> HmacSha256 {
-    // HMAC pads a key shorter than the hash's 64-byte block with zeros (RFC 2104): the padded key is
-    // the same key, given in the form that cannot fail.
-    let mut block = [0u8; 64];
-    for (b, s) in block.iter_mut().zip(secret) {
-        *b = *s;
+/// SHA-256's initial state (FIPS 180-4, 5.3.3).
+const SHA256_IV: [u32; 8] =
+    [0x6a09_e667, 0xbb67_ae85, 0x3c6e_f372, 0xa54f_f53a, 0x510e_527f, 0x9b05_688c, 0x1f83_d9ab, 0x5be0_cd19];
+
+/// A key's HMAC (RFC 2104) half-way: the SHA-256 states after its inner (`K ^ ipad`) and outer
+/// (`K ^ opad`) key blocks. The keyring computes them when a key is provisioned, so that a file's MAC
+/// costs the blocks of its content and one outer block: two compressions fewer per file. Key material:
+/// `Debug` does not show it.
+#[derive(Clone, Copy, PartialEq, Eq, Default)]
+struct Pads {
+    inner: [u32; 8],
+    outer: [u32; 8],
+}
+
+impl fmt::Debug for Pads {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Pads(..)")
     }
-    <HmacSha256 as KeyInit>::new(&block.into())
+}
+
+impl Pads {
+    fn of(secret: &[u8; SECRET_BYTES]) -> Pads {
+        // A key shorter than the 64-byte block is padded with zeros (RFC 2104).
+        let keyed = |pad: u8| {
+            let mut block = [pad; 64];
+            for (b, s) in block.iter_mut().zip(secret) {
+                *b ^= s;
+            }
+            let mut state = SHA256_IV;
+            compress256(&mut state, &[block]);
+            state
+        };
+        Pads { inner: keyed(0x36), outer: keyed(0x5c) }
+    }
+
+    fn mac(&self, content: &[u8]) -> [u8; MAC_BYTES] {
+        finish(self.outer, &finish(self.inner, content))
+    }
+
+    /// Whether `tag` is the MAC of `content`: every byte compared, whatever the first difference.
+    fn verify(&self, content: &[u8], tag: &[u8; MAC_BYTES]) -> bool {
+        let diff = self.mac(content).iter().zip(tag).fold(0u8, |d, (a, b)| d | (a ^ b));
+        core::hint::black_box(diff) == 0
+    }
+}
+
+/// The SHA-256 digest of a message whose first block left the hash in `state` and whose other bytes
+/// are `rest`.
+fn finish(mut state: [u32; 8], rest: &[u8]) -> [u8; 32] {
+    let mut blocks = rest.chunks_exact(64);
+    for block in &mut blocks {
+        if let Ok(block) = <&[u8; 64]>::try_from(block) {
+            compress256(&mut state, core::slice::from_ref(block));
+        }
+    }
+    // The last bytes, 0x80, zeros, and the message's length in bits (the first block's included) at the
+    // end of one block, or of two when they do not fit in one.
+    let tail = blocks.remainder();
+    let mut last = [[0u8; 64]; 2];
+    let bytes = last.as_flattened_mut();
+    for (b, t) in bytes.iter_mut().zip(tail.iter().chain(&[0x80])) {
+        *b = *t;
+    }
+    let used = if tail.len() < 56 { 1 } else { 2 };
+    let bits = (64 + rest.len() as u64) * 8;
+    if let Some(length) = bytes.get_mut(64 * used - 8..64 * used) {
+        length.copy_from_slice(&bits.to_be_bytes());
+    }
+    compress256(&mut state, last.get(..used).unwrap_or_default());
+    let mut digest = [0u8; 32];
+    for (out, word) in digest.chunks_exact_mut(4).zip(state) {
+        out.copy_from_slice(&word.to_be_bytes());
+    }
+    digest
 }
 
 /// Whose files a file is: a key's, or nobody's (a `CRC32` file, where the keyring allows it).
@@ -141,7 +201,8 @@ pub enum Signer {
 /// whether a file may command the rover ([`super::decode`]).
 #[derive(Clone, PartialEq, Eq, Debug, Default)]
 pub struct Keyring {
-    keys: Vec<Key, MAX_KEYS>,
+    /// Each key with its HMAC pads, hashed once here rather than for every file.
+    keys: Vec<(Key, Pads), MAX_KEYS>,
     /// Whether `CRC32` files are taken too.
     unauthenticated: bool,
     /// The last accepted sequence number of each signer that has had a file accepted.
@@ -166,15 +227,16 @@ impl Keyring {
     /// # Errors
     /// [`Limit::Keys`] when [`MAX_KEYS`] keys are provisioned already: nothing changed.
     pub fn provision(&mut self, key: Key) -> Result<(), Limit> {
-        match self.keys.iter_mut().find(|k| k.id == key.id) {
-            Some(k) => *k = key,
-            None => self.keys.push(key).map_err(|_| Limit::Keys)?,
+        let entry = (key, Pads::of(&key.secret));
+        match self.keys.iter_mut().find(|(k, _)| k.id == key.id) {
+            Some(k) => *k = entry,
+            None => self.keys.push(entry).map_err(|_| Limit::Keys)?,
         }
         Ok(())
     }
 
-    pub fn keys(&self) -> &[Key] {
-        &self.keys
+    pub fn keys(&self) -> impl Iterator<Item = &Key> {
+        self.keys.iter().map(|(k, _)| k)
     }
 
     pub fn takes_unauthenticated(&self) -> bool {
@@ -189,11 +251,11 @@ impl Keyring {
             // A MAC names its key in the header.
             (None, Seal::Mac(_)) => Err(Reason::BadHeader),
             (Some(id), Seal::Mac(tag)) => {
-                let key = self.keys.iter().find(|k| k.id == id).ok_or(Reason::UnknownKey)?;
+                let (key, pads) = self.keys.iter().find(|(k, _)| k.id == id).ok_or(Reason::UnknownKey)?;
                 if key.revoked {
                     return Err(Reason::RevokedKey);
                 }
-                if key.verify(content, &tag) { Ok(Signer::Key(id)) } else { Err(Reason::BadMac) }
+                if pads.verify(content, &tag) { Ok(Signer::Key(id)) } else { Err(Reason::BadMac) }
             }
         }
     }
@@ -227,7 +289,7 @@ impl Keyring {
     pub fn restore(&mut self, sequences: &[(Signer, u32)]) {
         let known = |s: &Signer| match s {
             Signer::Unauthenticated => self.unauthenticated,
-            Signer::Key(id) => self.keys.iter().any(|k| k.id == *id),
+            Signer::Key(id) => self.keys().any(|k| k.id == *id),
         };
         self.last = sequences.iter().filter(|(s, _)| known(s)).copied().take(MAX_KEYS + 1).collect();
     }
@@ -287,6 +349,26 @@ mod tests {
     }
 
     #[test]
+    fn hmac_sha256_is_the_reference_implementations_at_every_length_around_the_blocks() {
+        use hmac::{KeyInit, Mac};
+        let secret: [u8; SECRET_BYTES] = core::array::from_fn(|i| (i as u8).wrapping_mul(37) ^ 0xa5);
+        let message: std::vec::Vec<u8> = (0..200u32).map(|i| (i * 7 + 3) as u8).collect();
+        let mut ring = Keyring::new();
+        ring.provision(Key::new(9, secret)).unwrap();
+        for len in 0..=message.len() {
+            let content = &message[..len];
+            let mut reference = hmac::Hmac::<sha2::Sha256>::new_from_slice(&secret).unwrap();
+            reference.update(content);
+            let expected: [u8; MAC_BYTES] = reference.finalize().into_bytes().into();
+            assert_eq!(Key::new(9, secret).mac(content), expected, "{len} bytes");
+            assert_eq!(ring.signer(Some(9), content, Seal::Mac(expected)), Ok(Signer::Key(9)), "{len} bytes");
+            let mut flipped = expected;
+            flipped[len % MAC_BYTES] ^= 1;
+            assert_eq!(ring.signer(Some(9), content, Seal::Mac(flipped)), Err(Reason::BadMac), "{len} bytes");
+        }
+    }
+
+    #[test]
     fn key_lines_read_into_keys() {
         let hex = "0f1e2d3c4b5a69788796a5b4c3d2e1f00f1e2d3c4b5a69788796a5b4c3d2e1f0";
         let key = Key::parse(&std::format!("KEY 7 {hex}")).unwrap();
@@ -320,8 +402,8 @@ mod tests {
         }
         assert_eq!(ring.provision(Key::new(99, [1; SECRET_BYTES])), Err(Limit::Keys));
         ring.provision(Key { revoked: true, ..Key::new(0, [2; SECRET_BYTES]) }).unwrap();
-        assert_eq!(ring.keys().len(), MAX_KEYS);
-        assert!(ring.keys()[0].revoked && ring.keys()[0].secret == [2; SECRET_BYTES]);
+        assert_eq!(ring.keys().count(), MAX_KEYS);
+        assert!(ring.keys().next().is_some_and(|k| k.revoked && k.secret == [2; SECRET_BYTES]));
     }
 
     #[test]
