@@ -120,27 +120,38 @@ impl Value {
         self.state.is(Self::FAILED)
     }
 
-    /// Reads `State` or `State(arg, arg)` (blanks around names ignored).
+    /// Reads `State` or `State(arg, arg)` (ASCII blanks around names ignored). Read by bytes: every
+    /// delimiter is ASCII, so every cut falls on a character boundary.
     ///
     /// # Errors
     /// [`ValueError::Syntax`], or a name or argument list too long.
     pub fn parse(text: &str) -> Result<Value, ValueError> {
-        let text = text.trim();
-        let (state, rest) = match text.split_once('(') {
+        let text = text.trim_ascii();
+        let (state, rest) = match text.bytes().position(|b| b == b'(') {
             None => (text, None),
-            Some((s, r)) => (s.trim_end(), Some(r.strip_suffix(')').ok_or(ValueError::Syntax)?)),
+            Some(open) => {
+                let (s, r) = (text.get(..open).unwrap_or_default(), text.get(open + 1..).unwrap_or_default());
+                (s.trim_ascii_end(), Some(r.strip_suffix(')').ok_or(ValueError::Syntax)?))
+            }
         };
         if state.is_empty() || !state.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-') {
             return Err(ValueError::Syntax);
         }
         let mut v = Value { state: Name::new(state)?, ..Value::default() };
-        if let Some(args) = rest.filter(|r| !r.trim().is_empty()) {
-            for a in args.split(',').map(str::trim) {
-                if a.is_empty() || a.contains(|c: char| c.is_whitespace() || c == '(' || c == ')') {
-                    return Err(ValueError::Syntax);
-                }
-                v.push(Name::new(a)?)?;
+        let mut args = rest.filter(|r| !r.trim_ascii().is_empty());
+        while let Some(list) = args {
+            let (a, tail) = match list.bytes().position(|b| b == b',') {
+                Some(comma) => (list.get(..comma).unwrap_or_default(), list.get(comma + 1..)),
+                None => (list, None),
+            };
+            args = tail;
+            let a = a.trim_ascii();
+            let delimiter = |b: u8| b.is_ascii_whitespace() || b == b'(' || b == b')';
+            // Beyond ASCII, any blank (a no-break space) is refused too.
+            if a.is_empty() || a.bytes().any(delimiter) || (!a.is_ascii() && a.contains(char::is_whitespace)) {
+                return Err(ValueError::Syntax);
             }
+            v.push(Name::new(a)?)?;
         }
         Ok(v)
     }

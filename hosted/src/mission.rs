@@ -449,7 +449,8 @@ fn boot(scenario: &Scenario, life: Life<'_, '_>, nvm: &mut [u8], ground: &mut Gr
     let mission = mission.expect("the model declares the Mission timeline");
     let mut nvm = NvmMemory::new(nvm);
     agent.recover(&mut nvm, texts.fingerprint());
-    out.timelines = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(str::to_string)).collect();
+    out.timelines =
+        (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i)).map(ToString::to_string)).collect();
     let plans_before = out.plans.len();
     // Goals that arrive while the agent's queue is full wait for the next tick, as a platform would.
     let mut arrived: VecDeque<&GoalAt> = VecDeque::new();

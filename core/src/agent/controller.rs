@@ -285,7 +285,9 @@ pub(crate) mod tests {
         }
         let mut agent = Box::new(Agent::new(crate::time::Duration(1_000_000)));
         let mission = reactors.attach(&mut planning.reactor, &mut agent).unwrap();
-        let names: std::vec::Vec<&str> = (0..=u8::MAX).map_while(|i| agent.timelines().name(TimelineId(i))).collect();
+        let names: std::vec::Vec<&str> = (0..=u8::MAX)
+            .map_while(|i| agent.timelines().name(TimelineId(i)).map(crate::value::Name::as_str))
+            .collect();
         // The Planning Reactor's timelines first (it owns Mission, subscribes to Autonomy), then the
         // executives' in the order added.
         assert_eq!(names, ["Mission", "Autonomy", "RobotBase", "PTU", "Camera", "Communication", "Power"]);

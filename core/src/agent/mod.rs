@@ -144,8 +144,8 @@ impl Timelines {
         self.0.iter().position(|t| t.name.is(name)).map(|i| TimelineId(i as u8))
     }
 
-    pub fn name(&self, id: TimelineId) -> Option<&str> {
-        self.0.get(usize::from(id.0)).map(|t| t.name.as_str())
+    pub fn name(&self, id: TimelineId) -> Option<&Name> {
+        self.0.get(usize::from(id.0)).map(|t| &t.name)
     }
 
     /// What `timeline` holds now (its last observation).
@@ -380,7 +380,7 @@ impl<'r> Agent<'r> {
         let owned = || {
             let owner = self.timelines.0.get(usize::from(timeline.0)).and_then(|t| t.owner)?;
             let slot = self.slots.get(usize::from(owner)).filter(|s| !s.failed)?;
-            slot.reactor.find_goal(self.timelines.name(timeline)?, value)
+            slot.reactor.find_goal(self.timelines.name(timeline)?.as_str(), value)
         };
         if let Some(goal) = queued.or_else(owned) {
             self.recall(goal);

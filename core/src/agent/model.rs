@@ -35,6 +35,7 @@ use crate::limits::{Limit, MAX_ARITY, MAX_MODEL_ATOMS, MAX_MODEL_RULES};
 use crate::pddl::Domain;
 use crate::pddl::ast::{FunctionId, PredicateId, Span, TypeId};
 use crate::time::Duration;
+use crate::value::Name;
 use core::fmt;
 use heapless::Vec;
 
@@ -277,13 +278,14 @@ impl<'s> Model<'s> {
     }
 
     /// The goal rule for a value `state` on `timeline`.
-    pub fn goal_rule(&self, timeline: &str, state: &str) -> Option<&GoalRule<'s>> {
-        self.goals.iter().find(|g| g.timeline.eq_ignore_ascii_case(timeline) && g.state.eq_ignore_ascii_case(state))
+    pub fn goal_rule(&self, timeline: &Name, state: &Name) -> Option<&GoalRule<'s>> {
+        self.goals.iter().find(|g| timeline.is(g.timeline) && state.is(g.state))
     }
 
-    /// The observation rule for `state` on `timeline`.
-    pub fn observe_rule(&self, timeline: &str, state: &str) -> Option<&ObserveRule<'s>> {
-        self.observe.iter().find(|o| o.timeline.eq_ignore_ascii_case(timeline) && o.state.eq_ignore_ascii_case(state))
+    /// The observation rule for `state` on `timeline` (names compared as bytes: looked up for every
+    /// observation).
+    pub fn observe_rule(&self, timeline: &Name, state: &Name) -> Option<&ObserveRule<'s>> {
+        self.observe.iter().find(|o| timeline.is(o.timeline) && state.is(o.state))
     }
 }
 
@@ -306,6 +308,10 @@ mod tests {
     use super::*;
     use crate::pddl::Domain;
 
+    fn n(text: &str) -> Name {
+        Name::new(text).unwrap()
+    }
+
     const DOMAIN: &str = "(define (domain d) (:types robot place)
         (:predicates (at ?r - robot ?p - place) (stopped ?r - robot) (done ?p - place))
         (:functions (cost ?a - place ?b - place)))";
@@ -317,15 +323,15 @@ mod tests {
         let text = "goal Mission Done done\n# comment\nobserve Base At (at r1 $0) (stopped r1)\n\
                     relevant at\nnew place (done $0)\nexternal cost stopped\n";
         let m = Model::parse(text, &d).unwrap();
-        assert_eq!(m.goal_rule("mission", "DONE").map(|g| g.predicate), Some(PredicateId(2)));
-        let o = m.observe_rule("Base", "At").unwrap();
+        assert_eq!(m.goal_rule(&n("mission"), &n("DONE")).map(|g| g.predicate), Some(PredicateId(2)));
+        let o = m.observe_rule(&n("Base"), &n("At")).unwrap();
         let atoms = m.atoms_of(o.atoms);
         assert_eq!(atoms.len(), 2);
         assert_eq!(atoms[0].args.as_slice(), &[Slot::Object("r1"), Slot::Arg(0)]);
         assert_eq!(atoms[0].predicate(), Some(PredicateId(0)));
         let text = "observe Power Level (= (cost a b) $0) (stopped r1)\n";
         let power = Model::parse(text, &d).unwrap();
-        let atoms = power.atoms_of(power.observe_rule("Power", "Level").unwrap().atoms);
+        let atoms = power.atoms_of(power.observe_rule(&n("Power"), &n("Level")).unwrap().atoms);
         assert_eq!((atoms[0].head, atoms[0].value, atoms[0].predicate()), (0, Some(Slot::Arg(0)), None));
         assert_eq!(atoms[1].predicate(), Some(PredicateId(1)));
         assert_eq!(m.relevant.as_slice(), &[PredicateId(0)]);

@@ -72,7 +72,7 @@ pub trait TimelineNames {
 
 impl TimelineNames for Timelines {
     fn timeline_name(&self, id: TimelineId) -> Option<&str> {
-        self.name(id)
+        self.name(id).map(crate::value::Name::as_str)
     }
 }
 

@@ -594,7 +594,7 @@ mod tests {
         let d = domain();
         let model = Model::parse(MODEL, &d).unwrap();
         let w = &mut world(&d);
-        let rule = model.observe_rule("RobotBase", "At").unwrap();
+        let rule = model.observe_rule(&Name::new("RobotBase").unwrap(), &Name::new("At").unwrap()).unwrap();
         let at = |w: &World, name: &str| {
             let s = [w.find("r1").unwrap(), w.find(name).unwrap()];
             w.holds(&Ground::new(d.predicates.find("robot_at").unwrap() as u8, &s).unwrap())

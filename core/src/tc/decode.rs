@@ -378,7 +378,8 @@ impl<'a> Iterator for Tokens<'a> {
     type Item = &'a str;
 
     fn next(&mut self) -> Option<&'a str> {
-        let rest = self.0.trim_start_matches(|c: char| c.is_ascii_whitespace());
+        let blanks = self.0.bytes().position(|b| !b.is_ascii_whitespace()).unwrap_or(self.0.len());
+        let rest = self.0.get(blanks..)?;
         let mut depth = 0u32;
         // By bytes, not characters: every delimiter is ASCII, so every split falls on a character
         // boundary, and no character needs decoding.

@@ -53,7 +53,7 @@ impl PlanningReactor<'_> {
     /// right types (new ones join the world), enters the book, and the reactor plans again.
     pub(super) fn admit(&mut self, cx: &mut Context<'_>, goal: &Goal) -> Result<(), ReactorError> {
         let timeline = cx.timelines().name(goal.timeline).ok_or(ReactorError::BadValue)?;
-        let rule = self.model.goal_rule(timeline, goal.value.state.as_str()).ok_or(ReactorError::BadValue)?;
+        let rule = self.model.goal_rule(timeline, &goal.value.state).ok_or(ReactorError::BadValue)?;
         let params = self.domain.predicate_params(rule.predicate);
         if params.len() != goal.value.args().len() {
             return Err(ReactorError::BadValue);
@@ -109,7 +109,7 @@ impl PlanningReactor<'_> {
     /// The pending goal on timeline `timeline` with `value` ([`find_goal`](crate::agent::Reactor::find_goal)):
     /// the book goal whose atom the model makes of it, its objects as the world names them.
     pub(super) fn find(&self, timeline: &str, value: &crate::value::Value) -> Option<GoalId> {
-        let rule = self.model.goal_rule(timeline, value.state.as_str())?;
+        let rule = self.model.goal_rule(&crate::value::Name::new(timeline).ok()?, &value.state)?;
         let mut syms: Vec<Sym, { crate::limits::MAX_ARITY }> = Vec::new();
         for a in value.args() {
             syms.push(self.mem.world.find(a.as_str())?).ok()?;

@@ -294,8 +294,8 @@ impl PlanningReactor<'_> {
                 self.apply(i, AT_END)?;
             }
         }
-        let name = cx.timelines().name(timeline).unwrap_or_default();
-        if let Some(rule) = self.model.observe_rule(name, value.state.as_str()) {
+        let rule = cx.timelines().name(timeline).and_then(|name| self.model.observe_rule(name, &value.state));
+        if let Some(rule) = rule {
             let templates = self.model.atoms_of(rule.atoms);
             if self.mem.world.observe(self.domain, templates, value.args())? && self.phase != Phase::Idle {
                 reason = reason.or(Some(Replan::Unexpected));
