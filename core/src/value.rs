@@ -48,9 +48,16 @@ impl Name {
     }
 
     /// PDDL names are case-insensitive. Compared as bytes (ASCII case folding leaves every other byte
-    /// alone), with no UTF-8 check of the name.
-    pub fn is(&self, text: &str) -> bool {
-        self.used().eq_ignore_ascii_case(text.as_bytes())
+    /// alone), with no UTF-8 check: `text` is a `&str` or another name.
+    pub fn is(&self, text: impl AsRef<[u8]>) -> bool {
+        self.used().eq_ignore_ascii_case(text.as_ref())
+    }
+}
+
+/// The used bytes.
+impl AsRef<[u8]> for Name {
+    fn as_ref(&self) -> &[u8] {
+        self.used()
     }
 }
 

@@ -235,9 +235,9 @@ impl<'a> Commanding<'a> {
             .iter()
             .filter(|t| !matches!(t, Telecommand::Goal(_) | Telecommand::Level(_) | Telecommand::Recall(_)));
         let unknown = self.staging.commands().iter().any(|t| match t {
-            Telecommand::Goal(g) => cx.timelines().find(g.timeline.as_str()).is_none(),
-            Telecommand::Recall(tc::Recall::Value { timeline, .. }) => cx.timelines().find(timeline.as_str()).is_none(),
-            Telecommand::When { timeline, .. } => cx.timelines().find(timeline.as_str()).is_none(),
+            Telecommand::Goal(g) => cx.timelines().find(g.timeline).is_none(),
+            Telecommand::Recall(tc::Recall::Value { timeline, .. }) => cx.timelines().find(timeline).is_none(),
+            Telecommand::When { timeline, .. } => cx.timelines().find(timeline).is_none(),
             _ => false,
         });
         let reason = if unknown {
@@ -265,7 +265,7 @@ impl<'a> Commanding<'a> {
                 Telecommand::At { time, command } => Item::At(origin, time, command),
                 Telecommand::When { timeline, value, command } => Item::When(origin, timeline, value, command),
                 Telecommand::Goal(g) => {
-                    let Some(timeline) = cx.timelines().find(g.timeline.as_str()) else { continue }; // checked above
+                    let Some(timeline) = cx.timelines().find(g.timeline) else { continue }; // checked above
                     let mut goal = Goal::new(timeline, g.value, g.priority);
                     if let Some(d) = g.deadline {
                         goal.end.1 = d;
@@ -280,7 +280,7 @@ impl<'a> Commanding<'a> {
                     match recall {
                         tc::Recall::Goal(id) => cx.recall(GoalId(id))?,
                         tc::Recall::Value { timeline, value } => {
-                            let Some(t) = cx.timelines().find(timeline.as_str()) else { continue }; // checked above
+                            let Some(t) = cx.timelines().find(timeline) else { continue }; // checked above
                             cx.recall_value(t, value)?;
                         }
                     }
@@ -402,7 +402,7 @@ impl<'a> Commanding<'a> {
         // A procedure whose timeline holds its trigger value becomes a sequence, in file order.
         for item in self.program.iter_mut() {
             if let Item::When(origin, timeline, value, command) = *item {
-                let holds = cx.timelines().find(timeline.as_str()).and_then(|t| cx.timelines().value(t));
+                let holds = cx.timelines().find(timeline).and_then(|t| cx.timelines().value(t));
                 if holds == Some(&value) {
                     *item = Item::Sequence(origin, command);
                 }

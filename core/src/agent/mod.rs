@@ -139,8 +139,9 @@ struct Timeline {
 pub struct Timelines(Vec<Timeline, MAX_TIMELINES>);
 
 impl Timelines {
-    /// The timeline called `name`.
-    pub fn find(&self, name: &str) -> Option<TimelineId> {
+    /// The timeline called `name` (a `&str` or a [`Name`]).
+    pub fn find(&self, name: impl AsRef<[u8]>) -> Option<TimelineId> {
+        let name = name.as_ref();
         self.0.iter().position(|t| t.name.is(name)).map(|i| TimelineId(i as u8))
     }
 

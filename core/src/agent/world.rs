@@ -141,7 +141,9 @@ impl World {
         self.timed.clear();
     }
 
-    pub fn find(&self, name: &str) -> Option<Sym> {
+    /// The object called `name` (a `&str` or a [`Name`]).
+    pub fn find(&self, name: impl AsRef<[u8]>) -> Option<Sym> {
+        let name = name.as_ref();
         self.objects.iter().position(|o| o.name.is(name)).map(|i| Sym(i as u8))
     }
 

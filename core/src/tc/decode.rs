@@ -36,7 +36,8 @@ pub fn decode<'s>(
 struct File<'a> {
     /// Everything before the trailer.
     content: &'a str,
-    header_line: u32,
+    /// The lines after the header's.
+    body: Lines<'a>,
     signer: Signer,
     sequence: u32,
     kind: Kind,
@@ -61,7 +62,7 @@ fn trailer_line(content: &str) -> u32 {
 /// only spares the start of a tick from decoding a file that cannot be an emergency stop (the
 /// synchronisation decodes every file).
 pub fn claims_stop(text: &str) -> bool {
-    lines(text).find_map(|(_, mut words)| words.next().map(|_| words.nth(1) == Some("STOP"))).unwrap_or(false)
+    Lines::new(text).find_map(|(_, mut words)| words.next().map(|_| words.nth(1) == Some("STOP"))).unwrap_or(false)
 }
 
 fn check<'a>(text: &'a str, current: Level, keys: &Keyring) -> Result<File<'a>, Rejection> {
@@ -93,10 +94,13 @@ fn check<'a>(text: &'a str, current: Level, keys: &Keyring) -> Result<File<'a>, 
     };
 
     // `TCFILE SEQUENCE KIND [KEY ID]`.
-    let mut significant = lines(content).filter_map(|(n, mut words)| words.next().map(|first| (n, first, words)));
-    let Some((header_line, first, mut rest)) = significant.next() else {
+    let mut lines = Lines::new(content);
+    let Some((header_line, first, mut rest)) =
+        lines.by_ref().find_map(|(n, mut words)| words.next().map(|first| (n, first, words)))
+    else {
         return Err(reject(1, Reason::BadHeader));
     };
+    let body = lines;
     let sequence = rest.next().and_then(decimal);
     let kind = match rest.next() {
         Some("LEVEL") => Some(Kind::SetLevel),
@@ -118,7 +122,7 @@ fn check<'a>(text: &'a str, current: Level, keys: &Keyring) -> Result<File<'a>, 
         reject(line, reason)
     })?;
 
-    let file = File { content, header_line, signer, sequence, kind };
+    let file = File { content, body, signer, sequence, kind };
     if keys.last(signer).is_some_and(|last| sequence <= last) {
         return Err(file.reject(header_line, Reason::Replayed));
     }
@@ -146,7 +150,7 @@ struct Walk {
 /// Checks every telecommand line after the header, giving each telecommand to `emit` in order.
 fn walk(file: &File<'_>, mut emit: impl FnMut(Telecommand) -> Result<(), Reason>) -> Result<(), Rejection> {
     let mut at = Walk::default();
-    for (line, mut words) in lines(file.content).skip_while(|(n, _)| *n <= file.header_line) {
+    for (line, mut words) in file.body.clone() {
         let Some(first) = words.next() else { continue };
         telecommand(file.kind, &mut at, line, first, words, &mut emit).map_err(|r| file.reject(line, r))?;
     }
@@ -360,13 +364,34 @@ fn hex32(word: &str) -> Option<u32> {
     u32::from_str_radix(word, 16).ok()
 }
 
-/// The lines of `content`, numbered from 1, as words with comments removed.
-fn lines(content: &str) -> impl Iterator<Item = (u32, Tokens<'_>)> {
-    content.split_terminator('\n').enumerate().map(|(i, raw)| {
-        let line = u32::try_from(i).unwrap_or(u32::MAX).saturating_add(1);
+/// The lines of a text, numbered from 1, as words with comments removed; where it is, the rest of the
+/// text (the lines after the header are walked from there).
+#[derive(Clone)]
+struct Lines<'a> {
+    rest: &'a str,
+    number: u32,
+}
+
+impl<'a> Lines<'a> {
+    fn new(text: &'a str) -> Self {
+        Lines { rest: text, number: 0 }
+    }
+}
+
+impl<'a> Iterator for Lines<'a> {
+    type Item = (u32, Tokens<'a>);
+
+    /// Split at `\n` (none after the last line), cut at `#`.
+    fn next(&mut self) -> Option<(u32, Tokens<'a>)> {
+        if self.rest.is_empty() {
+            return None;
+        }
+        let (raw, rest) = self.rest.split_once('\n').unwrap_or((self.rest, ""));
+        self.rest = rest;
+        self.number = self.number.saturating_add(1);
         let code = raw.split_once('#').map_or(raw, |(code, _)| code);
-        (line, Tokens(code))
-    })
+        Some((self.number, Tokens(code)))
+    }
 }
 
 /// The words of a line, split at blanks except inside parentheses: `At(w4-5)`,

@@ -63,7 +63,7 @@ impl PlanningReactor<'_> {
         }
         // Check every argument before the world learns any new object.
         for (a, p) in goal.value.args().iter().zip(params) {
-            if let Some(s) = self.mem.world.find(a.as_str()) {
+            if let Some(s) = self.mem.world.find(a) {
                 let ty = self.mem.world.objects.get(usize::from(s.0)).map(|o| o.ty);
                 if !ty.is_some_and(|t| self.domain.is_subtype(t, p.ty)) {
                     return Err(ReactorError::BadValue);
@@ -112,7 +112,7 @@ impl PlanningReactor<'_> {
         let rule = self.model.goal_rule(&crate::value::Name::new(timeline).ok()?, &value.state)?;
         let mut syms: Vec<Sym, { crate::limits::MAX_ARITY }> = Vec::new();
         for a in value.args() {
-            syms.push(self.mem.world.find(a.as_str())?).ok()?;
+            syms.push(self.mem.world.find(a)?).ok()?;
         }
         let fact = Ground::new(rule.predicate.0, &syms).ok()?;
         self.mem.book.iter().find(|g| g.fact == fact).map(|g| g.id)
