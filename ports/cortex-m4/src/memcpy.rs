@@ -1,7 +1,8 @@
 //! The image's `memcpy`: four words per load/store-multiple pair when source and destination are both
-//! word-aligned (values, log entries and the planner's journal entries are), else bytes up to the next
-//! word boundary first when both are equally misaligned. compiler_builtins' portable copy moves a word per
-//! three instructions and a misaligned one by shifts; this moves sixteen bytes per four.
+//! word-aligned (values, log entries and the planner's journal entries are), after bytes up to the next
+//! word boundary when both are equally misaligned; else a word per load and store, the source unaligned.
+//! compiler_builtins' portable copy moves a word per three instructions and a misaligned one by shifts;
+//! this moves sixteen bytes per four.
 //!
 //! Written in assembly so that no compiler turns its loops back into a call to itself.
 
@@ -23,7 +24,7 @@ core::arch::global_asm!(
     "    push   {{r0, r4, r5, r6}}",
     "    eor    r3, r0, r1",
     "    tst    r3, #3",
-    "    bne    5f", // never both aligned: bytes
+    "    bne    10f", // never both aligned
     // Bytes up to the word boundary both share.
     "1:  tst    r0, #3",
     "    beq    2f",
@@ -51,7 +52,7 @@ core::arch::global_asm!(
     "    subs   r2, #4",
     "    bhs    8b",
     "6:  adds   r2, #4", // 0 to 3 bytes left
-    // The bytes left (or all of a copy whose ends are never both aligned).
+    // The bytes left.
     "5:  cbz    r2, 7f",
     "9:  ldrb   r3, [r1], #1",
     "    strb   r3, [r0], #1",
@@ -59,6 +60,25 @@ core::arch::global_asm!(
     "    bne    9b",
     "7:  pop    {{r0, r4, r5, r6}}",
     "    bx     lr",
+    // Ends never both aligned: bytes up to the destination's word boundary, then words loaded unaligned
+    // (ARMv7-M's default, CCR.UNALIGN_TRP clear, which the compiler relies on too: it loads a byte
+    // array's words with LDR), then the bytes left.
+    "10: tst    r0, #3",
+    "    beq    11f",
+    "    cmp    r2, #0",
+    "    beq    7b",
+    "    ldrb   r3, [r1], #1",
+    "    strb   r3, [r0], #1",
+    "    subs   r2, #1",
+    "    b      10b",
+    "11: subs   r2, #4",
+    "    blo    13f",
+    "12: ldr    r3, [r1], #4",
+    "    str    r3, [r0], #4",
+    "    subs   r2, #4",
+    "    bhs    12b",
+    "13: adds   r2, #4",
+    "    b      5b",
 );
 
 unsafe extern "C" {
