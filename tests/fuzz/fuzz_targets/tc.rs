@@ -1,5 +1,6 @@
 //! Telecommand files from outside (the uplink), decoded at every autonomy level. A rejected file leaves
-//! the staging area as it was; an accepted one fills it with what `decode` returned, and those
+//! the staging area empty (nothing of it staged, nor of the file staged before); an accepted one fills
+//! it with what `decode` returned, and those
 //! telecommands encoded again decode to the same.
 //!
 //! The keyring holds [`KEY`] (id 1) and takes CRC files too, so that both trailers are reached.
@@ -16,7 +17,7 @@ use gotcha_core::tc::auth::MacTrailer;
 use gotcha_core::tc::{Key, Keyring, Kind, Level, Signer, Staging, decode, encode, trailer};
 use libfuzzer_sys::fuzz_target;
 
-/// A file accepted before the fuzzed one: the staging area is not empty when a file is rejected.
+/// A file accepted before the fuzzed one: the staging area is full when a file is rejected.
 const BEFORE: &str = include_str!("../../../domains/rover/tc/e1-drive.tc");
 const KEY: Key = Key::new(1, [0x5A; 32]);
 
@@ -41,11 +42,10 @@ fuzz_target!(|data: &[u8]| {
 
     let mut staging = Staging::new();
     decode(BEFORE, Level::E1, &Keyring::unauthenticated(), &mut staging).unwrap();
-    let before = staging.clone();
     let accepted = match decode(&text, level, &keys, &mut staging) {
         Ok(accepted) => (accepted.signer, accepted.sequence, accepted.kind, accepted.commands.to_vec()),
         Err(_) => {
-            assert_eq!(staging, before, "a rejected file changed the staging area");
+            assert_eq!(staging, Staging::new(), "a rejected file left telecommands staged");
             return;
         }
     };
