@@ -67,7 +67,13 @@ pub struct Heuristic {
     in_plan: [bool; MAX_GROUND_ACTIONS],
     queue: BinaryHeap<(i64, u16), Min, QUEUE>,
     stack: Vec<u16, NODES>,
+    /// The facts of the hard goals and the preferences, and how many: once all have left the queue, the
+    /// rest of the relaxation cannot change the estimate ([`Self::evaluate`]).
+    goals: [u64; GOAL_WORDS],
+    goal_count: u32,
 }
+
+const GOAL_WORDS: usize = MAX_FACTS.div_ceil(64);
 
 // SAFETY: integer and bool arrays, `Time` (an i64), heapless vectors and a heapless binary heap (empty
 // at length zero).
@@ -112,6 +118,8 @@ impl Heuristic {
             in_plan: [false; MAX_GROUND_ACTIONS],
             queue: BinaryHeap::new(),
             stack: Vec::new(),
+            goals: [0; GOAL_WORDS],
+            goal_count: 0,
         }
     }
 
@@ -162,6 +170,18 @@ impl Heuristic {
             let prev = self.pre_start.get(f).copied().unwrap_or(0);
             if let Some(c) = self.pre_start.get_mut(f + 1) {
                 *c += prev;
+            }
+        }
+        self.goals = [0; GOAL_WORDS];
+        self.goal_count = 0;
+        let preferred = task.preferences.iter().flat_map(|p| p.lits.of(&task.lits));
+        for l in task.goal.of(&task.lits).iter().chain(preferred).filter(|l| l.positive()) {
+            let (word, bit) = (usize::from(l.fact().0) / 64, 1u64 << (l.fact().0 % 64));
+            if let Some(w) = self.goals.get_mut(word)
+                && *w & bit == 0
+            {
+                *w |= bit;
+                self.goal_count += 1;
             }
         }
         let total = self.pre_start.get(nf).copied().unwrap_or(0) as usize;
@@ -272,7 +292,26 @@ impl Heuristic {
     /// # Errors
     /// [`Limit::TaskLits`] if the queue overflows.
     pub fn evaluate(&mut self, task: &Task, state: &State, timed: bool) -> Result<Estimate, Limit> {
+        self.relax_until(task, state, timed, true)?;
+        self.extract(task, state)
+    }
+
+    /// The whole relaxation of `state` (every fact's earliest time, [`Self::earliest`]), as
+    /// [`Self::evaluate`] starts it.
+    ///
+    /// # Errors
+    /// [`Limit::TaskLits`] if the queue overflows.
+    pub fn relax(&mut self, task: &Task, state: &State, timed: bool) -> Result<(), Limit> {
+        self.relax_until(task, state, timed, false)
+    }
+
+    /// The relaxation, Dijkstra over the facts by time. With `goals_only`, it stops once every goal
+    /// and preference fact and open end has its time: facts leave the queue in time order, so theirs and
+    /// every fact's before them are final, and so are the first achievers the relaxed plan is extracted
+    /// through. (Not with variables: a shortage of one asks for its replenisher, reached later.)
+    fn relax_until(&mut self, task: &Task, state: &State, timed: bool, goals_only: bool) -> Result<(), Limit> {
         let nf = task.facts.len();
+        let mut goals_left = if goals_only && task.vars.is_empty() { self.goal_count } else { u32::MAX };
         let na = task.actions.len();
         self.queue.clear();
         for f in 0..nf {
@@ -329,6 +368,13 @@ impl Heuristic {
             if self.time.get(usize::from(f)).is_none_or(|&best| best.0 < t) {
                 continue; // a stale entry
             }
+            if self.goals.get(usize::from(f) / 64).is_some_and(|w| w & (1 << (f % 64)) != 0) {
+                goals_left = goals_left.saturating_sub(1);
+            }
+            let settled = |end: FactId| self.time.get(usize::from(end.0)).is_some_and(|e| e.0 <= t);
+            if goals_left == 0 && state.open_ends().all(settled) {
+                break;
+            }
             if usize::from(f) >= nf {
                 // A variable can now move: the numeric conditions waiting for it are relaxed away.
                 for i in 0..self.waiters.len() {
@@ -346,7 +392,7 @@ impl Heuristic {
                 self.release(task, usize::from(a), Time(t), state)?;
             }
         }
-        self.extract(task, state)
+        Ok(())
     }
 
     /// One precondition of action `a` holds from `at`; it fires when none is left.
@@ -614,5 +660,71 @@ fn directions(task: &Task, e: &crate::task::NumEffect) -> (bool, bool) {
             let down = parts().any(|c| c < Fixed::ZERO);
             (up, down)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::agent::controller::tests::zeroed;
+    use crate::ground::Grounder;
+    use crate::pddl::{Domain, Problem};
+    use crate::plan::schedule::Journal;
+    use std::boxed::Box;
+
+    /// Roads on from where the goals are seen, so the relaxation goes on past them; and a slow track
+    /// that reaches the preferred place first, later than the roads do.
+    const DOMAIN: &str = "(define (domain roads) (:requirements :durative-actions :typing)
+        (:types place)
+        (:predicates (at ?p - place) (road ?a ?b - place) (track ?a ?b - place) (seen ?p - place))
+        (:durative-action go :parameters (?a ?b - place) :duration (= ?duration 10)
+          :condition (and (at start (at ?a)) (at start (road ?a ?b)))
+          :effect (and (at start (not (at ?a))) (at end (at ?b)) (at end (seen ?b))))
+        (:durative-action crawl :parameters (?a ?b - place) :duration (= ?duration 100)
+          :condition (and (at start (at ?a)) (at start (track ?a ?b)))
+          :effect (and (at start (not (at ?a))) (at end (at ?b)) (at end (seen ?b)))))";
+    const PROBLEM: &str = "(define (problem p) (:domain roads) (:objects a b c d e f - place)
+        (:init (at a) (road a b) (road b c) (road c e) (road e d) (road d f) (road b a) (track b d))
+        (:goal (and (seen b) (seen c) (preference far (seen d)))))";
+
+    fn same(a: &Estimate, b: &Estimate) -> bool {
+        (a.dead_end, a.makespan, a.actions, a.forgone, &a.helpful[..])
+            == (b.dead_end, b.makespan, b.actions, b.forgone, &b.helpful[..])
+    }
+
+    #[test]
+    fn the_estimate_stopped_at_the_goals_is_the_whole_relaxations() {
+        let mut domain = Box::new(Domain::new());
+        domain.parse(DOMAIN).unwrap();
+        let mut problem = Box::new(Problem::new());
+        problem.parse(PROBLEM, &domain).unwrap();
+        let mut task = zeroed::<Task>();
+        zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
+        let mut h = zeroed::<Heuristic>();
+        h.prepare(&task).unwrap();
+        let (mut state, mut journal) = (Box::new(State::new()), Box::new(Journal::new()));
+        state.reset(&task);
+        // The initial state and each state one action from it, timed and not.
+        let mut checked = 0;
+        for a in (0..task.actions.len()).map(|a| Some(ActionId(a as u16))).chain([None]) {
+            journal.begin(0);
+            if let Some(a) = a
+                && state.apply_after(&task, a, Time::ZERO, &mut journal).is_err()
+            {
+                assert!(state.undo(&mut journal));
+                continue;
+            }
+            for timed in [false, true] {
+                let stopped = h.evaluate(&task, &state, timed).unwrap();
+                h.relax(&task, &state, timed).unwrap();
+                let whole = h.extract(&task, &state).unwrap();
+                assert!(same(&stopped, &whole), "after {a:?}: {stopped:?} != {whole:?}");
+                assert!(!stopped.dead_end && stopped.actions > 0);
+                checked += 1;
+            }
+            assert!(state.undo(&mut journal));
+        }
+        assert!(checked >= 4, "{checked} states");
     }
 }

@@ -624,7 +624,7 @@ impl Planner {
     pub fn earliest(&mut self, task: &Task, facts: &[FactId], out: &mut [Option<Time>]) -> Result<(), Limit> {
         // The search's state is reloaded from its node the next time it is needed.
         self.trail.reset(task);
-        self.heuristic.evaluate(task, self.trail.state(), true)?;
+        self.heuristic.relax(task, self.trail.state(), true)?;
         // With durations that depend on the state the relaxed times bound nothing: reachable is all.
         let fixed = self.heuristic.durations_fixed(task);
         for (&f, slot) in facts.iter().zip(out.iter_mut()) {
