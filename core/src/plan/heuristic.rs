@@ -71,6 +71,9 @@ pub struct Heuristic {
     /// rest of the relaxation cannot change the estimate ([`Self::evaluate`]).
     goals: [u64; GOAL_WORDS],
     goal_count: u32,
+    /// No action raises a variable: no shortage can ask for a replenisher, and the relaxation may stop at
+    /// the goals.
+    no_replenisher: bool,
 }
 
 const GOAL_WORDS: usize = MAX_FACTS.div_ceil(64);
@@ -120,6 +123,7 @@ impl Heuristic {
             stack: Vec::new(),
             goals: [0; GOAL_WORDS],
             goal_count: 0,
+            no_replenisher: false,
         }
     }
 
@@ -174,6 +178,11 @@ impl Heuristic {
         }
         self.goals = [0; GOAL_WORDS];
         self.goal_count = 0;
+        self.no_replenisher = task
+            .actions
+            .iter()
+            .flat_map(|act| act.num_eff.iter().flat_map(|s| s.of(&task.effects)))
+            .all(|e| !directions(task, e).0);
         let preferred = task.preferences.iter().flat_map(|p| p.lits.of(&task.lits));
         for l in task.goal.of(&task.lits).iter().chain(preferred).filter(|l| l.positive()) {
             let (word, bit) = (usize::from(l.fact().0) / 64, 1u64 << (l.fact().0 % 64));
@@ -308,10 +317,11 @@ impl Heuristic {
     /// The relaxation, Dijkstra over the facts by time. With `goals_only`, it stops once every goal
     /// and preference fact and open end has its time: facts leave the queue in time order, so theirs and
     /// every fact's before them are final, and so are the first achievers the relaxed plan is extracted
-    /// through. (Not with variables: a shortage of one asks for its replenisher, reached later.)
+    /// through. (Not when an action raises a variable: a shortage asks for its replenisher, reached
+    /// later.)
     fn relax_until(&mut self, task: &Task, state: &State, timed: bool, goals_only: bool) -> Result<(), Limit> {
         let nf = task.facts.len();
-        let mut goals_left = if goals_only && task.vars.is_empty() { self.goal_count } else { u32::MAX };
+        let mut goals_left = if goals_only && self.no_replenisher { self.goal_count } else { u32::MAX };
         let na = task.actions.len();
         self.queue.clear();
         for f in 0..nf {
@@ -368,12 +378,14 @@ impl Heuristic {
             if self.time.get(usize::from(f)).is_none_or(|&best| best.0 < t) {
                 continue; // a stale entry
             }
-            if self.goals.get(usize::from(f) / 64).is_some_and(|w| w & (1 << (f % 64)) != 0) {
-                goals_left = goals_left.saturating_sub(1);
-            }
-            let settled = |end: FactId| self.time.get(usize::from(end.0)).is_some_and(|e| e.0 <= t);
-            if goals_left == 0 && state.open_ends().all(settled) {
-                break;
+            if goals_left != u32::MAX {
+                if self.goals.get(usize::from(f) / 64).is_some_and(|w| w & (1 << (f % 64)) != 0) {
+                    goals_left = goals_left.saturating_sub(1);
+                }
+                let settled = |end: FactId| self.time.get(usize::from(end.0)).is_some_and(|e| e.0 <= t);
+                if goals_left == 0 && state.open_ends().all(settled) {
+                    break;
+                }
             }
             if usize::from(f) >= nf {
                 // A variable can now move: the numeric conditions waiting for it are relaxed away.
@@ -693,19 +705,19 @@ mod tests {
             == (b.dead_end, b.makespan, b.actions, b.forgone, &b.helpful[..])
     }
 
-    #[test]
-    fn the_estimate_stopped_at_the_goals_is_the_whole_relaxations() {
+    /// Checks the estimate stopped at the goals against the whole relaxation's, from the initial state
+    /// and each state one action from it, timed and not; how many states had a relaxed plan.
+    fn stopped_is_whole(domain_text: &str, problem_text: &str) -> usize {
         let mut domain = Box::new(Domain::new());
-        domain.parse(DOMAIN).unwrap();
+        domain.parse(domain_text).unwrap();
         let mut problem = Box::new(Problem::new());
-        problem.parse(PROBLEM, &domain).unwrap();
+        problem.parse(problem_text, &domain).unwrap();
         let mut task = zeroed::<Task>();
         zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
         let mut h = zeroed::<Heuristic>();
         h.prepare(&task).unwrap();
         let (mut state, mut journal) = (Box::new(State::new()), Box::new(Journal::new()));
         state.reset(&task);
-        // The initial state and each state one action from it, timed and not.
         let mut checked = 0;
         for a in (0..task.actions.len()).map(|a| Some(ActionId(a as u16))).chain([None]) {
             journal.begin(0);
@@ -720,11 +732,21 @@ mod tests {
                 h.relax(&task, &state, timed).unwrap();
                 let whole = h.extract(&task, &state).unwrap();
                 assert!(same(&stopped, &whole), "after {a:?}: {stopped:?} != {whole:?}");
-                assert!(!stopped.dead_end && stopped.actions > 0);
-                checked += 1;
+                checked += usize::from(!stopped.dead_end && stopped.actions > 0);
             }
             assert!(state.undo(&mut journal));
         }
-        assert!(checked >= 4, "{checked} states");
+        checked
+    }
+
+    #[test]
+    fn the_estimate_stopped_at_the_goals_is_the_whole_relaxations() {
+        assert!(stopped_is_whole(DOMAIN, PROBLEM) >= 4);
+        // The rover's battery only falls: no shortage asks for a replenisher, so it stops there too.
+        let seed = stopped_is_whole(
+            include_str!("../../../domains/rover/domain.pddl"),
+            include_str!("../../../domains/rover/seed.pddl"),
+        );
+        assert!(seed >= 4, "{seed} states");
     }
 }
