@@ -1,7 +1,7 @@
 //! Forward search over schedules, anytime and resumable.
 //!
 //! A node is a sequence of ground actions, each placed at its earliest start by [`State::apply_after`]. Nodes
-//! keep only their parent, action and placement: a state is reached on the [`Trail`], which keeps the
+//! keep only their parent, action and bounds: a state is reached on the [`Trail`], which keeps the
 //! prefix it shares with the last one and applies the rest of its path. As in Fast
 //! Downward's lazy search, the open lists hold (parent, action) pairs, and a node is made only when
 //! its pair is popped, so memory grows with the states expanded, not with every successor seen. Duplicates (same facts and values) are detected by a
@@ -49,9 +49,11 @@ struct Node {
     action: Placing,
     /// Actions from the initial state (a node deeper than a plan can be is never made).
     depth: u16,
-    /// Where the action was placed (kept so a plan is read off the nodes, without a replay).
-    placement: Placement,
     makespan: Time,
+    /// The metric no completion of this node can beat, from its estimate (`Fixed::MIN` until it is
+    /// evaluated, or when the metric has no bound): a successor is not applied once the best plan is
+    /// at least as good.
+    bound: Fixed,
     hash: u64,
 }
 
@@ -137,6 +139,9 @@ const REORDER: usize = 8;
 /// How a candidate of the local search is replayed.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Replay {
+    /// Every step must apply: the first that does not ends the replay (a shift that breaks a step is
+    /// not a reordering; what dropping steps gains, the drops try).
+    Exact,
     /// Skip the steps that do not apply.
     Skip,
     /// Replace them by a variant that does (see `Planner::substitute`), else skip them.
@@ -382,8 +387,7 @@ impl Planner {
         self.best_estimate = u32::MAX;
         self.table.iter_mut().for_each(|s| *s = 0);
         self.trail.reset(task);
-        let placement = Placement { start: Time::ZERO, duration: crate::time::Duration::ZERO };
-        self.admit(task, NO_PARENT, Placing::default(), placement)
+        self.admit(task, NO_PARENT, Placing::default())
     }
 
     /// Finishes dropping from the best plan every step it does not need (the first moves of the local
@@ -476,7 +480,7 @@ impl Planner {
                 (None, true) => self.replay(task, &candidate, Replay::Repair, (metric, tie)).0,
                 (found, _) => found,
             },
-            Move::Shift(..) => self.replay(task, &candidate, Replay::Skip, (metric, tie)).0,
+            Move::Shift(..) => self.replay(task, &candidate, Replay::Exact, (metric, tie)).0,
             Move::Reassign(_) => self.replay(task, &candidate, Replay::Reassign, (metric, tie)).0,
         };
         if let Some(metric) = better {
@@ -490,8 +494,8 @@ impl Planner {
         });
     }
 
-    /// Makes the trail's steps, a replayed candidate scoring `metric`, the best solution (written in
-    /// place: a solution is 0.6 KiB to move).
+    /// Makes the trail's steps, a plan scoring `metric`, the best solution (written in place: a
+    /// solution is 0.6 KiB to move).
     fn take_trail(&mut self, metric: Fixed) {
         let best = self.best.get_or_insert_with(Solution::default);
         best.steps.clear();
@@ -504,9 +508,9 @@ impl Planner {
 
     /// The metric of the solution the actions give when applied in order from the initial state (left on
     /// the trail), if it reaches the goals with a better metric than `beat.0`, or the same and a smaller
-    /// [`flow`] than `beat.1`, and whether some action did not apply before the replay ended. Such an action is skipped or, unless
-    /// `how` skips, replaced by its first applicable variant. The replay ends as soon as the makespan
-    /// so far rules the metric out.
+    /// [`flow`] than `beat.1`, and whether some action did not apply before the replay ended. Such an action
+    /// ends an exact replay; otherwise it is skipped or, unless `how` skips, replaced by its first
+    /// applicable variant. The replay ends as soon as the makespan so far rules the metric out.
     fn replay(&mut self, task: &Task, actions: &[ActionId], how: Replay, beat: (Fixed, i64)) -> (Option<Fixed>, bool) {
         self.local_work = self.local_work.wrapping_add(1);
         // The candidate's steps so far: the trail's first `depth`.
@@ -524,6 +528,9 @@ impl Planner {
             self.trail.truncate(task, depth);
             let placed = self.try_apply(task, a).is_some() || {
                 missed = true;
+                if how == Replay::Exact {
+                    return (None, true);
+                }
                 how != Replay::Skip && self.substitute(task, a)
             };
             if placed {
@@ -771,19 +778,23 @@ impl Planner {
     /// admits it as a node.
     fn pop(&mut self, task: &Task, parent: u32, action: Placing) -> Result<(), Limit> {
         let Some(&p) = self.node(parent) else { return Ok(()) };
-        if self.pruned(task, p.makespan, Fixed::ZERO) {
+        // The parent's bound holds for every completion through it: the best plan may have passed it
+        // since the pair was queued.
+        if self.pruned(task, p.makespan, Fixed::ZERO) || self.best.as_ref().is_some_and(|b| p.bound >= b.metric) {
             return Ok(());
         }
         self.load(task, parent)?;
         // Refused when it does not apply, or when it would be deeper than any plan of the profile.
-        let Ok(placement) = self.trail.push(task, action) else { return Ok(()) };
-        self.admit(task, parent, action, placement)
+        if self.trail.push(task, action).is_err() {
+            return Ok(());
+        }
+        self.admit(task, parent, action)
     }
 
     /// The loaded state, reached from `parent` by `action`: skip it if a node with the same facts and
     /// values is at least as early, else make it a node, record it if it reaches the goals, evaluate it
     /// and queue its successors.
-    fn admit(&mut self, task: &Task, parent: u32, action: Placing, placement: Placement) -> Result<(), Limit> {
+    fn admit(&mut self, task: &Task, parent: u32, action: Placing) -> Result<(), Limit> {
         self.generated += 1;
         let makespan = self.trail.state().makespan();
         let hash = self.trail.state().hash(task);
@@ -804,14 +815,21 @@ impl Planner {
         if usize::from(depth) > MAX_PLAN_STEPS {
             return Ok(()); // longer than any plan this profile holds: a dead branch, not a failure
         }
-        self.nodes.push(Node { parent, action, depth, placement, makespan, hash }).map_err(|_| Limit::Nodes)?;
+        self.nodes.push(Node { parent, action, depth, makespan, bound: Fixed::MIN, hash }).map_err(|_| Limit::Nodes)?;
         self.remember(id, hash);
         if self.is_goal(task) {
-            self.record(task, id);
+            self.record(task);
         }
         let est: Estimate = self.heuristic.evaluate(task, self.trail.state(), self.best.is_some())?;
-        if est.dead_end || self.pruned(task, makespan.max(est.makespan), est.forgone) {
+        let lower = makespan.max(est.makespan);
+        if est.dead_end || self.pruned(task, lower, est.forgone) {
             return Ok(());
+        }
+        if task.metric.per_time >= Fixed::ZERO {
+            let bound = self.bound(task, lower, est.forgone);
+            if let Some(node) = self.nodes.last_mut() {
+                node.bound = bound;
+            }
         }
         self.expanded += 1;
         if est.actions < self.best_estimate {
@@ -927,25 +945,13 @@ impl Planner {
         if beat.1 { bound > beat.0 } else { bound >= beat.0 }
     }
 
-    /// Records node `n`, whose state is loaded and reaches the goals, if it beats the best solution.
-    fn record(&mut self, task: &Task, n: u32) {
+    /// Records the loaded state's path, which reaches the goals, if it beats the best solution.
+    fn record(&mut self, task: &Task) {
         let metric = self.metric(task);
         if self.beyond(self.trail.state().makespan()) || self.best.as_ref().is_some_and(|b| b.metric <= metric) {
             return;
         }
-        let mut sol = Solution { steps: Vec::new(), makespan: self.trail.state().makespan(), metric };
-        let mut at = n;
-        while let Some(node) = self.node(at) {
-            if node.parent == NO_PARENT {
-                break;
-            }
-            if sol.steps.push((node.action.action(), node.placement)).is_err() {
-                return; // longer than a plan can be: not recorded
-            }
-            at = node.parent;
-        }
-        sol.steps.reverse();
-        self.best = Some(sol);
+        self.take_trail(metric);
         self.sweep = Local::Sweeping(Sweep { next: Move::Drop(0), changed: false });
     }
 
