@@ -74,6 +74,11 @@ pub struct Heuristic {
     /// No action raises a variable: no shortage can ask for a replenisher, and the relaxation may stop at
     /// the goals.
     no_replenisher: bool,
+    /// The mean fixed duration of the task's actions (raw time units; 0 when none has one).
+    step_cost: i64,
+    /// What the current relaxation charges each action on top of its duration (see
+    /// [`Self::evaluate`]).
+    charge: i64,
 }
 
 const GOAL_WORDS: usize = MAX_FACTS.div_ceil(64);
@@ -124,6 +129,8 @@ impl Heuristic {
             goals: [0; GOAL_WORDS],
             goal_count: 0,
             no_replenisher: false,
+            step_cost: 0,
+            charge: 0,
         }
     }
 
@@ -143,6 +150,9 @@ impl Heuristic {
                 *slot = if constant || !act.durative { duration(task, act, &[]).0 } else { -1 };
             }
         }
+        let fixed = self.fixed_duration.iter().take(task.actions.len()).filter(|&&d| d > 0);
+        let (sum, n) = fixed.fold((0i64, 0i64), |(sum, n), &d| (sum.saturating_add(d), n + 1));
+        self.step_cost = if n > 0 { sum / n } else { 0 };
         self.pre_start.iter_mut().for_each(|x| *x = 0);
         for a in 0..task.actions.len() {
             let mut n = 0u16;
@@ -296,7 +306,12 @@ impl Heuristic {
 
     /// Evaluates `state`. With `timed`, the facts true in the state hold from when they last changed,
     /// so the relaxed plan follows the schedule and its makespan bound is tight; without, they hold from
-    /// time 0 (FF's classical relaxation), a steadier guide while no plan is known yet.
+    /// time 0 (FF's classical relaxation), a steadier guide while no plan is known yet. Without `timed`
+    /// (and without timed literals, whose times are absolute), each action also costs the mean action
+    /// duration: the earliest achievers by time alone take chains of short actions where one longer
+    /// action does (a satellite slewing through two directions to reach a third), relaxed plans that
+    /// count actions no plan needs, and plateaus hill-climbing gets lost on; by the number of actions
+    /// alone, they take slow lifts as readily as fast ones. The estimate's makespan is then zero.
     ///
     /// # Errors
     /// [`Limit::TaskLits`] if the queue overflows.
@@ -321,6 +336,7 @@ impl Heuristic {
     /// later.)
     fn relax_until(&mut self, task: &Task, state: &State, timed: bool, goals_only: bool) -> Result<(), Limit> {
         let nf = task.facts.len();
+        self.charge = if timed || !task.timed.is_empty() { 0 } else { self.step_cost };
         let mut goals_left = if goals_only && self.no_replenisher { self.goal_count } else { u32::MAX };
         let na = task.actions.len();
         self.queue.clear();
@@ -444,6 +460,7 @@ impl Heuristic {
             Some(&d) if d >= 0 => Duration(d),
             _ => duration(task, act, state.values()),
         };
+        let d = Duration(d.0.saturating_add(self.charge));
         let nf = task.facts.len();
         for (i, when) in [(0, at), (1, at.plus(d))] {
             for l in act.add.get(i).map_or(&[][..], |s| s.of(&task.lits)) {
@@ -535,6 +552,9 @@ impl Heuristic {
         }
         if short {
             self.backchain(task, state, &mut est)?;
+        }
+        if self.charge > 0 {
+            est.makespan = Time::ZERO; // charged times bound no makespan: nothing may be pruned by them
         }
         est.helpful.sort_unstable();
         Ok(est)
@@ -705,9 +725,8 @@ mod tests {
             == (b.dead_end, b.makespan, b.actions, b.forgone, &b.helpful[..])
     }
 
-    /// Checks the estimate stopped at the goals against the whole relaxation's, from the initial state
-    /// and each state one action from it, timed and not; how many states had a relaxed plan.
-    fn stopped_is_whole(domain_text: &str, problem_text: &str) -> usize {
+    /// The grounded task of a problem, its heuristic prepared, and its initial state.
+    fn prepared(domain_text: &str, problem_text: &str) -> (Box<Task>, Box<Heuristic>, Box<State>) {
         let mut domain = Box::new(Domain::new());
         domain.parse(domain_text).unwrap();
         let mut problem = Box::new(Problem::new());
@@ -716,8 +735,16 @@ mod tests {
         zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
         let mut h = zeroed::<Heuristic>();
         h.prepare(&task).unwrap();
-        let (mut state, mut journal) = (Box::new(State::new()), Box::new(Journal::new()));
+        let mut state = Box::new(State::new());
         state.reset(&task);
+        (task, h, state)
+    }
+
+    /// Checks the estimate stopped at the goals against the whole relaxation's, from the initial state
+    /// and each state one action from it, timed and not; how many states had a relaxed plan.
+    fn stopped_is_whole(domain_text: &str, problem_text: &str) -> usize {
+        let (task, mut h, mut state) = prepared(domain_text, problem_text);
+        let mut journal = Box::new(Journal::new());
         let mut checked = 0;
         for a in (0..task.actions.len()).map(|a| Some(ActionId(a as u16))).chain([None]) {
             journal.begin(0);
@@ -748,5 +775,28 @@ mod tests {
             include_str!("../../../domains/rover/seed.pddl"),
         );
         assert!(seed >= 4, "{seed} states");
+    }
+
+    /// A direction reached through two quick slews (2 + 2 seconds) sooner than by the direct one (6): the
+    /// relaxation by time alone takes the chain, the one charging each action the mean duration (10/3)
+    /// takes the single slew, as a plan would.
+    #[test]
+    fn before_a_plan_the_relaxation_charges_each_action_the_mean_duration() {
+        let domain_text = "(define (domain slew) (:requirements :durative-actions :typing :fluents)
+            (:types direction) (:predicates (pointing ?d - direction))
+            (:functions (slew_time ?a ?b - direction))
+            (:durative-action turn :parameters (?from ?to - direction) :duration (= ?duration (slew_time ?from ?to))
+              :condition (at start (pointing ?from))
+              :effect (and (at start (not (pointing ?from))) (at end (pointing ?to)))))";
+        let problem_text = "(define (problem p) (:domain slew) (:objects a b c - direction)
+            (:init (pointing a) (= (slew_time a b) 2) (= (slew_time b c) 2) (= (slew_time a c) 6))
+            (:goal (pointing c)))";
+        let (task, mut h, state) = prepared(domain_text, problem_text);
+        assert_eq!(task.actions.len(), 3);
+        let timed = h.evaluate(&task, &state, true).unwrap();
+        assert_eq!((timed.actions, timed.makespan), (2, Time::from_seconds(Fixed::from_int(4))));
+        let charged = h.evaluate(&task, &state, false).unwrap();
+        assert_eq!((charged.actions, charged.makespan), (1, Time::ZERO), "{charged:?}");
+        assert_eq!(charged.helpful.len(), 1);
     }
 }
