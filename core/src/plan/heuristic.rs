@@ -74,7 +74,8 @@ pub struct Heuristic {
     /// No action raises a variable: no shortage can ask for a replenisher, and the relaxation may stop at
     /// the goals.
     no_replenisher: bool,
-    /// The mean fixed duration of the task's actions (raw time units; 0 when none has one).
+    /// The mean duration of the task's actions that have a fixed positive one (raw time units; 0 when
+    /// none has).
     step_cost: i64,
     /// What the current relaxation charges each action on top of its duration (see
     /// [`Self::evaluate`]).

@@ -825,11 +825,9 @@ impl Planner {
         if est.dead_end || self.pruned(task, lower, est.forgone) {
             return Ok(());
         }
-        if task.metric.per_time >= Fixed::ZERO {
-            let bound = self.bound(task, lower, est.forgone);
-            if let Some(node) = self.nodes.last_mut() {
-                node.bound = bound;
-            }
+        let bound = self.bound(task, lower, est.forgone);
+        if let Some(node) = self.nodes.last_mut() {
+            node.bound = bound;
         }
         self.expanded += 1;
         if est.actions < self.best_estimate {
@@ -914,8 +912,13 @@ impl Planner {
         m
     }
 
-    /// The metric of a completion with makespan `makespan` paying `forgone` in penalties.
+    /// The metric of a completion with makespan `makespan` paying `forgone` in penalties, a lower bound
+    /// on the metric of any completion with at least those (`Fixed::MIN`, none, when the metric
+    /// maximises time).
     fn bound(&self, task: &Task, makespan: Time, forgone: Fixed) -> Fixed {
+        if task.metric.per_time < Fixed::ZERO {
+            return Fixed::MIN;
+        }
         let time = task.metric.per_time.checked_mul(makespan.seconds()).unwrap_or(Fixed::MAX);
         time.checked_add(forgone).unwrap_or(Fixed::MAX).checked_add(task.metric.constant).unwrap_or(Fixed::MAX)
     }
@@ -937,9 +940,6 @@ impl Planner {
     fn cannot_beat(&self, task: &Task, makespan: Time, forgone: Fixed, beat: (Fixed, bool)) -> bool {
         if self.beyond(makespan) {
             return true;
-        }
-        if task.metric.per_time < Fixed::ZERO {
-            return false; // maximising time: no bound
         }
         let bound = self.bound(task, makespan, forgone);
         if beat.1 { bound > beat.0 } else { bound >= beat.0 }
