@@ -406,7 +406,12 @@ impl State {
         }
         // Duration: the shortest allowed, evaluated before the start.
         let lo = task.eval(act.duration[0], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
-        let hi = task.eval(act.duration[1], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
+        // An exact duration (`=`) is one expression: evaluated once.
+        let hi = if act.duration[1] == act.duration[0] {
+            lo
+        } else {
+            task.eval(act.duration[1], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?
+        };
         let lo = if act.durative { lo.max(EPSILON.seconds()) } else { lo };
         if lo > hi || (act.durative && lo <= Fixed::ZERO) {
             return Err(NotApplicable::Duration);
@@ -554,27 +559,41 @@ impl State {
 
         // Apply: reads, then start effects (deletes before adds), then end effects.
         // What the reads leave to writers: after an at-start or at-end read, one epsilon later; after an
-        // invariant, its end itself (VAL checks it on the open interval only).
+        // invariant, its end itself (VAL checks it on the open interval only). A read that this action's
+        // own write of the same fact or variable ends no earlier than is not noted: later writers wait
+        // for that write anyway (the same placements, fewer journal entries).
+        let written_at_end = |f: FactId| adds(1).iter().chain(dels(1)).any(|l| l.fact() == f);
+        let written = |f: FactId| written_at_end(f) || adds(0).iter().chain(dels(0)).any(|l| l.fact() == f);
         for &l in lits(AT_START) {
-            self.note_read(l.fact(), s.plus(EPSILON), journal);
+            if !written(l.fact()) {
+                self.note_read(l.fact(), s.plus(EPSILON), journal);
+            }
         }
         for &l in lits(OVER_ALL) {
-            self.note_read(l.fact(), e, journal);
+            if !written_at_end(l.fact()) {
+                self.note_read(l.fact(), e, journal);
+            }
         }
         for &l in lits(AT_END) {
             if self.left_open(task, act, l) {
                 if self.open_ends.push((l.fact(), e)).is_ok() {
                     journal.save(Saved::Opened);
                 }
-            } else {
+            } else if !written_at_end(l.fact()) {
                 self.note_read(l.fact(), e.plus(EPSILON), journal);
             }
         }
+        let var_written = |v: VarId, at: usize| effects(at).iter().any(|x| x.var == v);
+        let start_read = if nums(OVER_ALL).is_empty() { s } else { e };
         for &v in &reads_at_start {
-            self.note_var_read(v, if nums(OVER_ALL).is_empty() { s } else { e }, journal);
+            if !(var_written(v, 1) || (start_read == s && var_written(v, 0))) {
+                self.note_var_read(v, start_read, journal);
+            }
         }
         for &v in &reads_at_end {
-            self.note_var_read(v, e, journal);
+            if !var_written(v, 1) {
+                self.note_var_read(v, e, journal);
+            }
         }
         for &l in dels(0) {
             self.write_fact(l.fact(), false, s, journal);
