@@ -176,15 +176,7 @@ fn a_hard_goal_the_battery_cannot_afford_has_no_plan() {
 }
 
 /// Required concurrency: the fuse can only be mended by the light of a match, which burns 8 s.
-const MATCH_DOMAIN: &str = "(define (domain cellar) (:requirements :typing :durative-actions)
-  (:types match fuse)
-  (:predicates (unused ?m - match) (light) (handfree) (mended ?f - fuse))
-  (:durative-action light_match :parameters (?m - match) :duration (= ?duration 8)
-    :condition (at start (unused ?m))
-    :effect (and (at start (not (unused ?m))) (at start (light)) (at end (not (light)))))
-  (:durative-action mend_fuse :parameters (?f - fuse) :duration (= ?duration 5)
-    :condition (and (at start (handfree)) (over all (light)))
-    :effect (and (at start (not (handfree))) (at end (handfree)) (at end (mended ?f)))))";
+const MATCH_DOMAIN: &str = include_str!("data/cellar-domain.pddl");
 
 #[test]
 fn an_action_is_placed_inside_another_when_its_invariant_demands_it() {
@@ -208,18 +200,7 @@ fn a_second_fuse_needs_a_second_match_when_one_light_is_too_short() {
 
 /// The handle springs back unless the door is open by the time it is released: the push must run
 /// inside the turn, and the turn can only end after the push. Both depend on each other.
-const DOOR_DOMAIN: &str = "(define (domain door) (:requirements :typing :durative-actions)
-  (:types door)
-  (:predicates (turned ?d - door) (open ?d - door) (through ?d - door))
-  (:durative-action turn_handle :parameters (?d - door) :duration (= ?duration 3)
-    :condition (at end (open ?d))
-    :effect (and (at start (turned ?d)) (at end (not (turned ?d)))))
-  (:durative-action push_door :parameters (?d - door) :duration (= ?duration 1)
-    :condition (over all (turned ?d))
-    :effect (at end (open ?d)))
-  (:durative-action walk_through :parameters (?d - door) :duration (= ?duration 2)
-    :condition (at start (open ?d))
-    :effect (at end (through ?d))))";
+const DOOR_DOMAIN: &str = include_str!("data/door-domain.pddl");
 
 #[test]
 fn an_at_end_condition_is_met_by_an_action_placed_inside() {

@@ -914,3 +914,26 @@ impl Cx<'_, '_> {
         Ok(())
     }
 }
+
+/// The parse-and-ground setup the planner's unit tests share.
+#[cfg(test)]
+pub(crate) mod tests {
+    extern crate std;
+    use super::*;
+    use crate::agent::controller::tests::zeroed;
+    use std::boxed::Box;
+
+    /// `domain_text` and `problem_text` parsed, and the task they ground to.
+    pub(crate) fn grounded<'s>(
+        domain_text: &'s str,
+        problem_text: &'s str,
+    ) -> (Box<Domain<'s>>, Box<Problem<'s>>, Box<Task>) {
+        let mut domain = Box::new(Domain::new());
+        domain.parse(domain_text).unwrap();
+        let mut problem = Box::new(Problem::new());
+        problem.parse(problem_text, &domain).unwrap();
+        let mut task = zeroed::<Task>();
+        zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
+        (domain, problem, task)
+    }
+}

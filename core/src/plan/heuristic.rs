@@ -701,8 +701,7 @@ mod tests {
     extern crate std;
     use super::*;
     use crate::agent::controller::tests::zeroed;
-    use crate::ground::Grounder;
-    use crate::pddl::{Domain, Problem};
+    use crate::ground::tests::grounded;
     use crate::plan::schedule::Journal;
     use std::boxed::Box;
 
@@ -728,12 +727,7 @@ mod tests {
 
     /// The grounded task of a problem, its heuristic prepared, and its initial state.
     fn prepared(domain_text: &str, problem_text: &str) -> (Box<Task>, Box<Heuristic>, Box<State>) {
-        let mut domain = Box::new(Domain::new());
-        domain.parse(domain_text).unwrap();
-        let mut problem = Box::new(Problem::new());
-        problem.parse(problem_text, &domain).unwrap();
-        let mut task = zeroed::<Task>();
-        zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
+        let (_, _, task) = grounded(domain_text, problem_text);
         let mut h = zeroed::<Heuristic>();
         h.prepare(&task).unwrap();
         let mut state = Box::new(State::new());

@@ -380,6 +380,92 @@ impl State {
         })
     }
 
+    /// The shortest and longest duration `act` may take here, evaluated before its start.
+    fn durations(&self, task: &Task, act: &crate::task::GroundAction) -> Result<(Fixed, Fixed), NotApplicable> {
+        let lo = task.eval(act.duration[0], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
+        // An exact duration (`=`) is one expression: evaluated once.
+        let hi = if act.duration[1] == act.duration[0] {
+            lo
+        } else {
+            task.eval(act.duration[1], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?
+        };
+        let lo = if act.durative { lo.max(EPSILON.seconds()) } else { lo };
+        if lo > hi || (act.durative && lo <= Fixed::ZERO) {
+            return Err(NotApplicable::Duration);
+        }
+        Ok((lo, hi))
+    }
+
+    /// What applying `a` adds to the state's [`hash`](State::hash) (wrapping), found from the facts and
+    /// values alone, without placing it: `None` when the result may depend on where it is placed (it
+    /// leaves a window behind, an at-end condition is or would be left open, a longer duration may be
+    /// chosen and an effect reads it) or `a` does not apply.
+    pub fn hash_change(&self, task: &Task, a: ActionId) -> Option<u64> {
+        let act = task.action(a)?;
+        let lits = |s: crate::pddl::ast::Span| s.of(&task.lits);
+        if !self.open_ends.is_empty() || Self::makes_window(task, a) {
+            return None;
+        }
+        if lits(act.pre[AT_END]).iter().any(|&l| self.left_open(task, act, l)) {
+            return None;
+        }
+        let (d, hi) = self.durations(task, act).ok()?;
+        let effects = |i: usize| act.num_eff.get(i).map_or(&[][..], |s| s.of(&task.effects));
+        let reads_duration = || {
+            effects(0)
+                .iter()
+                .chain(effects(1))
+                .any(|e| task.linear(e.value).is_some_and(|l| l.per_duration != Fixed::ZERO))
+        };
+        if hi > d && reads_duration() {
+            return None;
+        }
+        // The facts it writes, in the order `apply_after` writes them, each with its last value. One it
+        // leaves false it did not add (that would leave a window), so its window stays as it is.
+        let mut facts: Vec<(FactId, bool), 16> = Vec::new();
+        let writes = [(act.del[0], false), (act.add[0], true), (act.del[1], false), (act.add[1], true)];
+        for (span, on) in writes {
+            for l in lits(span) {
+                let f = l.fact();
+                match facts.iter_mut().find(|(g, _)| *g == f) {
+                    Some(entry) => entry.1 = on,
+                    None => facts.push((f, on)).ok()?,
+                }
+            }
+        }
+        let mut change = 0u64;
+        for &(f, on) in &facts {
+            let i = usize::from(f.0);
+            change = change.wrapping_add(fact_key(i, on, *self.window.get(i)?)).wrapping_sub(self.fact_key(i));
+        }
+        if effects(0).is_empty() && effects(1).is_empty() {
+            return Some(change);
+        }
+        // The values it writes: the start's from the state, the end's after them; the last write wins.
+        let mut start = Updates::new();
+        Self::updates_with(task, effects(0), d, |v| self.value(v), &mut start).ok()?;
+        let after_start = |v: VarId| start.iter().rev().find(|(w, _)| *w == v).map_or(self.value(v), |&(_, x)| Some(x));
+        let mut end = Updates::new();
+        Self::updates_with(task, effects(1), d, after_start, &mut end).ok()?;
+        for (k, &(v, _)) in start.iter().chain(end.iter()).enumerate() {
+            // Each variable once, at its first write, with its last value.
+            if start.iter().chain(end.iter()).take(k).any(|(w, _)| *w == v) {
+                continue;
+            }
+            let last = start.iter().chain(end.iter()).rev().find(|(w, _)| *w == v).map(|&(_, x)| x);
+            change = change.wrapping_add(var_key(v, last)).wrapping_sub(var_key(v, self.value(v)));
+        }
+        Some(change)
+    }
+
+    /// Fact `i`'s term of the [`hash`](State::hash).
+    fn fact_key(&self, i: usize) -> u64 {
+        match (self.on.get(i), self.window.get(i)) {
+            (Some(&on), Some(&window)) => fact_key(i, on, window),
+            _ => 0,
+        }
+    }
+
     /// Applies action `a` at its earliest valid start no earlier than `not_before`, journalling every
     /// write in `journal`'s newest level.
     ///
@@ -404,18 +490,7 @@ impl State {
         if !self.may_apply(task, a) {
             return Err(NotApplicable::Condition);
         }
-        // Duration: the shortest allowed, evaluated before the start.
-        let lo = task.eval(act.duration[0], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
-        // An exact duration (`=`) is one expression: evaluated once.
-        let hi = if act.duration[1] == act.duration[0] {
-            lo
-        } else {
-            task.eval(act.duration[1], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?
-        };
-        let lo = if act.durative { lo.max(EPSILON.seconds()) } else { lo };
-        if lo > hi || (act.durative && lo <= Fixed::ZERO) {
-            return Err(NotApplicable::Duration);
-        }
+        let (lo, hi) = self.durations(task, act)?;
         let mut reads_at_start: Vec<VarId, 16> = Vec::new();
         let mut reads_at_end: Vec<VarId, 16> = Vec::new();
         let start_reads = nums(AT_START)
@@ -729,9 +804,20 @@ impl State {
         d: Fixed,
         out: &mut Updates,
     ) -> Result<(), NotApplicable> {
+        Self::updates_with(task, effects, d, |v| self.value(v), out)
+    }
+
+    /// [`State::updates`] with the variables' values given by `value`.
+    fn updates_with(
+        task: &Task,
+        effects: &[crate::task::NumEffect],
+        d: Fixed,
+        value: impl Fn(VarId) -> Option<Fixed>,
+        out: &mut Updates,
+    ) -> Result<(), NotApplicable> {
         for e in effects {
-            let x = task.eval_with(e.value, |v| self.value(v), d).ok_or(NotApplicable::Arithmetic)?;
-            let old = self.value(e.var);
+            let x = task.eval_with(e.value, &value, d).ok_or(NotApplicable::Arithmetic)?;
+            let old = value(e.var);
             let new = match e.op {
                 NumOp::Assign => Some(x),
                 NumOp::Increase => old.and_then(|o| o.checked_add(x).ok()),
@@ -802,33 +888,39 @@ impl State {
 
     /// A 64-bit hash of the facts, values, open ends and windows (with their opening, but no other
     /// timing): states that differ only in timing are the same search state, kept with the best makespan.
+    /// A wrapping sum of one term per true fact, window, variable and open end, so that an action's
+    /// [`hash_change`](State::hash_change) can be found without applying it.
     pub fn hash(&self, task: &Task) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        let mut mix = |x: u64| {
-            h ^= x;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            h ^= h >> 29;
-        };
-        for chunk in self.on.get(..task.facts.len()).unwrap_or_default().chunks(64) {
-            mix(chunk.iter().enumerate().fold(0u64, |w, (i, &b)| w | (u64::from(b) << i)));
-        }
-        for v in self.values.get(..task.vars.len()).unwrap_or_default() {
-            mix(v.map_or(u64::MAX, |x| x.raw() as u64));
-        }
-        for &(f, _) in &self.open_ends {
-            mix(u64::from(f.0) | 1 << 63);
-        }
-        // A window left behind is state too, and when it opens: after a doorknob turned and released,
-        // a door can be opened inside the turn, which the same facts without the window do not allow;
-        // a match lit later lights a later mend.
-        for (f, w) in self.window.iter().enumerate().take(task.facts.len()) {
-            if w.1 != INITIAL && self.on.get(f) == Some(&false) {
-                mix(f as u64 | 1 << 62);
-                mix(w.0.0 as u64);
-            }
-        }
-        h
+        let facts = (0..task.facts.len()).fold(0u64, |h, i| h.wrapping_add(self.fact_key(i)));
+        let vars = (0..task.vars.len())
+            .fold(facts, |h, v| h.wrapping_add(var_key(VarId(v as u16), self.value(VarId(v as u16)))));
+        self.open_ends.iter().fold(vars, |h, &(f, _)| h.wrapping_add(key(u64::from(f.0) | 1 << 63)))
     }
+}
+
+/// A 64-bit mix of `x` (SplitMix64's finaliser): the hash's terms.
+fn key(x: u64) -> u64 {
+    let x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    let x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// Fact `i`'s term of the state hash: true, or false with a window left behind (and when it opened),
+/// or nothing.
+fn fact_key(i: usize, on: bool, window: (Time, Time)) -> u64 {
+    if on {
+        key(i as u64)
+    } else if window.1 != INITIAL {
+        key(key(i as u64 | 1 << 62) ^ window.0.0 as u64)
+    } else {
+        0
+    }
+}
+
+/// Variable `v`'s term of the state hash.
+fn var_key(v: VarId, value: Option<Fixed>) -> u64 {
+    key(key(u64::from(v.0) | 1 << 61) ^ value.map_or(u64::MAX, |x| x.raw() as u64))
 }
 
 impl Default for State {
@@ -904,7 +996,81 @@ fn timed_holds(task: &Task, lit: Lit, from: Time, to: Time, initially: bool) -> 
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
+    use crate::ground::tests::grounded;
+    use std::boxed::Box;
+
+    /// Walks a deterministic path of up to `steps` actions from the initial state; in each state of it,
+    /// applies every action, and checks the hash of the state reached against the state's hash plus the
+    /// action's [`State::hash_change`] wherever that is known. How many changes were known.
+    fn hash_changes_checked(domain_text: &str, problem_text: &str, steps: usize) -> usize {
+        let (_, _, task) = grounded(domain_text, problem_text);
+        let mut state = Box::new(State::new());
+        state.reset(&task);
+        let mut journal = Box::new(Journal::new());
+        let (mut known, mut pick) = (0, 0x2545_f491u32);
+        for depth in 0..steps {
+            let before = state.hash(&task);
+            let mut applicable: Vec<ActionId, 256> = Vec::new();
+            for a in (0..task.actions.len()).map(|a| ActionId(a as u16)) {
+                let change = state.hash_change(&task, a);
+                journal.begin(depth);
+                if state.apply_after(&task, a, Time::ZERO, &mut journal).is_ok() {
+                    if let Some(change) = change {
+                        assert_eq!(state.hash(&task), before.wrapping_add(change), "action {a:?} at depth {depth}");
+                        known += 1;
+                    }
+                    applicable.push(a).unwrap();
+                }
+                assert!(state.undo(&mut journal));
+                assert_eq!(state.hash(&task), before, "undone");
+            }
+            if applicable.is_empty() {
+                break;
+            }
+            pick = pick.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let a = applicable[(pick >> 16) as usize % applicable.len()];
+            journal.begin(depth);
+            state.apply_after(&task, a, Time::ZERO, &mut journal).unwrap();
+        }
+        known
+    }
+
+    #[test]
+    fn an_actions_hash_change_is_the_hash_its_application_leads_to() {
+        // The rover: locks, a battery spent at start, and an online problem of four goals.
+        let rover = include_str!("../../../domains/rover/domain.pddl");
+        let online = include_str!("../../../domains/rover/online-g4.pddl");
+        assert!(hash_changes_checked(rover, online, 12) > 50);
+        // Values written at start and end, an effect reading an exact ?duration, and one reading a
+        // duration that may be longer (not known before it is placed).
+        let tank = "(define (domain tank) (:requirements :durative-actions :fluents)
+          (:predicates (idle) (full) (warm))
+          (:functions (fuel) (heat))
+          (:durative-action burn :parameters () :duration (= ?duration 3)
+            :condition (and (at start (idle)) (at start (>= (fuel) 1)))
+            :effect (and (at start (not (idle))) (at start (decrease (fuel) 1)) (at end (increase (fuel) 3))
+              (at end (increase (heat) ?duration)) (at end (idle)) (at end (warm))))
+          (:durative-action fill :parameters () :duration (and (>= ?duration 1) (<= ?duration 4))
+            :condition (at start (idle))
+            :effect (and (at end (full)) (at end (increase (fuel) (* 2 ?duration))))))";
+        let p =
+            "(define (problem p) (:domain tank) (:init (idle) (= (fuel) 2) (= (heat) 0)) (:goal (and (full) (warm))))";
+        assert!(hash_changes_checked(tank, p, 6) >= 6, "burn is known in every state of the walk");
+        // A window left behind (a match lit and burnt out; a lamp lit after it clears it) and an at-end
+        // condition left open (a handle held until a door is pushed): known only where they play no part.
+        let lamp = "(:durative-action lamp :parameters () :duration (= ?duration 2)
+            :condition (at start (handfree)) :effect (at end (light))))";
+        let cellar = include_str!("../../../tests/data/cellar-domain.pddl");
+        let cellar = std::format!("{}{lamp}", cellar.trim_end().strip_suffix(')').unwrap());
+        let p = "(define (problem p) (:domain cellar) (:objects m1 m2 - match f1 f2 - fuse)
+          (:init (unused m1) (unused m2) (handfree)) (:goal (and (mended f1) (mended f2))))";
+        assert!(hash_changes_checked(&cellar, p, 6) > 0);
+        let door = include_str!("../../../tests/data/door-domain.pddl");
+        let p = "(define (problem p) (:domain door) (:objects d1 d2 - door) (:init) (:goal (and (through d1) (through d2))))";
+        hash_changes_checked(door, p, 6);
+    }
 
     fn makespan(t: i64) -> Saved {
         Saved::Makespan(Time(t))

@@ -6,7 +6,9 @@
 //! Downward's lazy search, the open lists hold (parent, action) pairs, and a node is made only when
 //! its pair is popped, so memory grows with the states expanded, not with every successor seen. Duplicates (same facts and values) are detected by a
 //! 64-bit hash and kept only with a better makespan; a collision could only hide a state, never make
-//! a plan invalid, since every plan is the replay of real applications.
+//! a plan invalid, since every plan is the replay of real applications. The hash of a pair's state is
+//! mostly known before its action is applied ([`State::hash_change`]): a duplicate at least as early as
+//! the parent is dropped unapplied.
 //!
 //! Enforced hill-climbing on helpful actions (FF) tries first: breadth-first from the current state
 //! until a state with a smaller relaxed plan appears, then from there. When it gets stuck the search
@@ -387,7 +389,7 @@ impl Planner {
         self.best_estimate = u32::MAX;
         self.table.iter_mut().for_each(|s| *s = 0);
         self.trail.reset(task);
-        self.admit(task, NO_PARENT, Placing::default())
+        self.admit(task, NO_PARENT, Placing::default(), None)
     }
 
     /// Finishes dropping from the best plan every step it does not need (the first moves of the local
@@ -784,27 +786,40 @@ impl Planner {
             return Ok(());
         }
         self.load(task, parent)?;
+        // A successor whose state is known already, as early as the parent, is not worth applying: its
+        // hash follows from its parent's and the action's writes.
+        let hash = (!action.is_late())
+            .then(|| self.trail.state().hash_change(task, action.action()))
+            .flatten()
+            .map(|change| p.hash.wrapping_add(change));
+        if hash.is_some_and(|h| self.known(h, p.makespan)) {
+            return Ok(());
+        }
         // Refused when it does not apply, or when it would be deeper than any plan of the profile.
         if self.trail.push(task, action).is_err() {
             return Ok(());
         }
-        self.admit(task, parent, action)
+        self.admit(task, parent, action, hash)
     }
 
-    /// The loaded state, reached from `parent` by `action`: skip it if a node with the same facts and
-    /// values is at least as early, else make it a node, record it if it reaches the goals, evaluate it
-    /// and queue its successors.
-    fn admit(&mut self, task: &Task, parent: u32, action: Placing) -> Result<(), Limit> {
+    /// Whether a node with state hash `hash` is known that is as early as `makespan` (or any, until a
+    /// plan is found: see [`Self::admit`]).
+    fn known(&self, hash: u64, makespan: Time) -> bool {
+        self.lookup(hash).and_then(|old| self.node(old)).is_some_and(|o| self.best.is_none() || o.makespan <= makespan)
+    }
+
+    /// The loaded state, reached from `parent` by `action` (its state hash, if known): skip it if a
+    /// node with the same facts and values is at least as early, else make it a node, record it if it
+    /// reaches the goals, evaluate it and queue its successors.
+    fn admit(&mut self, task: &Task, parent: u32, action: Placing, hash: Option<u64>) -> Result<(), Limit> {
         self.generated += 1;
         let makespan = self.trail.state().makespan();
-        let hash = self.trail.state().hash(task);
+        let hash = hash.unwrap_or_else(|| self.trail.state().hash(task));
         // Until a plan is found any duplicate is dropped (reopening a state for a better makespan would
         // re-expand whole subtrees on every reordering of independent actions); afterwards a state
         // reached earlier than before is worth expanding again, since the makespan is what is left
         // to improve.
-        if let Some(old) = self.lookup(hash)
-            && self.node(old).is_some_and(|o| self.best.is_none() || o.makespan <= makespan)
-        {
+        if self.known(hash, makespan) {
             return Ok(());
         }
         if self.pruned(task, makespan, Fixed::ZERO) {
@@ -1088,10 +1103,8 @@ impl Successors {
 mod tests {
     extern crate std;
     use super::*;
-    use crate::agent::controller::tests::zeroed;
-    use crate::ground::Grounder;
+    use crate::ground::tests::grounded;
     use crate::pddl::{Domain, Problem};
-    use std::boxed::Box;
 
     /// Whether two actions commute, as the local search tells: the first moved past the second.
     fn commute(task: &Task, a: ActionId, b: ActionId) -> bool {
@@ -1117,12 +1130,7 @@ mod tests {
 
     #[test]
     fn steps_on_separate_devices_commute_and_steps_sharing_a_fact_do_not() {
-        let mut domain = Box::new(Domain::new());
-        domain.parse(DOMAIN).unwrap();
-        let mut problem = Box::new(Problem::new());
-        problem.parse(SEED, &domain).unwrap();
-        let mut task = zeroed::<Task>();
-        zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
+        let (domain, problem, task) = grounded(DOMAIN, SEED);
         let a = |name: &str| action(&task, &domain, &problem, name);
         let drive = a("robotbase_goingto r1 w0-0 w5-2");
         let turn = a("ptu_pointingat r1 h0-0 h55-45");
