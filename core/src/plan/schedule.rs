@@ -399,7 +399,8 @@ impl State {
     /// What applying `a` adds to the state's [`hash`](State::hash) (wrapping), found from the facts and
     /// values alone, without placing it: `None` when the result may depend on where it is placed (it
     /// leaves a window behind, an at-end condition is or would be left open, a longer duration may be
-    /// chosen and an effect reads it) or `a` does not apply.
+    /// chosen and an effect reads it) or a duration or value is undefined. Applicability is not checked:
+    /// an action that does not apply gets the change it would make.
     pub fn hash_change(&self, task: &Task, a: ActionId) -> Option<u64> {
         let act = task.action(a)?;
         let lits = |s: crate::pddl::ast::Span| s.of(&task.lits);
@@ -907,7 +908,9 @@ fn key(x: u64) -> u64 {
 }
 
 /// Fact `i`'s term of the state hash: true, or false with a window left behind (and when it opened),
-/// or nothing.
+/// or nothing. A window left behind is state too, and when it opens: after a doorknob turned and
+/// released, a door can be opened inside the turn, which the same facts without the window do not
+/// allow; a match lit later lights a later mend.
 fn fact_key(i: usize, on: bool, window: (Time, Time)) -> u64 {
     if on {
         key(i as u64)
