@@ -448,13 +448,15 @@ impl State {
         let after_start = |v: VarId| start.iter().rev().find(|(w, _)| *w == v).map_or(self.value(v), |&(_, x)| Some(x));
         let mut end = Updates::new();
         Self::updates_with(task, effects(1), d, after_start, &mut end).ok()?;
-        for (k, &(v, _)) in start.iter().chain(end.iter()).enumerate() {
-            // Each variable once, at its first write, with its last value.
-            if start.iter().chain(end.iter()).take(k).any(|(w, _)| *w == v) {
-                continue;
+        let mut last = Updates::new();
+        for &(v, x) in start.iter().chain(&end) {
+            match last.iter_mut().find(|(w, _)| *w == v) {
+                Some(entry) => entry.1 = x,
+                None => last.push((v, x)).ok()?,
             }
-            let last = start.iter().chain(end.iter()).rev().find(|(w, _)| *w == v).map(|&(_, x)| x);
-            change = change.wrapping_add(var_key(v, last)).wrapping_sub(var_key(v, self.value(v)));
+        }
+        for &(v, x) in &last {
+            change = change.wrapping_add(var_key(v, Some(x))).wrapping_sub(var_key(v, self.value(v)));
         }
         Some(change)
     }
