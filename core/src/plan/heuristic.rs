@@ -4,7 +4,9 @@
 //! (Dijkstra over the actions: an action starts once its last precondition holds, adds its start effects
 //! then and its end effects a duration later; a fact true in the state holds from when it last changed).
 //! The latest goal time bounds the makespan from below; a relaxed plan extracted backwards through the
-//! first achievers gives the FF estimate of the work left and the helpful actions.
+//! first achievers gives the FF estimate of the work left and the helpful actions. A second relaxation
+//! that also places actions as the schedule would after the state's happenings (`Relaxation::Scheduled`)
+//! gives a higher bound, for pruning only.
 //!
 //! Numeric conditions are relaxed by direction: a condition false in the state waits for some action
 //! that can move one of its variables the right way (a recharge for `(>= (energy ?r) 8)`), so the
@@ -63,6 +65,7 @@ pub struct Heuristic {
     /// (pseudo-fact, action) for each numeric condition false in the evaluated state.
     waiters: Vec<(u16, u16), MAX_NUM_CONDITIONS>,
     waiting: [u16; MAX_GROUND_ACTIONS],
+    /// When each action may start: the latest of its preconditions released so far.
     start: [Time; MAX_GROUND_ACTIONS],
     in_plan: [bool; MAX_GROUND_ACTIONS],
     queue: BinaryHeap<(i64, u16), Min, QUEUE>,
@@ -80,6 +83,23 @@ pub struct Heuristic {
     /// What the current relaxation charges each action on top of its duration (see
     /// [`Self::evaluate`]).
     charge: i64,
+    /// The relaxation running.
+    mode: Relaxation,
+}
+
+/// How the relaxation times what holds in the state and what actions do.
+#[repr(u8)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Relaxation {
+    /// Facts of the state hold from time 0 (FF's relaxation).
+    Classical,
+    /// Facts of the state hold from when they last changed.
+    Timed,
+    /// As [`Relaxation::Timed`], and actions are placed as the schedule would place them after the
+    /// state's happenings: a start reads what a happening made true one epsilon later, and a fact
+    /// changes again only once the state's actions are done reading it (a rover does not drive off
+    /// while its camera is still taking a picture there). Later times, still a lower bound.
+    Scheduled,
 }
 
 const GOAL_WORDS: usize = MAX_FACTS.div_ceil(64);
@@ -95,19 +115,26 @@ impl Default for Heuristic {
 }
 
 /// Relaxed preconditions of `a`: positive literals at start and over all, except over-all ones its own
-/// start adds. At-end conditions are left out: another action may achieve them while `a` runs.
-fn relaxed_pre(task: &Task, a: ActionId) -> impl Iterator<Item = FactId> + '_ {
+/// start adds. At-end conditions are left out: another action may achieve them while `a` runs. With each,
+/// whether the start happening reads it (then one epsilon after the happening that made it true).
+fn relaxed_reads(task: &Task, a: ActionId) -> impl Iterator<Item = (FactId, bool)> + '_ {
     let act = task.action(a);
     let span = |s: Option<Span>| s.map_or(&[][..], |s| s.of(&task.lits));
     let start_adds = span(act.map(|x| x.add[0]));
     let at = |i: usize| span(act.and_then(|x| x.pre.get(i).copied()));
     let own = move |l: &Lit| start_adds.iter().any(|a| a.fact() == l.fact());
-    at(AT_START)
-        .iter()
-        .filter(|l| l.positive())
-        .chain(at(OVER_ALL).iter().filter(move |l| l.positive() && !own(l)))
-        .map(|l| l.fact())
+    let starts = at(AT_START).iter().filter(|l| l.positive()).map(|l| (l.fact(), true));
+    starts.chain(at(OVER_ALL).iter().filter(move |l| l.positive() && !own(l)).map(|l| (l.fact(), false)))
 }
+
+/// [`relaxed_reads`] without how each is read.
+fn relaxed_pre(task: &Task, a: ActionId) -> impl Iterator<Item = FactId> + '_ {
+    relaxed_reads(task, a).map(|(f, _)| f)
+}
+
+/// The bit of a `pre_actions` entry saying that the action's start reads the fact.
+const READ_AT_START: u16 = 0x8000;
+const _: () = assert!(MAX_GROUND_ACTIONS <= READ_AT_START as usize);
 
 impl Heuristic {
     /// No task's heuristic yet, all zero bytes (it lives in zeroed memory): `prepare` and `evaluate` set
@@ -132,6 +159,7 @@ impl Heuristic {
             no_replenisher: false,
             step_cost: 0,
             charge: 0,
+            mode: Relaxation::Classical,
         }
     }
 
@@ -210,10 +238,10 @@ impl Heuristic {
         // Fill using `time` as a per-fact cursor (it is reset by every evaluation).
         let mut cursor: Vec<u32, MAX_FACTS> = self.pre_start.iter().take(nf).copied().collect();
         for a in 0..task.actions.len() {
-            for f in relaxed_pre(task, ActionId(a as u16)) {
+            for (f, at_start) in relaxed_reads(task, ActionId(a as u16)) {
                 if let Some(c) = cursor.get_mut(usize::from(f.0)) {
                     if let Some(slot) = self.pre_actions.get_mut(*c as usize) {
-                        *slot = a as u16;
+                        *slot = a as u16 | if at_start { READ_AT_START } else { 0 };
                     }
                     *c += 1;
                 }
@@ -317,8 +345,21 @@ impl Heuristic {
     /// # Errors
     /// [`Limit::TaskLits`] if the queue overflows.
     pub fn evaluate(&mut self, task: &Task, state: &State, timed: bool) -> Result<Estimate, Limit> {
-        self.relax_until(task, state, timed, true)?;
+        self.relax_until(task, state, if timed { Relaxation::Timed } else { Relaxation::Classical }, true)?;
         self.extract(task, state)
+    }
+
+    /// A lower bound on the makespan of every completion of `state` the schedule can make, as high as
+    /// [`Self::evaluate`]'s (with `timed`) or higher: the [`Relaxation::Scheduled`] one, for the same
+    /// goals. `None` when a hard goal is out of reach. It does not guide: its later times pick other
+    /// first achievers, and relaxed plans through them mislead (an idle satellite takes every image).
+    ///
+    /// # Errors
+    /// [`Limit::TaskLits`] if the queue overflows.
+    pub fn scheduled_makespan(&mut self, task: &Task, state: &State) -> Result<Option<Time>, Limit> {
+        self.relax_until(task, state, Relaxation::Scheduled, true)?;
+        let mut makespan = Time::ZERO;
+        Ok(goal_facts(&self.time, task, state, |_, t| makespan = makespan.max(t)).map(|_| makespan))
     }
 
     /// The whole relaxation of `state` (every fact's earliest time, [`Self::earliest`]), as
@@ -327,7 +368,7 @@ impl Heuristic {
     /// # Errors
     /// [`Limit::TaskLits`] if the queue overflows.
     pub fn relax(&mut self, task: &Task, state: &State, timed: bool) -> Result<(), Limit> {
-        self.relax_until(task, state, timed, false)
+        self.relax_until(task, state, if timed { Relaxation::Timed } else { Relaxation::Classical }, false)
     }
 
     /// The relaxation, Dijkstra over the facts by time. With `goals_only`, it stops once every goal
@@ -335,9 +376,11 @@ impl Heuristic {
     /// every fact's before them are final, and so are the first achievers the relaxed plan is extracted
     /// through. (Not when an action raises a variable: a shortage asks for its replenisher, reached
     /// later.)
-    fn relax_until(&mut self, task: &Task, state: &State, timed: bool, goals_only: bool) -> Result<(), Limit> {
+    fn relax_until(&mut self, task: &Task, state: &State, mode: Relaxation, goals_only: bool) -> Result<(), Limit> {
+        let timed = mode != Relaxation::Classical;
         let nf = task.facts.len();
         self.charge = if timed || !task.timed.is_empty() { 0 } else { self.step_cost };
+        self.mode = mode;
         let mut goals_left = if goals_only && self.no_replenisher { self.goal_count } else { u32::MAX };
         let na = task.actions.len();
         self.queue.clear();
@@ -370,7 +413,7 @@ impl Heuristic {
                 (self.waiting.get_mut(a), self.need.get(a), self.start.get_mut(a), self.in_plan.get_mut(a))
             {
                 *w = n;
-                *s = Time::MAX;
+                *s = Time::ZERO;
                 *p = false;
             }
         }
@@ -414,11 +457,18 @@ impl Heuristic {
                 }
                 continue;
             }
+            // Scheduled, a start reads what a happening made true one epsilon later.
+            let fact = FactId(f);
+            let later = mode == Relaxation::Scheduled
+                && (self.supporter.get(usize::from(f)).is_some_and(|&s| s != NONE)
+                    || (state.changed_by_plan(fact) && !state.is_timed(fact)));
+            let read = if later { Time(t).plus(EPSILON) } else { Time(t) };
             let from = self.pre_start.get(usize::from(f)).copied().unwrap_or(0) as usize;
             let to = self.pre_start.get(usize::from(f) + 1).copied().unwrap_or(0) as usize;
             for i in from..to {
-                let Some(&a) = self.pre_actions.get(i) else { break };
-                self.release(task, usize::from(a), Time(t), state)?;
+                let Some(&entry) = self.pre_actions.get(i) else { break };
+                let at = if entry & READ_AT_START != 0 { read } else { Time(t) };
+                self.release(task, usize::from(entry & !READ_AT_START), at, state)?;
             }
         }
         Ok(())
@@ -431,7 +481,10 @@ impl Heuristic {
             return Ok(());
         }
         *w -= 1;
+        let Some(start) = self.start.get_mut(a) else { return Ok(()) };
+        *start = (*start).max(at);
         if *w == 0 {
+            let at = *start;
             self.fire(task, a, at, state)?;
         }
         Ok(())
@@ -454,16 +507,29 @@ impl Heuristic {
     /// Action `a` becomes applicable at `at` in the relaxation: its adds get their earliest times.
     fn fire(&mut self, task: &Task, a: usize, at: Time, state: &State) -> Result<(), Limit> {
         let Some(act) = task.action(ActionId(a as u16)) else { return Ok(()) };
-        if let Some(s) = self.start.get_mut(a) {
-            *s = at;
-        }
         let d = match self.fixed_duration.get(a) {
             Some(&d) if d >= 0 => Duration(d),
             _ => duration(task, act, state.values()),
         };
         let d = Duration(d.0.saturating_add(self.charge));
         let nf = task.facts.len();
-        for (i, when) in [(0, at), (1, at.plus(d))] {
+        let (mut at, mut end) = (at, at.plus(d));
+        if self.mode == Relaxation::Scheduled {
+            for l in act.add[0].of(&task.lits).iter().chain(act.del[0].of(&task.lits)) {
+                at = at.max(state.free_from(l.fact()));
+            }
+            for e in act.num_eff[0].of(&task.effects) {
+                at = at.max(state.var_free_from(e.var));
+            }
+            end = at.plus(d);
+            for l in act.add[1].of(&task.lits).iter().chain(act.del[1].of(&task.lits)) {
+                end = end.max(state.free_from(l.fact()));
+            }
+            for e in act.num_eff[1].of(&task.effects) {
+                end = end.max(state.var_free_from(e.var));
+            }
+        }
+        for (i, when) in [(0, at), (1, end)] {
             for l in act.add.get(i).map_or(&[][..], |s| s.of(&task.lits)) {
                 self.reach(usize::from(l.fact().0), when, a)?;
             }
@@ -485,51 +551,16 @@ impl Heuristic {
     fn extract(&mut self, task: &Task, state: &State) -> Result<Estimate, Limit> {
         let mut est = Estimate::default();
         self.stack.clear();
-        let push_goal = |stack: &mut Vec<u16, NODES>, f: FactId| {
+        let (stack, makespan) = (&mut self.stack, &mut est.makespan);
+        let forgone = goal_facts(&self.time, task, state, |f, t| {
+            *makespan = (*makespan).max(t);
             let _ = stack.push(f.0);
-        };
-        for &l in task.goal.of(&task.lits) {
-            if !l.positive() {
-                continue;
-            }
-            match self.time.get(usize::from(l.fact().0)) {
-                Some(&t) if t < Time::MAX => {
-                    est.makespan = est.makespan.max(t);
-                    push_goal(&mut self.stack, l.fact());
-                }
-                _ => {
-                    est.dead_end = true;
-                    return Ok(est);
-                }
-            }
-        }
-        // An open at-end condition is a goal too: no plan ends before it is met.
-        for f in state.open_ends() {
-            match self.time.get(usize::from(f.0)) {
-                Some(&t) if t < Time::MAX => {
-                    est.makespan = est.makespan.max(t);
-                    push_goal(&mut self.stack, f);
-                }
-                _ => {
-                    est.dead_end = true;
-                    return Ok(est);
-                }
-            }
-        }
-        for p in task.preferences.iter() {
-            let lits = p.lits.of(&task.lits);
-            let reachable = lits
-                .iter()
-                .all(|l| !l.positive() || self.time.get(usize::from(l.fact().0)).is_some_and(|&t| t < Time::MAX));
-            if reachable && !lits.iter().all(|&l| state.holds(l)) {
-                for l in lits.iter().filter(|l| l.positive()) {
-                    if let Some(&t) = self.time.get(usize::from(l.fact().0)) {
-                        est.makespan = est.makespan.max(t);
-                    }
-                    push_goal(&mut self.stack, l.fact());
-                }
-            } else if !reachable {
-                est.forgone = est.forgone.checked_add(p.penalty).unwrap_or(Fixed::MAX);
+        });
+        match forgone {
+            Some(forgone) => est.forgone = forgone,
+            None => {
+                est.dead_end = true;
+                return Ok(est);
             }
         }
         self.backchain(task, state, &mut est)?;
@@ -623,6 +654,29 @@ impl Heuristic {
         }
         Ok(())
     }
+}
+
+/// Calls `each` with every fact the goals need and its relaxed time (`time`): the hard goals, the open
+/// ends, and the facts of the preferences reachable and not met yet. Gives the penalties of the
+/// preferences out of reach, or `None` when a hard goal or an open end is.
+fn goal_facts(time: &[Time; NODES], task: &Task, state: &State, mut each: impl FnMut(FactId, Time)) -> Option<Fixed> {
+    let reached = |f: FactId| time.get(usize::from(f.0)).copied().filter(|&t| t < Time::MAX);
+    let hard = task.goal.of(&task.lits).iter().filter(|l| l.positive()).map(|l| l.fact());
+    // An open at-end condition is a goal too: no plan ends before it is met.
+    for f in hard.chain(state.open_ends()) {
+        each(f, reached(f)?);
+    }
+    let mut forgone = Fixed::ZERO;
+    for p in task.preferences.iter() {
+        let lits = p.lits.of(&task.lits);
+        let positive = || lits.iter().filter(|l| l.positive()).map(|l| l.fact());
+        if !positive().all(|f| reached(f).is_some()) {
+            forgone = forgone.checked_add(p.penalty).unwrap_or(Fixed::MAX);
+        } else if !lits.iter().all(|&l| state.holds(l)) {
+            positive().filter_map(|f| reached(f).map(|t| (f, t))).for_each(|(f, t)| each(f, t));
+        }
+    }
+    Some(forgone)
 }
 
 /// The shortest duration of `act` with variable values `values` (epsilon when undefined).
@@ -793,5 +847,40 @@ mod tests {
         let charged = h.evaluate(&task, &state, false).unwrap();
         assert_eq!((charged.actions, charged.makespan), (1, Time::ZERO), "{charged:?}");
         assert_eq!(charged.helpful.len(), 1);
+    }
+
+    /// From each state a rover's best plan passes through, the bound that follows the schedule is at
+    /// least the guiding one and at most the plan's makespan (the rest of the plan completes the state);
+    /// and somewhere it is higher: the rover cannot leave before its picture there is taken, and a
+    /// downlink starts an epsilon after the picture it sends.
+    fn scheduled_bounds_along_the_best_plan(problem_text: &str) -> usize {
+        use crate::plan::search::{Planner, Progress};
+        use crate::plan::trail::{Placing, Trail};
+        let domain_text = include_str!("../../../domains/rover/domain.pddl");
+        let (task, mut h, _) = prepared(domain_text, problem_text);
+        let mut planner = zeroed::<Planner>();
+        planner.start(&task).unwrap();
+        while planner.step(&task, 1024) == Progress::Searching {}
+        let best = planner.best().unwrap();
+        let mut trail = Box::new(Trail::new());
+        trail.reset(&task);
+        let mut higher = 0;
+        for &(a, _) in best.steps.iter() {
+            let guiding = h.evaluate(&task, trail.state(), true).unwrap().makespan;
+            let scheduled = h.scheduled_makespan(&task, trail.state()).unwrap().unwrap();
+            assert!(guiding <= scheduled && scheduled <= best.makespan, "{guiding:?} {scheduled:?} {best:?}");
+            higher += usize::from(scheduled > guiding);
+            trail.push(&task, Placing::earliest(a)).unwrap();
+        }
+        assert_eq!(trail.state().makespan(), best.makespan);
+        higher
+    }
+
+    #[test]
+    fn the_scheduled_bound_lies_between_the_guiding_one_and_the_plans_makespan() {
+        let two = scheduled_bounds_along_the_best_plan(include_str!("../../../tests/data/rover-online-g2.pddl"));
+        assert!(two >= 2, "{two} states");
+        let four = scheduled_bounds_along_the_best_plan(include_str!("../../../domains/rover/online-g4.pddl"));
+        assert!(four >= 2, "{four} states");
     }
 }

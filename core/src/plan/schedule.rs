@@ -42,7 +42,7 @@ enum Saved {
         fact: u16,
         on: bool,
         changed: Time,
-        read: Time,
+        free: Time,
     },
     Window {
         fact: u16,
@@ -96,7 +96,7 @@ impl Journal {
     pub const fn new() -> Self {
         Journal {
             // What zeroed memory holds (the planner lives in it): an entry of no level, never read.
-            saved: [Saved::Fact { fact: 0, on: false, changed: Time::ZERO, read: Time::ZERO }; JOURNAL],
+            saved: [Saved::Fact { fact: 0, on: false, changed: Time::ZERO, free: Time::ZERO }; JOURNAL],
             start: 0,
             len: 0,
             held: 0,
@@ -198,8 +198,9 @@ pub struct State {
     /// Facts that timed literals change: their value depends on the time, not on the plan.
     timed: [bool; MAX_FACTS],
     changed: [Time; MAX_FACTS],
-    /// The earliest time each fact may change without disturbing the actions that read it.
-    read: [Time; MAX_FACTS],
+    /// The earliest time each fact may change again: one epsilon after its last change, and not before
+    /// the actions that read it are done with it.
+    free: [Time; MAX_FACTS],
     /// For a false fact that an action held only while it ran, that interval (`INITIAL` when none).
     window: [(Time, Time); MAX_FACTS],
     values: [Option<Fixed>; MAX_VARS],
@@ -226,7 +227,7 @@ impl State {
             timed: [false; MAX_FACTS],
             changed: [Time::ZERO; MAX_FACTS],
             window: [(Time::ZERO, Time::ZERO); MAX_FACTS],
-            read: [Time::ZERO; MAX_FACTS],
+            free: [Time::ZERO; MAX_FACTS],
             values: [None; MAX_VARS],
             var_changed: [Time::ZERO; MAX_VARS],
             var_read: [Time::ZERO; MAX_VARS],
@@ -249,7 +250,7 @@ impl State {
         }
         self.changed.iter_mut().take(n).for_each(|t| *t = INITIAL);
         self.window.iter_mut().take(n).for_each(|w| *w = (INITIAL, INITIAL));
-        self.read.iter_mut().take(n).for_each(|t| *t = INITIAL);
+        self.free.iter_mut().take(n).for_each(|t| *t = INITIAL);
         for (slot, init) in self.values.iter_mut().zip(task.init_values.iter()) {
             *slot = *init;
         }
@@ -567,12 +568,11 @@ impl State {
                 }
             }
             for &l in adds(0).iter().chain(dels(0)) {
-                s = s.max(after_change(self.fact_changed(l.fact()))).max(self.fact_free(l.fact()));
+                s = s.max(self.free_from(l.fact()));
             }
             for &l in adds(1).iter().chain(dels(1)) {
                 if !own(l.fact()) {
-                    s = s.max(before_end(after_change(self.fact_changed(l.fact()))));
-                    s = s.max(before_end(self.fact_free(l.fact())));
+                    s = s.max(before_end(self.free_from(l.fact())));
                 }
             }
             let written_at_start = |v: VarId| effects(0).iter().any(|e| e.var == v);
@@ -699,6 +699,19 @@ impl State {
         Ok(Placement { start: s, duration: dur })
     }
 
+    /// Whether a happening of the plan so far changed fact `f` (a start that reads it comes one
+    /// epsilon later).
+    pub fn changed_by_plan(&self, f: FactId) -> bool {
+        self.fact_changed(f) != INITIAL
+    }
+
+    /// The earliest time an action placed after this state may change variable `v`: one epsilon after
+    /// its last change and its last read.
+    pub fn var_free_from(&self, v: VarId) -> Time {
+        let after = |t: Time| if t == INITIAL { Time::ZERO } else { t.plus(EPSILON) };
+        after(self.var_changed_at(v)).max(after(self.var_read_at(v)))
+    }
+
     /// The earliest start at or after `s` that fits the timed literals' windows ([`fit_windows`]).
     fn fit_windows(
         &self,
@@ -717,9 +730,10 @@ impl State {
         self.changed.get(usize::from(f.0)).copied().unwrap_or(INITIAL)
     }
 
-    /// The earliest time another action may change `f` without disturbing its readers.
-    fn fact_free(&self, f: FactId) -> Time {
-        self.read.get(usize::from(f.0)).copied().unwrap_or(INITIAL).max(Time::ZERO)
+    /// The earliest time an action placed after this state may change `f` ([`State::apply_after`]
+    /// places writers no earlier): one epsilon after its last change, after its readers.
+    pub fn free_from(&self, f: FactId) -> Time {
+        self.free.get(usize::from(f.0)).copied().unwrap_or(INITIAL).max(Time::ZERO)
     }
 
     fn var_changed_at(&self, v: VarId) -> Time {
@@ -732,8 +746,8 @@ impl State {
 
     fn save_fact(&self, f: FactId, journal: &mut Journal) {
         let i = usize::from(f.0);
-        if let (Some(&on), Some(&changed), Some(&read)) = (self.on.get(i), self.changed.get(i), self.read.get(i)) {
-            journal.save(Saved::Fact { fact: f.0, on, changed, read });
+        if let (Some(&on), Some(&changed), Some(&free)) = (self.on.get(i), self.changed.get(i), self.free.get(i)) {
+            journal.save(Saved::Fact { fact: f.0, on, changed, free });
         }
     }
 
@@ -757,9 +771,9 @@ impl State {
     /// Records that `f` may not change before `free`.
     fn note_read(&mut self, f: FactId, free: Time, journal: &mut Journal) {
         let until = free;
-        if self.read.get(usize::from(f.0)).copied().unwrap_or(INITIAL) < until {
+        if self.free.get(usize::from(f.0)).copied().unwrap_or(INITIAL) < until {
             self.save_fact(f, journal);
-            if let Some(r) = self.read.get_mut(usize::from(f.0)) {
+            if let Some(r) = self.free.get_mut(usize::from(f.0)) {
                 *r = until;
             }
         }
@@ -787,10 +801,10 @@ impl State {
             self.set_window(f, (INITIAL, INITIAL), journal);
         }
         let i = usize::from(f.0);
-        if let (Some(o), Some(c), Some(r)) = (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i)) {
+        if let (Some(o), Some(c), Some(r)) = (self.on.get_mut(i), self.changed.get_mut(i), self.free.get_mut(i)) {
             *o = on;
             *c = at;
-            *r = (*r).max(at);
+            *r = (*r).max(at.plus(EPSILON));
         }
     }
 
@@ -853,12 +867,12 @@ impl State {
         let Some(writes) = journal.pop_level() else { return false };
         for s in writes {
             match s {
-                Saved::Fact { fact, on, changed, read } => {
+                Saved::Fact { fact, on, changed, free } => {
                     let i = usize::from(fact);
                     if let (Some(o), Some(c), Some(r)) =
-                        (self.on.get_mut(i), self.changed.get_mut(i), self.read.get_mut(i))
+                        (self.on.get_mut(i), self.changed.get_mut(i), self.free.get_mut(i))
                     {
-                        (*o, *c, *r) = (on, changed, read);
+                        (*o, *c, *r) = (on, changed, free);
                     }
                 }
                 Saved::Window { fact, window } => {

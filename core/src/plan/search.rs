@@ -135,6 +135,12 @@ const STALL: u32 = 4096;
 /// Units of work the search and the local search on the best plan each spend before the other's turn.
 const TURN: i64 = 16;
 
+/// A node whose bound comes within this many percent of the best plan's metric is bounded again by the
+/// relaxation that follows the schedule ([`Heuristic::scheduled_makespan`]). Further off, that one
+/// seldom prunes, and it costs a second relaxation per node (a search that improves satellites' plans
+/// for a second expands a third fewer nodes when it always runs).
+const NEAR_BEST: i64 = 95;
+
 /// How many places earlier or later the local search tries to move a step of the best plan.
 const REORDER: usize = 8;
 
@@ -669,7 +675,7 @@ impl Planner {
                 continue;
             }
             left -= 1;
-            self.local_credit = if self.sweep != Local::Idle { self.local_credit + 1 } else { 0 };
+            let applied = self.trail.applications();
             let from_preferred = !self.preferred.is_empty() && (self.boost > 0 || self.turn);
             self.turn = !self.turn;
             let entry = if from_preferred {
@@ -698,6 +704,10 @@ impl Planner {
             };
             let first = self.best.is_none();
             let result = self.pop(task, parent, action);
+            // The local search earns a unit for each pop that applied something: a pop its parent's bound
+            // prunes, or its duplicate drops unapplied, costs next to nothing.
+            let earned = i64::from(self.trail.applications() != applied);
+            self.local_credit = if self.sweep != Local::Idle { self.local_credit + earned } else { 0 };
             if first && self.best.is_some() && result.is_ok() {
                 // The first plan: search again from the start with the timed heuristic, which follows
                 // the schedule, pruning by this plan.
@@ -836,9 +846,17 @@ impl Planner {
             self.record(task);
         }
         let est: Estimate = self.heuristic.evaluate(task, self.trail.state(), self.best.is_some())?;
-        let lower = makespan.max(est.makespan);
+        let mut lower = makespan.max(est.makespan);
         if est.dead_end || self.pruned(task, lower, est.forgone) {
             return Ok(());
+        }
+        // Near the best plan, the bound that follows the schedule prunes what the guiding one cannot: the
+        // epsilons between happenings, the resources the state's actions still hold.
+        if self.near_best(task, lower, est.forgone) {
+            match self.heuristic.scheduled_makespan(task, self.trail.state())? {
+                Some(t) if !self.pruned(task, makespan.max(t), est.forgone) => lower = lower.max(t),
+                _ => return Ok(()),
+            }
         }
         let bound = self.bound(task, lower, est.forgone);
         if let Some(node) = self.nodes.last_mut() {
@@ -943,6 +961,15 @@ impl Planner {
     fn pruned(&self, task: &Task, makespan: Time, forgone: Fixed) -> bool {
         self.beyond(makespan)
             || self.best.as_ref().is_some_and(|best| self.cannot_beat(task, makespan, forgone, (best.metric, false)))
+    }
+
+    /// Whether completions bounded by `makespan` and `forgone` come within [`NEAR_BEST`] percent of the
+    /// best plan's metric.
+    fn near_best(&self, task: &Task, makespan: Time, forgone: Fixed) -> bool {
+        self.best.as_ref().is_some_and(|best| {
+            let bound = self.bound(task, makespan, forgone).raw();
+            bound > 0 && bound.saturating_mul(100) >= best.metric.raw().saturating_mul(NEAR_BEST)
+        })
     }
 
     /// Whether a makespan passes the horizon.

@@ -50,6 +50,8 @@ pub struct Trail {
     state: State,
     journal: Journal,
     steps: Vec<(Placing, Placement), MAX_PLAN_STEPS>,
+    /// Applications tried so far (wrapping): a measure of the work done on the trail.
+    applications: u32,
 }
 
 impl Default for Trail {
@@ -61,7 +63,7 @@ impl Default for Trail {
 impl Trail {
     /// All zero bytes (the planner lives in zeroed memory); [`Trail::reset`] makes it a task's.
     pub const fn new() -> Self {
-        Trail { state: State::new(), journal: Journal::new(), steps: Vec::new() }
+        Trail { state: State::new(), journal: Journal::new(), steps: Vec::new(), applications: 0 }
     }
 
     pub fn state(&self) -> &State {
@@ -71,6 +73,11 @@ impl Trail {
     /// The actions applied, oldest first, and where each was placed.
     pub fn steps(&self) -> &[(Placing, Placement)] {
         &self.steps
+    }
+
+    /// Applications tried so far (wrapping).
+    pub fn applications(&self) -> u32 {
+        self.applications
     }
 
     /// The initial state of `task`, no action applied.
@@ -98,6 +105,7 @@ impl Trail {
         if self.steps.is_full() {
             return Err(Refused::Full);
         }
+        self.applications = self.applications.wrapping_add(1);
         self.journal.begin(self.steps.len());
         let not_before = if p.is_late() { self.state.makespan() } else { Time::ZERO };
         let placement = self.state.apply_after(task, p.action(), not_before, &mut self.journal);
