@@ -351,15 +351,16 @@ impl Heuristic {
 
     /// A lower bound on the makespan of every completion of `state` the schedule can make, as high as
     /// [`Self::evaluate`]'s (with `timed`) or higher: the [`Relaxation::Scheduled`] one, for the same
-    /// goals. `None` when a hard goal is out of reach. It does not guide: its later times pick other
-    /// first achievers, and relaxed plans through them mislead (an idle satellite takes every image).
+    /// goals; with the penalties of the preferences out of reach. `None` when a hard goal is out of
+    /// reach. It does not guide: its later times pick other first achievers, and relaxed plans through
+    /// them mislead (an idle satellite takes every image).
     ///
     /// # Errors
     /// [`Limit::TaskLits`] if the queue overflows.
-    pub fn scheduled_makespan(&mut self, task: &Task, state: &State) -> Result<Option<Time>, Limit> {
+    pub fn scheduled_makespan(&mut self, task: &Task, state: &State) -> Result<Option<(Time, Fixed)>, Limit> {
         self.relax_until(task, state, Relaxation::Scheduled, true)?;
         let mut makespan = Time::ZERO;
-        Ok(goal_facts(&self.time, task, state, |_, t| makespan = makespan.max(t)).map(|_| makespan))
+        Ok(goal_facts(&self.time, task, state, |_, t| makespan = makespan.max(t)).map(|forgone| (makespan, forgone)))
     }
 
     /// The whole relaxation of `state` (every fact's earliest time, [`Self::earliest`]), as
@@ -867,7 +868,7 @@ mod tests {
         let mut higher = 0;
         for &(a, _) in best.steps.iter() {
             let guiding = h.evaluate(&task, trail.state(), true).unwrap().makespan;
-            let scheduled = h.scheduled_makespan(&task, trail.state()).unwrap().unwrap();
+            let (scheduled, _) = h.scheduled_makespan(&task, trail.state()).unwrap().unwrap();
             assert!(guiding <= scheduled && scheduled <= best.makespan, "{guiding:?} {scheduled:?} {best:?}");
             higher += usize::from(scheduled > guiding);
             trail.push(&task, Placing::earliest(a)).unwrap();

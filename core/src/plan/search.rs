@@ -135,8 +135,8 @@ const STALL: u32 = 4096;
 /// Units of work the search and the local search on the best plan each spend before the other's turn.
 const TURN: i64 = 16;
 
-/// A node whose bound comes within this many percent of the best plan's metric is bounded again by the
-/// relaxation that follows the schedule ([`Heuristic::scheduled_makespan`]). Further off, that one
+/// A node whose bound, or its parent's, comes within this many percent of the best plan's metric is
+/// bounded again by the relaxation that follows the schedule ([`Heuristic::scheduled_makespan`]). Further off, that one
 /// seldom prunes, and it costs a second relaxation per node (a search that improves satellites' plans
 /// for a second expands a third fewer nodes when it always runs).
 const NEAR_BEST: i64 = 95;
@@ -845,18 +845,24 @@ impl Planner {
         if self.is_goal(task) {
             self.record(task);
         }
+        // Near the best plan, the bound that follows the schedule prunes what the guiding one cannot: the
+        // epsilons between happenings, the resources the state's actions still hold. Below a parent near
+        // it, it goes first: when it prunes, the guiding relaxation is not needed.
+        let mut lower = makespan;
+        let scheduled_first = self.node(parent).is_some_and(|p| self.near_best(p.bound));
+        if scheduled_first && !self.scheduled_bound(task, &mut lower)? {
+            return Ok(());
+        }
         let est: Estimate = self.heuristic.evaluate(task, self.trail.state(), self.best.is_some())?;
-        let mut lower = makespan.max(est.makespan);
+        lower = lower.max(est.makespan);
         if est.dead_end || self.pruned(task, lower, est.forgone) {
             return Ok(());
         }
-        // Near the best plan, the bound that follows the schedule prunes what the guiding one cannot: the
-        // epsilons between happenings, the resources the state's actions still hold.
-        if self.near_best(task, lower, est.forgone) {
-            match self.heuristic.scheduled_makespan(task, self.trail.state())? {
-                Some(t) if !self.pruned(task, makespan.max(t), est.forgone) => lower = lower.max(t),
-                _ => return Ok(()),
-            }
+        if !scheduled_first
+            && self.near_best(self.bound(task, lower, est.forgone))
+            && !self.scheduled_bound(task, &mut lower)?
+        {
+            return Ok(());
         }
         let bound = self.bound(task, lower, est.forgone);
         if let Some(node) = self.nodes.last_mut() {
@@ -963,13 +969,22 @@ impl Planner {
             || self.best.as_ref().is_some_and(|best| self.cannot_beat(task, makespan, forgone, (best.metric, false)))
     }
 
-    /// Whether completions bounded by `makespan` and `forgone` come within [`NEAR_BEST`] percent of the
-    /// best plan's metric.
-    fn near_best(&self, task: &Task, makespan: Time, forgone: Fixed) -> bool {
+    /// Whether a metric bound comes within [`NEAR_BEST`] percent of the best plan's metric.
+    fn near_best(&self, bound: Fixed) -> bool {
         self.best.as_ref().is_some_and(|best| {
-            let bound = self.bound(task, makespan, forgone).raw();
-            bound > 0 && bound.saturating_mul(100) >= best.metric.raw().saturating_mul(NEAR_BEST)
+            bound > Fixed::ZERO && bound.raw().saturating_mul(100) >= best.metric.raw().saturating_mul(NEAR_BEST)
         })
+    }
+
+    /// Raises `lower`, the loaded state's makespan bound, to the one that follows the schedule
+    /// ([`Heuristic::scheduled_makespan`]); whether the state may still beat the best plan.
+    ///
+    /// # Errors
+    /// The [`Limit`] the relaxation ran out of.
+    fn scheduled_bound(&mut self, task: &Task, lower: &mut Time) -> Result<bool, Limit> {
+        let Some((t, forgone)) = self.heuristic.scheduled_makespan(task, self.trail.state())? else { return Ok(false) };
+        *lower = (*lower).max(t);
+        Ok(!self.pruned(task, *lower, forgone))
     }
 
     /// Whether a makespan passes the horizon.
