@@ -87,7 +87,8 @@ pub struct Heuristic {
     mode: Relaxation,
 }
 
-/// How the relaxation times what holds in the state and what actions do.
+/// How the relaxation times what holds in the state and what actions do. `repr(u8)`: zeroed memory (where
+/// the heuristic lives) holds `Classical`.
 #[repr(u8)]
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Relaxation {

@@ -585,12 +585,11 @@ impl State {
                 }
             }
             for e in effects(0) {
-                s = s.max(after_change(self.var_changed_at(e.var))).max(after_change(self.var_read_at(e.var)));
+                s = s.max(self.var_free_from(e.var));
             }
             for e in effects(1) {
                 if !written_at_start(e.var) {
-                    s = s.max(before_end(after_change(self.var_changed_at(e.var))));
-                    s = s.max(before_end(after_change(self.var_read_at(e.var))));
+                    s = s.max(before_end(self.var_free_from(e.var)));
                 }
             }
             *unfitted = s;
@@ -768,9 +767,8 @@ impl State {
         }
     }
 
-    /// Records that `f` may not change before `free`.
-    fn note_read(&mut self, f: FactId, free: Time, journal: &mut Journal) {
-        let until = free;
+    /// Records that `f` may not change before `until`.
+    fn note_read(&mut self, f: FactId, until: Time, journal: &mut Journal) {
         if self.free.get(usize::from(f.0)).copied().unwrap_or(INITIAL) < until {
             self.save_fact(f, journal);
             if let Some(r) = self.free.get_mut(usize::from(f.0)) {

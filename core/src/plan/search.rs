@@ -136,9 +136,9 @@ const STALL: u32 = 4096;
 const TURN: i64 = 16;
 
 /// A node whose bound, or its parent's, comes within this many percent of the best plan's metric is
-/// bounded again by the relaxation that follows the schedule ([`Heuristic::scheduled_makespan`]). Further off, that one
-/// seldom prunes, and it costs a second relaxation per node (a search that improves satellites' plans
-/// for a second expands a third fewer nodes when it always runs).
+/// bounded again by the relaxation that follows the schedule ([`Heuristic::scheduled_makespan`]).
+/// Further off, that one seldom prunes, and it costs a second relaxation per node (a search that
+/// improves satellites' plans for a second expands a third fewer nodes when it always runs).
 const NEAR_BEST: i64 = 95;
 
 /// How many places earlier or later the local search tries to move a step of the best plan.
