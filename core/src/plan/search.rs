@@ -11,8 +11,9 @@
 //! the parent is dropped unapplied.
 //!
 //! Enforced hill-climbing on helpful actions (FF) tries first: breadth-first from the current state
-//! until a state with a smaller relaxed plan appears, then from there. When it gets stuck the search
-//! restarts from the initial state as a complete one:
+//! until a state with a smaller relaxed plan appears, then from there, past the hard goals while
+//! preferences are in reach. When it gets stuck or has a plan, the search restarts from the initial
+//! state as a complete one:
 //! lazy greedy best-first search on the relaxed plan size (as in Fast Downward: a
 //! node is evaluated when expanded, its successors queued with its estimate, and the successors through
 //! helpful actions also go to a preferred queue that is favoured after each improvement). Every state
@@ -305,6 +306,9 @@ pub struct Planner {
     /// Replays and heuristic evaluations the local search has made.
     local_work: u32,
     finished: Progress,
+    /// The state just admitted reaches the hard goals, and hill-climbing goes on from it towards the
+    /// preferences still in reach: this plan does not end the climb.
+    climbs_on: bool,
     /// No plan may end later than this (`None`: unbounded).
     horizon: Option<Time>,
     pub expanded: u32,
@@ -349,6 +353,7 @@ impl Planner {
             local_turn: false,
             local_work: 0,
             finished: Progress::Searching,
+            climbs_on: false,
             horizon: None,
             expanded: 0,
             generated: 0,
@@ -703,14 +708,16 @@ impl Planner {
                 }
             };
             let first = self.best.is_none();
+            self.climbs_on = false;
             let result = self.pop(task, parent, action);
             // The local search earns a unit for each pop that applied something: a pop its parent's bound
             // prunes, or its duplicate drops unapplied, costs next to nothing.
             let earned = i64::from(self.trail.applications() != applied);
             self.local_credit = if self.sweep != Local::Idle { self.local_credit + earned } else { 0 };
-            if first && self.best.is_some() && result.is_ok() {
+            if first && self.best.is_some() && result.is_ok() && !self.climbs_on {
                 // The first plan: search again from the start with the timed heuristic, which follows
-                // the schedule, pruning by this plan.
+                // the schedule, pruning by this plan. One that leaves preferences in reach is worth
+                // climbing on from: a plan that pays their penalties prunes little.
                 if let Err(limit) = self.switch(task, Mode::BestFirst(Ties::Newest)) {
                     return self.finish(Outcome::LimitReached(limit));
                 }
@@ -842,7 +849,8 @@ impl Planner {
         }
         self.nodes.push(Node { parent, action, depth, makespan, bound: Fixed::MIN, hash }).map_err(|_| Limit::Nodes)?;
         self.remember(id, hash);
-        if self.is_goal(task) {
+        let goal = self.is_goal(task);
+        if goal {
             self.record(task);
         }
         // Near the best plan, the bound that follows the schedule prunes what the guiding one cannot: the
@@ -874,6 +882,13 @@ impl Planner {
             self.boost += BOOST;
         }
         if let Mode::HillClimbing(from, plateau) = self.mode {
+            if goal {
+                if est.actions == 0 {
+                    self.open.clear(); // nothing left in reach: `step` switches to the complete search
+                    return Ok(());
+                }
+                self.climbs_on = true;
+            }
             if est.actions < from {
                 // A better state: climb from here, forgetting the plateau.
                 self.mode = Mode::HillClimbing(est.actions, 0);
@@ -1185,5 +1200,22 @@ mod tests {
         assert!(!commute(&task, turn, picture));
         assert!(commute(&task, picture, send));
         assert!(!commute(&task, drive, drive));
+    }
+
+    #[test]
+    fn hill_climbing_goes_on_past_a_first_plan_that_pays_a_penalty_it_could_avoid() {
+        // Picture f1 is a hard goal, f2 a preference whose penalty (7600) dwarfs any makespan.
+        let (_, _, task) = grounded(DOMAIN, include_str!("../../../tests/data/rover-online-g2.pddl"));
+        let mut planner = crate::agent::controller::tests::zeroed::<Planner>();
+        planner.start(&task).unwrap();
+        let mut first = None;
+        while matches!(planner.mode, Mode::HillClimbing(..)) {
+            assert_eq!(planner.step(&task, 1), Progress::Searching);
+            first = first.or(planner.best().map(|b| b.metric));
+        }
+        let penalty = Fixed::from_int(7600);
+        // The first plan leaves f2 out; the complete search starts only once a plan sends it too.
+        assert!(first.is_some_and(|m| m > penalty), "{first:?}");
+        assert!(planner.best().is_some_and(|b| b.metric < penalty), "{:?}", planner.best().map(|b| b.metric));
     }
 }
