@@ -17,9 +17,9 @@
 //!   initial facts and 128 initial values (4 goals: 34 and 63; IPC rovers 7: 96 facts), 1024 terms;
 //!   domain: 128 parameters, conditions, effects and expression nodes, 512 terms (the rover domain uses
 //!   38, 14, 16, 7 and 52);
-//! - search: 256 nodes and 1024 open-list entries. The seed search (53 expanded, 153 generated) is
+//! - search: 256 nodes and 1024 open-list entries. The seed search (27 expanded, 61 generated) is
 //!   exhausted well within them and finds what the ground profile finds; for four goals the open list
-//!   fills after 134 expansions and the best plan so far stands (`Outcome::LimitReached`: metric 243,
+//!   fills after 141 expansions and the best plan so far stands (`Outcome::LimitReached`: metric 243,
 //!   where the ground profile's exhausted search reaches 203);
 //! - plan and network: 24 plan steps and 40 time points (19 durative steps; 4 goals: 16 steps, 33
 //!   points), whose 8 N^2 distance matrix is 12.8 KiB; validator: 256 atoms and 128 fluents;

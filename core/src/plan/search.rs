@@ -137,7 +137,8 @@ const STALL: u32 = 4096;
 const TURN: i64 = 16;
 
 /// A node whose bound, or its parent's, comes within this many percent of the best plan's metric is
-/// bounded again by the relaxation that follows the schedule ([`Heuristic::scheduled_makespan`]).
+/// bounded again by the relaxation that follows the schedule ([`Heuristic::scheduled_makespan`]): when
+/// it is made, or, when the best plan comes near only later, at the next pop of one of its successors.
 /// Further off, that one seldom prunes, and it costs a second relaxation per node (a search that
 /// improves satellites' plans for a second expands a third fewer nodes when it always runs).
 const NEAR_BEST: i64 = 95;
@@ -289,6 +290,8 @@ pub struct Planner {
     restarted_at: u32,
     best_estimate: u32,
     table: [u32; TABLE],
+    /// The nodes whose bound is the one that follows the schedule too ([`Self::scheduled_bound`]).
+    scheduled: [u64; MAX_NODES.div_ceil(64)],
     /// The state of the node or candidate plan last worked on, with the actions that lead to it.
     trail: Trail,
     heuristic: Heuristic,
@@ -342,6 +345,7 @@ impl Planner {
             restarted_at: 0,
             best_estimate: 0,
             table: [0; TABLE],
+            scheduled: [0; MAX_NODES.div_ceil(64)],
             trail: Trail::new(),
             heuristic: Heuristic::new(),
             successors: Successors::new(),
@@ -399,6 +403,7 @@ impl Planner {
         self.turn = false;
         self.best_estimate = u32::MAX;
         self.table.iter_mut().for_each(|s| *s = 0);
+        self.scheduled.iter_mut().for_each(|w| *w = 0);
         self.trail.reset(task);
         self.admit(task, NO_PARENT, Placing::default(), None)
     }
@@ -803,6 +808,25 @@ impl Planner {
             return Ok(());
         }
         self.load(task, parent)?;
+        // A parent bounded while the best plan was further off may have come near it: bounded again by
+        // the schedule, once, it may rule out all its successors unapplied.
+        if self.near_best(p.bound) && !self.is_scheduled(parent) {
+            self.mark_scheduled(parent);
+            let mut lower = p.makespan;
+            let keep = self.scheduled_bound(task, &mut lower)?;
+            // Ruled out, no completion beats the best plan; else the later makespan raises the bound
+            // (the penalties it counted stay in the old one).
+            let bound = match &self.best {
+                Some(best) if !keep => best.metric,
+                _ => self.bound(task, lower, Fixed::ZERO).max(p.bound),
+            };
+            if let Some(node) = self.nodes.get_mut(parent as usize) {
+                node.bound = bound;
+            }
+            if !keep {
+                return Ok(());
+            }
+        }
         // A successor whose state is known already, as early as the parent, is not worth applying: its
         // hash follows from its parent's and the action's writes.
         let hash = (!action.is_late())
@@ -866,15 +890,16 @@ impl Planner {
         if est.dead_end || self.pruned(task, lower, est.forgone) {
             return Ok(());
         }
-        if !scheduled_first
-            && self.near_best(self.bound(task, lower, est.forgone))
-            && !self.scheduled_bound(task, &mut lower)?
-        {
+        let scheduled = scheduled_first || self.near_best(self.bound(task, lower, est.forgone));
+        if !scheduled_first && scheduled && !self.scheduled_bound(task, &mut lower)? {
             return Ok(());
         }
         let bound = self.bound(task, lower, est.forgone);
         if let Some(node) = self.nodes.last_mut() {
             node.bound = bound;
+        }
+        if scheduled {
+            self.mark_scheduled(id);
         }
         self.expanded += 1;
         if est.actions < self.best_estimate {
@@ -1025,6 +1050,16 @@ impl Planner {
         }
         self.take_trail(metric);
         self.sweep = Local::Sweeping(Sweep { next: Move::Drop(0), changed: false });
+    }
+
+    fn is_scheduled(&self, n: u32) -> bool {
+        self.scheduled.get(n as usize / 64).is_some_and(|w| w & (1 << (n % 64)) != 0)
+    }
+
+    fn mark_scheduled(&mut self, n: u32) {
+        if let Some(w) = self.scheduled.get_mut(n as usize / 64) {
+            *w |= 1 << (n % 64);
+        }
     }
 
     fn lookup(&self, hash: u64) -> Option<u32> {
@@ -1200,6 +1235,57 @@ mod tests {
         assert!(!commute(&task, turn, picture));
         assert!(commute(&task, picture, send));
         assert!(!commute(&task, drive, drive));
+    }
+
+    #[test]
+    fn a_parent_the_best_plan_comes_near_is_bounded_again_by_the_schedule_once() {
+        // The 2-goal rover problem: its parents come near the best plan as it improves (139, 124, then
+        // 119.001), and are bounded again by the schedule when their successors are popped.
+        let (domain, problem, task) = grounded(DOMAIN, include_str!("../../../tests/data/rover-online-g2.pddl"));
+        let mut planner = crate::agent::controller::tests::zeroed::<Planner>();
+        planner.start(&task).unwrap();
+        let outcome = loop {
+            if let Progress::Done(outcome) = planner.step(&task, 1) {
+                break outcome;
+            }
+        };
+        // Picture f2 on the way (70 s), then f1 (40 s more), each sent an epsilon after it is taken: no
+        // bound pruned it, and the search proved that nothing beats it.
+        let best = planner.best().unwrap();
+        assert_eq!((outcome, best.metric), (Outcome::Exhausted, Fixed::parse("119.001").unwrap()));
+        let plan = crate::plan::Plan::from_solution(&task, best);
+        let mut validator = crate::agent::controller::tests::zeroed::<crate::plan::validate::Validator>();
+        let report = crate::plan::validate::validate(&domain, &problem, &plan, &mut validator).unwrap();
+        assert_eq!(report.metric, Some(best.metric));
+        // Again, up to that plan. The nodes near it that no successor's pop has bounded again yet:
+        // popping a successor bounds the node again, once, no lower; bounded out, the node's other
+        // successors are not applied.
+        let metric = best.metric;
+        planner.start(&task).unwrap();
+        while planner.best().is_none_or(|b| b.metric > metric) {
+            assert_eq!(planner.step(&task, 1), Progress::Searching);
+        }
+        let near: Vec<u32> = (0..planner.nodes.len() as u32)
+            .filter(|&n| {
+                let bound = planner.node(n).unwrap().bound;
+                !planner.is_scheduled(n) && planner.near_best(bound) && bound < metric
+            })
+            .collect();
+        assert!(!near.is_empty());
+        let mut pruned = 0;
+        for n in near {
+            let before = planner.node(n).unwrap().bound;
+            planner.pop(&task, n, Placing::earliest(ActionId(0))).unwrap();
+            let after = planner.node(n).unwrap().bound;
+            assert!(planner.is_scheduled(n) && after >= before, "node {n}: {before:?} -> {after:?}");
+            if after >= metric {
+                pruned += 1;
+                let applied = planner.trail.applications();
+                planner.pop(&task, n, Placing::earliest(ActionId(1))).unwrap();
+                assert_eq!(planner.trail.applications(), applied);
+            }
+        }
+        assert!(pruned > 0);
     }
 
     #[test]
