@@ -32,6 +32,37 @@ const QUEUE: usize = 4 * MAX_FACTS;
 /// Helpful actions reported per evaluation.
 pub const HELPFUL: usize = 64;
 
+/// A Dijkstra queue entry in one word, so that entries compare and move at once (and the queue takes
+/// half the bytes of a pair): a node's time (µs) in the high 48 bits, its index in the low 16. Times from
+/// [`Queued::LATEST`] on (8.9 years) share its key, which ends the relaxation (see `relax_until`).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Debug)]
+struct Queued(u64);
+
+const _: () = assert!(NODES <= 1 << 16);
+
+impl Queued {
+    const LATEST: u64 = (1 << 48) - 1;
+
+    fn new(at: Time, node: usize) -> Self {
+        let time = u64::try_from(at.0).unwrap_or(0).min(Self::LATEST);
+        Queued(time << 16 | (node as u64 & 0xFFFF))
+    }
+
+    /// The time it was queued for, or [`Queued::LATEST`].
+    fn time(self) -> Time {
+        Time((self.0 >> 16) as i64)
+    }
+
+    fn node(self) -> usize {
+        (self.0 & 0xFFFF) as usize
+    }
+
+    /// Whether `at` is at or past the end of the keys' range.
+    fn beyond(at: Time) -> bool {
+        at.0 >= Self::LATEST as i64
+    }
+}
+
 /// What the heuristic says of a state.
 #[derive(Clone, Debug, Default)]
 pub struct Estimate {
@@ -68,7 +99,7 @@ pub struct Heuristic {
     /// When each action may start: the latest of its preconditions released so far.
     start: [Time; MAX_GROUND_ACTIONS],
     in_plan: [bool; MAX_GROUND_ACTIONS],
-    queue: BinaryHeap<(i64, u16), Min, QUEUE>,
+    queue: BinaryHeap<Queued, Min, QUEUE>,
     stack: Vec<u16, NODES>,
     /// The facts of the hard goals and the preferences, and how many: once all have left the queue, the
     /// rest of the relaxation cannot change the estimate ([`Self::evaluate`]).
@@ -400,7 +431,7 @@ impl Heuristic {
                 *sup = NONE;
             }
             if let Some(t) = t {
-                self.queue.push((t.0, f as u16)).map_err(|_| Limit::TaskLits)?;
+                self.queue.push(Queued::new(t, f)).map_err(|_| Limit::TaskLits)?;
             }
         }
         for p in nf..nf + 2 * task.vars.len() {
@@ -436,7 +467,16 @@ impl Heuristic {
                 self.fire(task, a, Time::ZERO, state)?;
             }
         }
-        while let Some((t, f)) = self.queue.pop() {
+        while let Some(entry) = self.queue.pop() {
+            if Queued::beyond(entry.time()) {
+                // Past the keys' range times are not told apart: what is not reached yet gets the range's
+                // end, no later than it can be reached (a lower bound, as the whole relaxation is).
+                for t in self.time.iter_mut().take(nf + 2 * task.vars.len()) {
+                    *t = (*t).min(entry.time());
+                }
+                break;
+            }
+            let (t, f) = (entry.time().0, entry.node() as u16);
             if self.time.get(usize::from(f)).is_none_or(|&best| best.0 < t) {
                 continue; // a stale entry
             }
@@ -501,7 +541,7 @@ impl Heuristic {
         {
             *t = when;
             *sup = a as u16;
-            self.queue.push((when.0, n as u16)).map_err(|_| Limit::TaskLits)?;
+            self.queue.push(Queued::new(when, n)).map_err(|_| Limit::TaskLits)?;
         }
         Ok(())
     }
@@ -815,6 +855,36 @@ mod tests {
             assert!(state.undo(&mut journal));
         }
         checked
+    }
+
+    #[test]
+    fn queue_entries_order_by_time_then_node_and_times_past_the_keys_range_share_one() {
+        let at = |seconds: i64| Time(seconds * 1_000_000);
+        assert!(Queued::new(at(5), 9) < Queued::new(at(6), 1));
+        assert!(Queued::new(at(5), 1) < Queued::new(at(5), 2));
+        assert_eq!((Queued::new(at(5), 7).time(), Queued::new(at(5), 7).node()), (at(5), 7));
+        // 8.9 years and later: one key per node, last out.
+        let late = Queued::new(Time(Queued::LATEST as i64 + 1), 3);
+        assert_eq!(late, Queued::new(Time::MAX, 3));
+        assert!(Queued::beyond(late.time()) && Queued::new(Time(Queued::LATEST as i64 - 1), 9) < late);
+    }
+
+    /// Roads that take years. Up to 8.9 years the relaxation tells times apart to the microsecond;
+    /// past that it stops, every place not reached yet reachable from then: still a lower bound.
+    #[test]
+    fn past_its_keys_range_the_relaxation_stops_with_a_lower_bound() {
+        let year = 31_536_000;
+        let domain = DOMAIN.replace("(= ?duration 10)", &std::format!("(= ?duration {})", 4 * year));
+        let domain = domain.replace("(= ?duration 100)", &std::format!("(= ?duration {})", 40 * year));
+        let (task, mut h, state) = prepared(&domain, PROBLEM);
+        let est = h.evaluate(&task, &state, true).unwrap();
+        // Seen b after 4 years and c after 8, exactly; d, 16 years away by road, from 8.9.
+        assert!(!est.dead_end);
+        assert_eq!(est.makespan, Time(Queued::LATEST as i64));
+        // Roads of a year are timed exactly: c is seen after two, d sooner by the track.
+        let domain = DOMAIN.replace("(= ?duration 10)", &std::format!("(= ?duration {})", year));
+        let (task, mut h, state) = prepared(&domain, PROBLEM);
+        assert_eq!(h.evaluate(&task, &state, true).unwrap().makespan, Time(2 * year * 1_000_000));
     }
 
     #[test]
