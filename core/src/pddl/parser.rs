@@ -1255,52 +1255,81 @@ enum Key {
     Other,
 }
 
+/// The keywords, shortest first ([`KEYS_OF_LENGTH`] checks it).
 const KEYS: [(&str, Key); 44] = [
-    (":requirements", Key::Requirements),
-    (":types", Key::Types),
-    (":constants", Key::Constants),
-    (":predicates", Key::Predicates),
-    (":functions", Key::Functions),
-    (":durative-action", Key::DurativeAction),
-    (":action", Key::Action),
-    (":derived", Key::Derived),
-    (":constraints", Key::Constraints),
-    (":parameters", Key::Parameters),
-    (":duration", Key::Duration),
-    (":condition", Key::Condition),
-    (":precondition", Key::Precondition),
-    (":effect", Key::Effect),
-    (":objects", Key::Objects),
-    (":init", Key::Init),
-    (":goal", Key::Goal),
-    (":metric", Key::Metric),
-    ("minimize", Key::Minimize),
-    ("maximize", Key::Maximize),
-    ("and", Key::And),
-    ("not", Key::Not),
-    ("or", Key::Or),
-    ("imply", Key::Imply),
-    ("forall", Key::Forall),
-    ("exists", Key::Exists),
-    ("when", Key::When),
-    ("preference", Key::Preference),
-    ("total-time", Key::TotalTime),
-    ("is-violated", Key::IsViolated),
     ("<", Key::Compare(Comparison::Less)),
-    ("<=", Key::Compare(Comparison::LessEq)),
     ("=", Key::Compare(Comparison::Equal)),
-    (">=", Key::Compare(Comparison::GreaterEq)),
     (">", Key::Compare(Comparison::Greater)),
     ("+", Key::Arith(BinaryOp::Add)),
     ("-", Key::Arith(BinaryOp::Sub)),
     ("*", Key::Arith(BinaryOp::Mul)),
     ("/", Key::Arith(BinaryOp::Div)),
+    ("or", Key::Or),
+    ("<=", Key::Compare(Comparison::LessEq)),
+    (">=", Key::Compare(Comparison::GreaterEq)),
+    ("and", Key::And),
+    ("not", Key::Not),
+    ("when", Key::When),
+    (":init", Key::Init),
+    (":goal", Key::Goal),
+    ("imply", Key::Imply),
+    (":types", Key::Types),
+    ("forall", Key::Forall),
+    ("exists", Key::Exists),
     ("assign", Key::Update(UpdateOp::Assign)),
+    (":action", Key::Action),
+    (":effect", Key::Effect),
+    (":metric", Key::Metric),
+    (":derived", Key::Derived),
+    (":objects", Key::Objects),
+    ("minimize", Key::Minimize),
+    ("maximize", Key::Maximize),
     ("increase", Key::Update(UpdateOp::Increase)),
     ("decrease", Key::Update(UpdateOp::Decrease)),
     ("scale-up", Key::Update(UpdateOp::ScaleUp)),
+    (":duration", Key::Duration),
+    (":constants", Key::Constants),
+    (":functions", Key::Functions),
+    (":condition", Key::Condition),
+    ("preference", Key::Preference),
+    ("total-time", Key::TotalTime),
     ("scale-down", Key::Update(UpdateOp::ScaleDown)),
+    (":predicates", Key::Predicates),
+    (":parameters", Key::Parameters),
+    ("is-violated", Key::IsViolated),
+    (":constraints", Key::Constraints),
+    (":requirements", Key::Requirements),
+    (":precondition", Key::Precondition),
+    (":durative-action", Key::DurativeAction),
 ];
+
+/// The longest keyword's length.
+const LONGEST_KEY: usize = 16;
+
+/// Where the keywords of each length start in [`KEYS`] (a length no keyword has starts where the next
+/// does): a word is compared only with the keywords as long as it is.
+const KEYS_OF_LENGTH: [u8; LONGEST_KEY + 2] = keys_of_length();
+
+// Const evaluation: an index out of range, or `KEYS` out of order, fails the build, not a run.
+#[allow(clippy::indexing_slicing)]
+const fn keys_of_length() -> [u8; LONGEST_KEY + 2] {
+    let mut starts = [KEYS.len() as u8; LONGEST_KEY + 2];
+    let mut i = KEYS.len();
+    while i > 0 {
+        i -= 1;
+        let n = KEYS[i].0.len();
+        assert!(n <= LONGEST_KEY && (i == 0 || KEYS[i - 1].0.len() <= n), "KEYS: shortest first");
+        starts[n] = i as u8;
+    }
+    let mut n = LONGEST_KEY + 1;
+    while n > 0 {
+        n -= 1;
+        if starts[n] > starts[n + 1] {
+            starts[n] = starts[n + 1];
+        }
+    }
+    starts
+}
 
 trait ToKey {
     fn to_ascii_lowercase_key(&self) -> Key;
@@ -1308,7 +1337,10 @@ trait ToKey {
 
 impl ToKey for str {
     fn to_ascii_lowercase_key(&self) -> Key {
-        KEYS.iter().find(|(k, _)| k.eq_ignore_ascii_case(self)).map_or(Key::Other, |&(_, key)| key)
+        let n = self.len();
+        let (Some(&from), Some(&to)) = (KEYS_OF_LENGTH.get(n), KEYS_OF_LENGTH.get(n + 1)) else { return Key::Other };
+        let same_length = KEYS.get(usize::from(from)..usize::from(to)).unwrap_or_default();
+        same_length.iter().find(|(k, _)| k.eq_ignore_ascii_case(self)).map_or(Key::Other, |&(_, key)| key)
     }
 }
 
@@ -1390,6 +1422,19 @@ mod tests {
 
     const DOMAIN: &str = "(define (domain sat) (:requirements :typing :fluents) (:types direction)
         (:predicates (pointing ?d - direction)) (:functions (slew_time ?a ?b - direction)))";
+
+    #[test]
+    fn every_keyword_is_found_in_any_case_and_only_a_keyword_is() {
+        extern crate std;
+        for &(k, key) in KEYS.iter() {
+            assert!(k.to_ascii_lowercase_key() == key, "{k}");
+            assert!(k.to_ascii_uppercase().as_str().to_ascii_lowercase_key() == key, "{k}");
+        }
+        // Names as long as keywords, longer than any, and empty.
+        for word in ["a", "ad", "nand", ":Duration2", ":durative-actions", "", "robot_at"] {
+            assert!(word.to_ascii_lowercase_key() == Key::Other, "{word}");
+        }
+    }
 
     /// Found by tests/fuzz (target `pddl`): a satellite problem that gave `(slew_time Planet4
     /// GroundStation2)` two values; the planner timed the turn with one, the validator with the other and
