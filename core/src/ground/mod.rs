@@ -936,4 +936,27 @@ pub(crate) mod tests {
         zeroed::<Grounder>().ground(&domain, &problem, &mut task).unwrap();
         (domain, problem, task)
     }
+
+    /// A goal that a fact be false makes its deleters relevant, and only them: not its adders, nor the
+    /// deleters of the same predicate's other atoms.
+    #[test]
+    fn a_negative_goal_makes_only_the_deleters_of_its_fact_relevant() {
+        let domain = "(define (domain rooms) (:requirements :strips :negative-preconditions)
+            (:predicates (room ?r) (dirty ?r))
+            (:action clean :parameters (?r) :precondition (room ?r) :effect (not (dirty ?r)))
+            (:action soil :parameters (?r) :precondition (room ?r) :effect (dirty ?r)))";
+        let problem = "(define (problem p) (:domain rooms) (:objects a b)
+            (:init (room a) (room b) (dirty a) (dirty b)) (:goal (not (dirty a))))";
+        let (domain, problem, task) = grounded(domain, problem);
+        let names: std::vec::Vec<std::string::String> = task
+            .actions
+            .iter()
+            .map(|a| {
+                let args = a.args.of(&task.args).iter().map(|&o| problem.object_name(&domain, o));
+                let schema = domain.actions.name(usize::from(a.schema)).unwrap_or("?");
+                core::iter::once(schema).chain(args).collect::<std::vec::Vec<_>>().join(" ")
+            })
+            .collect();
+        assert_eq!(names, ["clean a"]);
+    }
 }

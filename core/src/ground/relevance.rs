@@ -64,6 +64,9 @@ pub(super) struct Relevance {
     read: [bool; MAX_ACTIONS],
     /// Predicates actions or timed literals change (the others need no action).
     dynamic: [bool; MAX_PREDICATES],
+    /// Per predicate, whether a pattern wants some of its atoms true, and false: an effect on any other
+    /// makes no instance relevant.
+    wanted: [[bool; 2]; MAX_PREDICATES],
     /// The analysis gave up: every instance is relevant.
     all: bool,
 }
@@ -77,6 +80,7 @@ impl Relevance {
             whole: [false; MAX_ACTIONS],
             read: [false; MAX_ACTIONS],
             dynamic: [false; MAX_PREDICATES],
+            wanted: [[false; 2]; MAX_PREDICATES],
             all: false,
         }
     }
@@ -84,6 +88,17 @@ impl Relevance {
     /// Analyses `problem`'s goals against `domain`; `dynamic` says which predicates actions or timed
     /// literals change.
     pub fn analyse(&mut self, domain: &Domain<'_>, problem: &Problem<'_>, dynamic: &[bool]) {
+        self.follow_goals(domain, problem, dynamic);
+        for p in &self.patterns {
+            if let Some([false_wanted, true_wanted]) = self.wanted.get_mut(usize::from(p.predicate.0)) {
+                *(if p.positive { true_wanted } else { false_wanted }) = true;
+            }
+        }
+    }
+
+    /// Wants what `problem`'s goals ask for, and follows every wanted pattern back to the actions that
+    /// make it.
+    fn follow_goals(&mut self, domain: &Domain<'_>, problem: &Problem<'_>, dynamic: &[bool]) {
         *self = Relevance::new();
         for (slot, &d) in self.dynamic.iter_mut().zip(dynamic) {
             *slot = d;
@@ -162,7 +177,9 @@ impl Relevance {
                 EffectKind::Delete(a) => (a, false),
                 EffectKind::Update { fluent, .. } => return flag(&self.functions, fluent.function.0),
             };
-            if positive && self.is_lock(atom) {
+            let wanted =
+                self.wanted.get(usize::from(atom.predicate.0)).is_some_and(|&[f, t]| if positive { t } else { f });
+            if !wanted || (positive && self.is_lock(atom)) {
                 return false;
             }
             let mut args = [ObjectId(ANY); MAX_ARITY];
