@@ -1307,12 +1307,10 @@ const KEYS: [(&str, Key); 44] = [
 const LONGEST_KEY: usize = 16;
 
 /// Where the keywords of each length start in [`KEYS`] (a length no keyword has starts where the next
-/// does): a word is compared only with the keywords as long as it is.
-const KEYS_OF_LENGTH: [u8; LONGEST_KEY + 2] = keys_of_length();
-
-// Const evaluation: an index out of range, or `KEYS` out of order, fails the build, not a run.
+/// does): a word is compared only with the keywords as long as it is. Computed by the compiler only: an
+/// index out of range, or `KEYS` out of order, fails the build, never a run.
 #[allow(clippy::indexing_slicing)]
-const fn keys_of_length() -> [u8; LONGEST_KEY + 2] {
+const KEYS_OF_LENGTH: [u8; LONGEST_KEY + 2] = {
     let mut starts = [KEYS.len() as u8; LONGEST_KEY + 2];
     let mut i = KEYS.len();
     while i > 0 {
@@ -1329,7 +1327,7 @@ const fn keys_of_length() -> [u8; LONGEST_KEY + 2] {
         }
     }
     starts
-}
+};
 
 trait ToKey {
     fn to_ascii_lowercase_key(&self) -> Key;

@@ -44,6 +44,7 @@ impl Queued {
     const LATEST: u64 = (1 << 48) - 1;
 
     fn new(at: Time, node: usize) -> Self {
+        // Relaxed times are never negative: states start at 0, durations last at least an epsilon.
         let time = u64::try_from(at.0).unwrap_or(0).min(Self::LATEST);
         Queued(time << 16 | (node as u64 & 0xFFFF))
     }
