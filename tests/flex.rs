@@ -140,6 +140,8 @@ fn the_seed_plan_prints_as_tokens_on_the_rover_timelines() {
     d.parse(read("domains/rover/domain.pddl")).unwrap();
     let mut p = Box::new(Problem::new());
     p.parse(read("domains/rover/seed.pddl"), &d).unwrap();
+    // The best plan after the first slice that has one: the search, which takes the turn after a first
+    // plan, sends f2 too within that slice.
     let options = Options { time_limit: std::time::Duration::from_secs(60), first: true, ..Options::default() };
     let run = planning::run(&d, &p, options).unwrap();
     let text = planning::timelines(&d, &p, &run, read("domains/rover/timelines.txt")).unwrap();
@@ -147,9 +149,13 @@ fn the_seed_plan_prints_as_tokens_on_the_rover_timelines() {
         text.lines().collect::<Vec<_>>(),
         [
             "Camera.TakingPicture(f1) start [90.000, 90.000] end [92.000, 92.000] duration [2.000, 2.000]",
-            "Communication.Communicating(f1) start [92.001, 92.001] end [97.001, 97.001] duration [5.000, 5.000]",
+            "Camera.TakingPicture(f2) start [132.000, 132.000] end [134.000, 134.000] duration [2.000, 2.000]",
+            "Communication.Communicating(f1) start [92.001, 129.000] end [97.001, 134.000] duration [5.000, 5.000]",
+            "Communication.Communicating(f2) start [134.001, 134.001] end [139.001, 139.001] duration [5.000, 5.000]",
             "PTU.PointingTo(h35-45) start [0.000, 86.000] end [4.000, 90.000] duration [4.000, 4.000]",
+            "PTU.PointingTo(h55-45) start [92.000, 131.000] end [93.000, 132.000] duration [1.000, 1.000]",
             "RobotBase.GoingTo(w4-5) start [0.000, 0.000] end [90.000, 90.000] duration [90.000, 90.000]",
+            "RobotBase.GoingTo(w5-2) start [92.000, 92.000] end [132.000, 132.000] duration [40.000, 40.000]",
         ]
     );
     // A mapping naming an action the domain lacks is refused with its line.

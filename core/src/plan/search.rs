@@ -22,7 +22,7 @@
 //! avoid) cannot beat it.
 //!
 //! Each new best plan is also improved by local search (`Planner::improve_once`), which gets as
-//! much work as the search while it lasts: candidates are replays of the best plan with a step
+//! much work as the search while it lasts, the search's turn first: candidates are replays of the best plan with a step
 //! dropped (action elimination, with the steps that no longer apply re-targeted), a goal's achiever
 //! dropped and the goal achieved again greedily where the schedule has room, or a step moved a few
 //! places in the order. Every candidate is a replay of real applications, so it is as valid as the
@@ -1049,6 +1049,12 @@ impl Planner {
             return;
         }
         self.take_trail(metric);
+        // A plan found while the local search rests: the search, among the plan's siblings, often
+        // improves it at once (or proves it best), so it takes the first turn. A plan found while the
+        // local search sweeps keeps its credit, so that a search finding plan after plan cannot starve it.
+        if self.sweep == Local::Idle {
+            self.local_credit = -TURN;
+        }
         self.sweep = Local::Sweeping(Sweep { next: Move::Drop(0), changed: false });
     }
 
@@ -1286,6 +1292,28 @@ mod tests {
             }
         }
         assert!(pruned > 0);
+    }
+
+    #[test]
+    fn the_search_takes_the_first_turn_after_a_plan_found_while_the_local_search_rests() {
+        let (_, _, task) = grounded(DOMAIN, include_str!("../../../tests/data/rover-online-g2.pddl"));
+        let mut planner = crate::agent::controller::tests::zeroed::<Planner>();
+        planner.start(&task).unwrap();
+        while planner.best().is_none() {
+            assert_eq!(planner.step(&task, 1), Progress::Searching);
+        }
+        // The local search has a plan to sweep, and waits for the search's turn: pops that apply something.
+        assert!(planner.sweep != Local::Idle);
+        let (work, applied) = (planner.local_work, planner.trail.applications());
+        let mut pops_that_applied = 0;
+        while planner.local_work == work {
+            let before = planner.trail.applications();
+            assert_eq!(planner.step(&task, 1), Progress::Searching);
+            pops_that_applied += i64::from(planner.trail.applications() != before && planner.local_work == work);
+        }
+        assert!(planner.trail.applications() > applied);
+        // The pop that found the plan counts towards the search's turn.
+        assert!(pops_that_applied >= TURN - 1, "{pops_that_applied}");
     }
 
     #[test]
