@@ -150,6 +150,32 @@ struct Cx<'a, 's> {
     problem: &'a Problem<'s>,
     g: &'a Grounder,
     task: &'a mut Task,
+    /// The dynamic atoms a condition of this pass found unreached, as a Bloom filter.
+    refused: Refused,
+}
+
+/// A set of ground atoms that may answer "maybe" for an atom it lacks, never "no" for one it holds: 256
+/// bits, two per atom.
+#[derive(Default)]
+struct Refused([u64; 4]);
+
+impl Refused {
+    fn bits(head: PredicateId, args: &[ObjectId]) -> [usize; 2] {
+        let h = atom_hash(head.0, args.iter().copied()) as usize;
+        [h % 256, (h >> 8) % 256]
+    }
+
+    fn insert(&mut self, head: PredicateId, args: &[ObjectId]) {
+        for b in Self::bits(head, args) {
+            if let Some(w) = self.0.get_mut(b / 64) {
+                *w |= 1 << (b % 64);
+            }
+        }
+    }
+
+    fn may_hold(&self, head: PredicateId, args: &[ObjectId]) -> bool {
+        Self::bits(head, args).iter().all(|&b| self.0.get(b / 64).is_some_and(|w| w & (1 << (b % 64)) != 0))
+    }
 }
 
 impl Grounder {
@@ -183,13 +209,19 @@ impl Grounder {
     fn run(&mut self, domain: &Domain<'_>, problem: &Problem<'_>, task: &mut Task) -> Result<(), GroundError> {
         self.index(domain, problem)?;
         self.relevance.analyse(domain, problem, &self.dynamic_predicates);
-        let mut cx = Cx { domain, problem, g: self, task };
+        let mut cx = Cx { domain, problem, g: self, task, refused: Refused::default() };
         cx.initial_state()?;
         // Each pass but the last reaches at least one new fact, so the loop ends within MAX_FACTS passes.
+        // A pass visits what the one before it visited, and what a condition then refused for an atom
+        // reached since: when no atom the pass reached was refused in it, the next pass would reach
+        // nothing new, and is not made.
         for _ in 0..=MAX_FACTS {
             let before = cx.task.facts.len();
+            cx.refused = Refused::default();
             cx.instantiate(Pass::Reach)?;
-            if cx.task.facts.len() == before {
+            let task = &*cx.task;
+            let mut reached = task.facts.iter().skip(before);
+            if !reached.any(|f| cx.refused.may_hold(f.head, f.args.of(&task.args))) {
                 break;
             }
         }
@@ -425,7 +457,7 @@ impl Cx<'_, '_> {
     /// static atoms against `:init`, equalities, static numeric comparisons, and reachability of
     /// positive dynamic atoms not added by the action's own start.
     fn passes(
-        &self,
+        &mut self,
         action: &Action,
         conds: &[Condition],
         level: &[u8],
@@ -449,10 +481,14 @@ impl Cx<'_, '_> {
                     } else if positive {
                         // An at-end condition may be achieved while the action runs (by an action
                         // started inside it), so it does not keep the action from being reached.
-                        c.timing == Timing::AtEnd
+                        let reached = c.timing == Timing::AtEnd
                             || self.task.find_fact(atom.predicate, &args).is_some()
                             || (c.timing != Timing::AtStart
-                                && self.adds_at_start(action, atom.predicate, &args, binding))
+                                && self.adds_at_start(action, atom.predicate, &args, binding));
+                        if !reached {
+                            self.refused.insert(atom.predicate, &args);
+                        }
+                        reached
                     } else {
                         true
                     }
@@ -525,7 +561,7 @@ impl Cx<'_, '_> {
     /// Expression `id` as a linear form, interning the variables it reads. `Ok(None)`: it reads an
     /// undefined static fluent.
     fn expr(&mut self, id: ExprId, binding: &[ObjectId]) -> Result<Option<Lin>, NonLinear> {
-        let Cx { domain, problem, g, task } = self;
+        let Cx { domain, problem, g, task, .. } = self;
         let statics = |f: FunctionId, args: &[ObjectId]| {
             if g.is_dynamic_function(f) { None } else { Some(g.init_value(problem, f, args)) }
         };
@@ -937,6 +973,34 @@ pub(crate) mod tests {
         (domain, problem, task)
     }
 
+    /// The names of the task's actions, as `schema arg...`.
+    fn action_names(domain: &Domain<'_>, problem: &Problem<'_>, task: &Task) -> std::vec::Vec<std::string::String> {
+        task.actions
+            .iter()
+            .map(|a| {
+                let args = a.args.of(&task.args).iter().map(|&o| problem.object_name(domain, o));
+                let schema = domain.actions.name(usize::from(a.schema)).unwrap_or("?");
+                core::iter::once(schema).chain(args).collect::<std::vec::Vec<_>>().join(" ")
+            })
+            .collect()
+    }
+
+    /// A road walked against the order of its objects is reached one place a pass: each pass reaches the
+    /// place that the one before refused, until one reaches nothing it refused (the dead end `e`).
+    #[test]
+    fn reachability_goes_on_while_a_pass_reaches_an_atom_it_refused() {
+        let domain = "(define (domain road) (:requirements :strips)
+            (:predicates (at ?p) (road ?from ?to))
+            (:action walk :parameters (?from ?to) :precondition (and (at ?from) (road ?from ?to))
+                :effect (and (not (at ?from)) (at ?to))))";
+        let problem = "(define (problem p) (:domain road) (:objects a b c d e)
+            (:init (at d) (road d c) (road c b) (road b a) (road e a)) (:goal (at a)))";
+        let (domain, problem, task) = grounded(domain, problem);
+        let mut names = action_names(&domain, &problem, &task);
+        names.sort();
+        assert_eq!(names, ["walk b a", "walk c b", "walk d c"]);
+    }
+
     /// A goal that a fact be false makes its deleters relevant, and only them: not its adders, nor the
     /// deleters of the same predicate's other atoms.
     #[test]
@@ -948,15 +1012,6 @@ pub(crate) mod tests {
         let problem = "(define (problem p) (:domain rooms) (:objects a b)
             (:init (room a) (room b) (dirty a) (dirty b)) (:goal (not (dirty a))))";
         let (domain, problem, task) = grounded(domain, problem);
-        let names: std::vec::Vec<std::string::String> = task
-            .actions
-            .iter()
-            .map(|a| {
-                let args = a.args.of(&task.args).iter().map(|&o| problem.object_name(&domain, o));
-                let schema = domain.actions.name(usize::from(a.schema)).unwrap_or("?");
-                core::iter::once(schema).chain(args).collect::<std::vec::Vec<_>>().join(" ")
-            })
-            .collect();
-        assert_eq!(names, ["clean a"]);
+        assert_eq!(action_names(&domain, &problem, &task), ["clean a"]);
     }
 }
