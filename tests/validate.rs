@@ -75,7 +75,8 @@ impl Setup {
         result
     }
 
-    /// Parses the plan (which must succeed) and validates it with goal deadlines (VAL has none).
+    /// Parses the plan (which must succeed) and validates it with goal deadlines (VAL has none), against
+    /// the problem as parsed and as the Planning Reactor keeps it (without its names): both must agree.
     fn check_by(&self, plan: &str, deadlines: &[(u16, Time)]) -> Result<Report, Invalid> {
         let mut d = Box::new(Domain::new());
         d.parse(&self.domain).unwrap();
@@ -83,7 +84,13 @@ impl Setup {
         p.parse(&self.problem, &d).unwrap();
         let plan_ast = Plan::parse(plan, &d, &p).unwrap_or_else(|e| panic!("{}: plan text: {e:?}", self.name));
         let mut scratch: Box<Validator> = gotcha_hosted::boxed();
-        validate_by(&d, &p, &plan_ast, deadlines, &mut scratch)
+        let result = validate_by(&d, &p, &plan_ast, deadlines, &mut scratch);
+        let mut unnamed = Box::new(Problem::new());
+        p.copy_unnamed(&mut unnamed);
+        assert_eq!(unnamed.objects.len(), p.objects.len());
+        assert!(unnamed.objects.iter().all(|(name, _)| name.is_empty()));
+        assert_eq!(validate_by(&d, &unnamed, &plan_ast, deadlines, &mut scratch), result, "{}: unnamed", self.name);
+        result
     }
 
     fn val(&self, bin: &str, plan: &str) -> Val {

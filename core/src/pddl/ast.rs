@@ -550,6 +550,44 @@ impl<'s> Problem<'s> {
     pub fn preference_name(&self, p: PreferenceId) -> &'s str {
         self.preferences.name(usize::from(p.0)).unwrap_or("?")
     }
+
+    /// Copies this problem into `out` without its names, which borrow the source text: all that a check
+    /// of a plan reads, kept beyond the text's borrow (every name of `out` reads "").
+    pub fn copy_unnamed(&self, out: &mut Problem<'static>) {
+        // Every field, so that a new one cannot be left out.
+        let Problem {
+            name: _,
+            domain_name: _,
+            requirements,
+            first_object,
+            objects,
+            init,
+            values,
+            timed,
+            goals,
+            preferences,
+            metric,
+            terms,
+            exprs,
+        } = self;
+        (out.name, out.domain_name) = ("", "");
+        (out.requirements, out.first_object, out.metric) = (*requirements, *first_object, *metric);
+        objects.copy_unnamed(&mut out.objects);
+        preferences.copy_unnamed(&mut out.preferences);
+        copy(init, &mut out.init);
+        copy(values, &mut out.values);
+        copy(timed, &mut out.timed);
+        copy(goals, &mut out.goals);
+        copy(terms, &mut out.terms);
+        copy(exprs, &mut out.exprs);
+    }
+}
+
+/// Copies `from` into `to` in place (`clone_from` would build the copy on the stack first).
+pub(crate) fn copy<T: Clone, const N: usize>(from: &Vec<T, N>, to: &mut Vec<T, N>) {
+    to.clear();
+    // Same capacity: it fits.
+    let _ = to.extend_from_slice(from);
 }
 
 impl Default for Problem<'_> {

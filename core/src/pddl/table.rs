@@ -91,6 +91,21 @@ impl<'s, T, const N: usize> Table<'s, T, N> {
         self.hashes.clear();
         self.items.clear();
     }
+
+    /// Copies the items into `out`, each named "" (the names borrow their source): a table that keeps its
+    /// indexes and items past its source, but finds no name.
+    pub fn copy_unnamed(&self, out: &mut Table<'static, T, N>)
+    where
+        T: Clone,
+    {
+        super::ast::copy(&self.items, &mut out.items);
+        super::ast::copy(&self.hashes, &mut out.hashes);
+        out.names.clear();
+        // As many as `items`, which holds at most N.
+        for _ in 0..self.items.len() {
+            let _ = out.names.push("");
+        }
+    }
 }
 
 /// FNV-1a over the lowercased bytes: deterministic on every target.

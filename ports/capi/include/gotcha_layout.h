@@ -8,10 +8,10 @@
  * Rust controller, rounded up. They depend on the pointer width (64-bit: x86_64-unknown-linux-gnu,
  * 32-bit: thumbv7em-none-eabihf); gotcha_mem_size() returns the library's own value. */
 #if UINTPTR_MAX > 0xFFFFFFFFu
-#define GOTCHA_MEM_SIZE 229968u
+#define GOTCHA_MEM_SIZE 238880u
 #define GOTCHA_MEM_ALIGN 16u
 #else
-#define GOTCHA_MEM_SIZE 221328u
+#define GOTCHA_MEM_SIZE 229552u
 #define GOTCHA_MEM_ALIGN 16u
 #endif
 

@@ -59,6 +59,11 @@ impl PlanningReactor<'_> {
                         _ => None,
                     })
                 })
+                .map(|()| {
+                    if let Some(kept) = mem.parsed.first_mut() {
+                        problem.copy_unnamed(kept);
+                    }
+                })
                 .and_then(|()| {
                     Grounder::default().ground(self.domain, &problem, &mut mem.task).map_err(|e| match e {
                         GroundError::LimitReached(limit) => Some(limit),
@@ -218,11 +223,12 @@ impl PlanningReactor<'_> {
         };
         mem.plan = Plan::from_solution(&mem.task, &best);
         mem.solution = best;
+        // Against the problem as parsed when it was written: the text is not parsed again.
         let valid = self.validator.as_deref_mut().is_none_or(|v| {
-            let mut problem = Problem::default();
-            problem.parse(&mem.text, self.domain).is_ok()
-                && validate_by(self.domain, &problem, &mem.plan, &goal_deadlines(&mem.task, &problem), v)
+            mem.parsed.first().is_some_and(|problem| {
+                validate_by(self.domain, problem, &mem.plan, &goal_deadlines(&mem.task, problem), v)
                     .is_ok_and(|r| r.metric == Some(mem.solution.metric))
+            })
         });
         if !valid {
             cx.event(Event::PlanInvalid);

@@ -121,6 +121,9 @@ pub struct PlanningMemory {
     /// The last problem written, and the world's symbol of each of its objects.
     pub text: String<MAX_PROBLEM_TEXT>,
     objects: Vec<Sym, MAX_OBJECTS>,
+    /// Its parse without the names (which borrow the text), what the validator checks the plan against:
+    /// one problem, in a `Vec` because zeroed memory holds none ([`PlanningReactor::new`] puts it there).
+    parsed: Vec<Problem<'static>, 1>,
     pub task: Task,
     planner: Planner,
     pub solution: Solution,
@@ -236,6 +239,10 @@ impl<'a> PlanningReactor<'a> {
         config: Config,
     ) -> Result<Self, Limit> {
         mem.world.load(domain, initial)?;
+        if mem.parsed.is_empty() {
+            // Here, at start, where the stack has room for the 8 KiB on its way.
+            let _ = mem.parsed.push(Problem::new());
+        }
         mem.book.clear();
         mem.steps.clear();
         mem.heard.clear();
