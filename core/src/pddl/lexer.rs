@@ -31,35 +31,37 @@ impl<'s> Lexer<'s> {
     /// is bounded by the length of the input.
     pub fn next_token(&mut self) -> (Tok<'s>, SourceSpan) {
         let bytes = self.src.as_bytes();
-        while let Some(&b) = bytes.get(self.pos) {
-            if b == b';' {
-                self.pos = bytes
-                    .get(self.pos..)
-                    .and_then(|r| r.iter().position(|&c| c == b'\n'))
-                    .map_or(bytes.len(), |n| self.pos + n);
-            } else if b.is_ascii_whitespace() {
-                self.pos += 1;
-            } else {
-                break;
+        let class = |at: usize| {
+            bytes.get(at).map_or(Class::End, |&b| CLASS.get(usize::from(b)).copied().unwrap_or(Class::Word))
+        };
+        loop {
+            match class(self.pos) {
+                Class::Space => self.pos += 1,
+                Class::Comment => {
+                    self.pos = bytes
+                        .get(self.pos..)
+                        .and_then(|r| r.iter().position(|&c| c == b'\n'))
+                        .map_or(bytes.len(), |n| self.pos + n);
+                }
+                _ => break,
             }
         }
         let start = self.pos;
-        let tok = match bytes.get(start) {
-            None => Tok::Eof,
-            Some(b'(') => {
+        let tok = match class(start) {
+            Class::End => Tok::Eof,
+            Class::Open => {
                 self.pos += 1;
                 Tok::Open
             }
-            Some(b')') => {
+            Class::Close => {
                 self.pos += 1;
                 Tok::Close
             }
-            Some(_) => {
-                let len = bytes
-                    .get(start..)
-                    .and_then(|r| r.iter().position(|&c| c.is_ascii_whitespace() || matches!(c, b'(' | b')' | b';')))
-                    .unwrap_or(bytes.len() - start);
-                self.pos = start + len;
+            _ => {
+                self.pos += 1;
+                while class(self.pos) == Class::Word {
+                    self.pos += 1;
+                }
                 // Words end at ASCII bytes, so both ends are char boundaries.
                 Tok::Word(self.src.get(start..self.pos).unwrap_or(""))
             }
@@ -67,6 +69,35 @@ impl<'s> Lexer<'s> {
         (tok, span(start, self.pos))
     }
 }
+
+/// What a byte does to the lexer (`End`: past the input).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Class {
+    Word,
+    Space,
+    Comment,
+    Open,
+    Close,
+    End,
+}
+
+/// The class of every byte: one lookup per byte instead of a chain of tests. Computed by the compiler
+/// only: an index out of range fails the build, never a run.
+#[allow(clippy::indexing_slicing)]
+const CLASS: [Class; 256] = {
+    let mut class = [Class::Word; 256];
+    let mut b = 0;
+    while b < 256 {
+        if (b as u8).is_ascii_whitespace() {
+            class[b] = Class::Space;
+        }
+        b += 1;
+    }
+    class[b';' as usize] = Class::Comment;
+    class[b'(' as usize] = Class::Open;
+    class[b')' as usize] = Class::Close;
+    class
+};
 
 fn span(start: usize, end: usize) -> SourceSpan {
     let clamp = |x: usize| u32::try_from(x).unwrap_or(u32::MAX);
@@ -102,5 +133,13 @@ mod tests {
                 (Tok::Eof, 41),
             ]
         );
+        // Every ASCII space ends a word; a byte beyond ASCII is part of one.
+        let mut lx = Lexer::new("a\tb\rc\x0cd\ne f\u{e9}g;h");
+        let words: heapless::Vec<_, 8> = core::iter::from_fn(|| match lx.next_token().0 {
+            Tok::Word(w) => Some(w),
+            _ => None,
+        })
+        .collect();
+        assert_eq!(words.as_slice(), &["a", "b", "c", "d", "e", "f\u{e9}g"]);
     }
 }
