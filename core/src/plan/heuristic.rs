@@ -517,7 +517,10 @@ impl Heuristic {
         Ok(())
     }
 
-    /// One precondition of action `a` holds from `at`; it fires when none is left.
+    /// One precondition of action `a` holds from `at`; it fires when none is left. Inlined, as `reach`:
+    /// each runs for every relaxed precondition (add) of every relaxation, and the call cost as much as
+    /// the body (the Cortex-M4's first deliberation 39 k instructions fewer with both).
+    #[inline(always)]
     fn release(&mut self, task: &Task, a: usize, at: Time, state: &State) -> Result<(), Limit> {
         let Some(w) = self.waiting.get_mut(a) else { return Ok(()) };
         if *w == 0 || *w == NEVER {
@@ -535,6 +538,7 @@ impl Heuristic {
 
     /// Reaches node `n` (a fact or pseudo-fact) at `when` through action `a`, if that is earlier. A fact
     /// true in the state (no supporter, a finite time) keeps its time: it needs no achiever.
+    #[inline(always)]
     fn reach(&mut self, n: usize, when: Time, a: usize) -> Result<(), Limit> {
         if let (Some(t), Some(sup)) = (self.time.get_mut(n), self.supporter.get_mut(n))
             && when < *t

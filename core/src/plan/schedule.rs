@@ -743,6 +743,7 @@ impl State {
         self.var_read.get(usize::from(v.0)).copied().unwrap_or(INITIAL)
     }
 
+    #[inline(always)]
     fn save_fact(&self, f: FactId, journal: &mut Journal) {
         let i = usize::from(f.0);
         if let (Some(&on), Some(&changed), Some(&free)) = (self.on.get(i), self.changed.get(i), self.free.get(i)) {
@@ -924,7 +925,9 @@ fn key(x: u64) -> u64 {
 /// Fact `i`'s term of the state hash: true, or false with a window left behind (and when it opened),
 /// or nothing. A window left behind is state too, and when it opens: after a doorknob turned and
 /// released, a door can be opened inside the turn, which the same facts without the window do not
-/// allow; a match lit later lights a later mend.
+/// allow; a match lit later lights a later mend. Inlined, as `save_fact`: a few instructions, called
+/// for every fact an application writes.
+#[inline(always)]
 fn fact_key(i: usize, on: bool, window: (Time, Time)) -> u64 {
     if on {
         key(i as u64)
