@@ -14,6 +14,10 @@
 //! Until then the state is not a plan's end; an achiever too late for it is not applicable.
 //!
 //! Every write is journalled, so a successor is evaluated in place and undone, not copied.
+//!
+//! The small helpers every application calls per fact or variable it reads or writes are
+//! `#[inline(always)]`: the flight profile (opt-level "s") would keep their calls, which on the
+//! Cortex-M4 cost about as much as their bodies.
 
 use crate::limits::{MAX_FACTS, MAX_PLAN_STEPS, MAX_VARS};
 use crate::num::Fixed;
@@ -149,6 +153,7 @@ impl Journal {
         }
     }
 
+    #[inline(always)]
     fn save(&mut self, s: Saved) {
         // The oldest levels make room (one may hold no entry, so as many as it takes).
         while self.len == JOURNAL {
@@ -312,6 +317,7 @@ impl State {
     }
 
     /// Whether every numeric condition holds with the values `value` gives and `?duration = d`.
+    #[inline(always)]
     fn numeric_holds(
         task: &Task,
         conds: &[NumCondition],
@@ -382,6 +388,7 @@ impl State {
     }
 
     /// The shortest and longest duration `act` may take here, evaluated before its start.
+    #[inline(always)]
     fn durations(&self, task: &Task, act: &crate::task::GroundAction) -> Result<(Fixed, Fixed), NotApplicable> {
         let lo = task.eval(act.duration[0], &self.values, Fixed::ZERO).ok_or(NotApplicable::Duration)?;
         // An exact duration (`=`) is one expression: evaluated once.
@@ -752,6 +759,7 @@ impl State {
     }
 
     /// Sets the window fact `f` was last held in, journalled if it changes.
+    #[inline(always)]
     fn set_window(&mut self, f: FactId, to: (Time, Time), journal: &mut Journal) {
         if let Some(w) = self.window.get_mut(usize::from(f.0))
             && *w != to
@@ -787,6 +795,7 @@ impl State {
         }
     }
 
+    #[inline(always)]
     fn write_fact(&mut self, f: FactId, on: bool, at: Time, journal: &mut Journal) {
         // Making an open end's fact true (in time: `apply` checked) meets it; the fact must then stay
         // true until that end reads it.
@@ -844,6 +853,7 @@ impl State {
         Ok(())
     }
 
+    #[inline(always)]
     fn write_values(&mut self, updates: &Updates, at: Time, journal: &mut Journal) {
         for &(var, new) in updates {
             self.save_var(var, journal);
@@ -925,8 +935,7 @@ fn key(x: u64) -> u64 {
 /// Fact `i`'s term of the state hash: true, or false with a window left behind (and when it opened),
 /// or nothing. A window left behind is state too, and when it opens: after a doorknob turned and
 /// released, a door can be opened inside the turn, which the same facts without the window do not
-/// allow; a match lit later lights a later mend. Inlined, as `save_fact`: a few instructions, called
-/// for every fact an application writes.
+/// allow; a match lit later lights a later mend.
 #[inline(always)]
 fn fact_key(i: usize, on: bool, window: (Time, Time)) -> u64 {
     if on {

@@ -116,6 +116,7 @@ impl Trail {
 
     /// Keeps the first `depth` steps: undone newest first, or replayed from the initial state when
     /// the journal no longer holds them.
+    #[inline(always)] // on every move of the search and the local search (as the schedule's helpers)
     pub fn truncate(&mut self, task: &Task, depth: usize) {
         if depth >= self.steps.len() {
             return;
