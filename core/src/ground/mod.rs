@@ -455,7 +455,10 @@ impl Cx<'_, '_> {
 
     /// Tests the conditions that become testable at `depth` (all parameter-free ones when `None`):
     /// static atoms against `:init`, equalities, static numeric comparisons, and reachability of
-    /// positive dynamic atoms not added by the action's own start.
+    /// positive dynamic atoms not added by the action's own start. Inlined into its two calls, once per
+    /// partial binding (as `Pattern::covers`, `Parser::bump`: the call cost the Cortex-M4 7 k instructions
+    /// a grounding).
+    #[inline(always)]
     fn passes(
         &mut self,
         action: &Action,

@@ -36,6 +36,7 @@ struct Pattern {
 
 impl Pattern {
     /// Every atom `other` stands for, `self` stands for too.
+    #[inline(always)]
     fn covers(&self, other: &Pattern) -> bool {
         self.predicate == other.predicate
             && self.positive == other.positive

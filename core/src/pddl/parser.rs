@@ -130,6 +130,7 @@ impl<'s> Parser<'s> {
         ahead.next_token().0
     }
 
+    #[inline(always)]
     fn bump(&mut self) -> (Tok<'s>, SourceSpan) {
         let t = match self.peeked.take() {
             Some(t) => t,
