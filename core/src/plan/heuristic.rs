@@ -453,14 +453,16 @@ impl Heuristic {
         }
         for i in 0..self.numeric.len() {
             let Some(&a) = self.numeric.get(i) else { break };
-            for c in failing(task, ActionId(a), state) {
-                if let Some(w) = self.waiting.get_mut(usize::from(a)) {
+            let (waiting, waiters) = (&mut self.waiting, &mut self.waiters);
+            for_each_failing(task, ActionId(a), state, |c| {
+                if let Some(w) = waiting.get_mut(usize::from(a)) {
                     *w = w.saturating_add(1);
                 }
                 if let Some(p) = helper(task, c) {
-                    self.waiters.push((p, a)).map_err(|_| Limit::NumConditions)?;
+                    waiters.push((p, a)).map_err(|_| Limit::NumConditions)?;
                 }
-            }
+                Ok(())
+            })?;
         }
         // Actions without relaxed preconditions start at 0.
         for a in 0..na {
@@ -646,10 +648,10 @@ impl Heuristic {
             if !self.in_plan.get(a).copied().unwrap_or(false) {
                 continue;
             }
-            for e in
-                act.num_eff.iter().flat_map(|s| s.of(&task.effects)).filter(|e| e.var == var && e.op == NumOp::Increase)
-            {
-                if let Some(l) = task.linear(e.value)
+            for e in act.num_eff.iter().flat_map(|s| s.of(&task.effects)) {
+                if e.var == var
+                    && e.op == NumOp::Increase
+                    && let Some(l) = task.linear(e.value)
                     && l.terms.len == 0
                     && l.per_duration == Fixed::ZERO
                     && l.constant < Fixed::ZERO
@@ -689,12 +691,14 @@ impl Heuristic {
                     self.stack.push(p.0).map_err(|_| Limit::Facts)?;
                 }
             }
-            for c in failing(task, ActionId(sup), state) {
+            let stack = &mut self.stack;
+            for_each_failing(task, ActionId(sup), state, |c| {
                 applicable = false;
                 if let Some(p) = helper(task, c) {
-                    self.stack.push(p).map_err(|_| Limit::Facts)?;
+                    stack.push(p).map_err(|_| Limit::Facts)?;
                 }
-            }
+                Ok(())
+            })?;
             if applicable {
                 let _ = est.helpful.push(ActionId(sup));
             }
@@ -757,20 +761,29 @@ fn first_true(task: &Task, f: FactId) -> Option<Time> {
     task.timed.iter().find(|t| t.lit.fact() == f && t.lit.positive()).map(|t| t.at)
 }
 
-/// The numeric conditions of action `a` that are false in `state`.
-fn failing<'t>(task: &'t Task, a: ActionId, state: &'t State) -> impl Iterator<Item = &'t NumCondition> + 't {
-    let act = task.action(a);
-    [AT_START, OVER_ALL, AT_END]
-        .into_iter()
-        .flat_map(move |i| act.and_then(|x| x.num_pre.get(i)).map_or(&[][..], |s| s.of(&task.conditions)))
-        .filter(move |c| {
-            let x = task.eval(c.expr, state.values(), Fixed::ZERO);
-            !x.is_some_and(|x| match c.sign {
+/// Calls `each` with every numeric condition of action `a` (at start, over all, at end) that is false
+/// in `state`. Plain loops: run for the numeric actions of every relaxation, an iterator chain cost the
+/// Cortex-M4 twice as much.
+fn for_each_failing<'t>(
+    task: &'t Task,
+    a: ActionId,
+    state: &State,
+    mut each: impl FnMut(&'t NumCondition) -> Result<(), Limit>,
+) -> Result<(), Limit> {
+    let Some(act) = task.action(a) else { return Ok(()) };
+    for span in act.num_pre {
+        for c in span.of(&task.conditions) {
+            let holds = task.eval(c.expr, state.values(), Fixed::ZERO).is_some_and(|x| match c.sign {
                 Sign::NonNegative => x >= Fixed::ZERO,
                 Sign::Positive => x > Fixed::ZERO,
                 Sign::Zero => x == Fixed::ZERO,
-            })
-        })
+            });
+            if !holds {
+                each(c)?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The pseudo-fact a false condition waits for: its first variable moving the right way. `None` for a
