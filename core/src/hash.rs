@@ -65,15 +65,32 @@ impl<const SLOTS: usize> HashIndex<SLOTS> {
 
 /// FNV-1a over 16-bit words: deterministic on every target.
 pub fn hash_words(words: impl IntoIterator<Item = u16>) -> u32 {
-    words.into_iter().fold(0x811c_9dc5, |h, w| {
-        let h = (h ^ u32::from(w & 0xff)).wrapping_mul(0x0100_0193);
-        (h ^ u32::from(w >> 8)).wrapping_mul(0x0100_0193)
-    })
+    words.into_iter().fold(FNV_OFFSET, fnv_word)
+}
+
+/// [`hash_words`] of `head` followed by `rest`, without chaining them: the flight profile keeps a chain's
+/// fold as a call, and atoms are hashed on every lookup of a fact, variable or `:init` atom.
+pub fn hash_head(head: u16, rest: impl IntoIterator<Item = u16>) -> u32 {
+    rest.into_iter().fold(fnv_word(FNV_OFFSET, head), fnv_word)
+}
+
+const FNV_OFFSET: u32 = 0x811c_9dc5;
+
+fn fnv_word(h: u32, w: u16) -> u32 {
+    let h = (h ^ u32::from(w & 0xff)).wrapping_mul(0x0100_0193);
+    (h ^ u32::from(w >> 8)).wrapping_mul(0x0100_0193)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_head_and_its_rest_hash_as_the_words_in_a_row() {
+        assert_eq!(hash_head(7, [1, 0x1234, 65535]), hash_words([7, 1, 0x1234, 65535]));
+        assert_eq!(hash_head(7, []), hash_words([7]));
+        assert_ne!(hash_head(7, [1]), hash_head(1, [7]));
+    }
 
     #[test]
     fn finds_what_was_inserted_and_fills_up_cleanly() {

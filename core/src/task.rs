@@ -4,7 +4,7 @@
 //! static fluents are folded away (a `(pathplanner_time ?from ?to)` duration is a constant per action),
 //! and every numeric expression is linear over the numeric variables and `?duration`.
 
-use crate::hash::{HashIndex, hash_words};
+use crate::hash::{HashIndex, hash_head, hash_words};
 use crate::limits::*;
 use crate::num::Fixed;
 use crate::pddl::ast::{FunctionId, ObjectId, PredicateId, Span};
@@ -502,7 +502,7 @@ impl Task {
 unsafe impl crate::Zeroable for Task {}
 
 fn key_hash(head: u16, args: &[ObjectId]) -> u32 {
-    hash_words(core::iter::once(head).chain(args.iter().map(|o| o.0)))
+    hash_head(head, args.iter().map(|o| o.0))
 }
 
 /// A [`Span`] of `start..end`, or `limit` if it does not fit 16 bits.

@@ -17,7 +17,7 @@
 mod linear;
 mod relevance;
 
-use crate::hash::{HashIndex, hash_words};
+use crate::hash::{HashIndex, hash_head};
 use crate::limits::*;
 use crate::num::Fixed;
 use crate::pddl::ast::*;
@@ -319,7 +319,7 @@ fn difference(env: &mut linear::Env<'_, '_, '_>, lhs: ExprId, rhs: ExprId) -> Re
 }
 
 fn atom_hash(head: u8, args: impl Iterator<Item = ObjectId>) -> u32 {
-    hash_words(core::iter::once(u16::from(head)).chain(args.map(|o| o.0)))
+    hash_head(u16::from(head), args.map(|o| o.0))
 }
 
 /// The objects of a problem-level atom's arguments (variables cannot occur there).

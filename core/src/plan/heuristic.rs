@@ -15,7 +15,6 @@
 use super::schedule::State;
 use crate::limits::{Limit, MAX_FACTS, MAX_GROUND_ACTIONS, MAX_NUM_CONDITIONS, MAX_TASK_LITS, MAX_VARS};
 use crate::num::Fixed;
-use crate::pddl::ast::Span;
 use crate::task::{AT_END, AT_START, ActionId, FactId, Lit, NumCondition, NumOp, OVER_ALL, Sign, Task};
 use crate::time::{Duration, EPSILON, Time};
 use heapless::Vec;
@@ -147,22 +146,28 @@ impl Default for Heuristic {
     }
 }
 
-/// Relaxed preconditions of `a`: positive literals at start and over all, except over-all ones its own
-/// start adds. At-end conditions are left out: another action may achieve them while `a` runs. With each,
-/// whether the start happening reads it (then one epsilon after the happening that made it true).
-fn relaxed_reads(task: &Task, a: ActionId) -> impl Iterator<Item = (FactId, bool)> + '_ {
-    let act = task.action(a);
-    let span = |s: Option<Span>| s.map_or(&[][..], |s| s.of(&task.lits));
-    let start_adds = span(act.map(|x| x.add[0]));
-    let at = |i: usize| span(act.and_then(|x| x.pre.get(i).copied()));
-    let own = move |l: &Lit| start_adds.iter().any(|a| a.fact() == l.fact());
-    let starts = at(AT_START).iter().filter(|l| l.positive()).map(|l| (l.fact(), true));
-    starts.chain(at(OVER_ALL).iter().filter(move |l| l.positive() && !own(l)).map(|l| (l.fact(), false)))
-}
-
-/// [`relaxed_reads`] without how each is read.
-fn relaxed_pre(task: &Task, a: ActionId) -> impl Iterator<Item = FactId> + '_ {
-    relaxed_reads(task, a).map(|(f, _)| f)
+/// Calls `each` with the relaxed preconditions of `a`: positive literals at start and over all, except
+/// over-all ones its own start adds. At-end conditions are left out: another action may achieve them
+/// while `a` runs. With each, whether the start happening reads it (then one epsilon after the happening
+/// that made it true). Plain loops, as [`for_each_failing`].
+fn for_each_relaxed_read(
+    task: &Task,
+    a: ActionId,
+    mut each: impl FnMut(FactId, bool) -> Result<(), Limit>,
+) -> Result<(), Limit> {
+    let Some(act) = task.action(a) else { return Ok(()) };
+    let start_adds = act.add[0].of(&task.lits);
+    for l in act.pre[AT_START].of(&task.lits) {
+        if l.positive() {
+            each(l.fact(), true)?;
+        }
+    }
+    for l in act.pre[OVER_ALL].of(&task.lits) {
+        if l.positive() && !start_adds.iter().any(|a| a.fact() == l.fact()) {
+            each(l.fact(), false)?;
+        }
+    }
+    Ok(())
 }
 
 /// The bit of a `pre_actions` entry saying that the action's start reads the fact.
@@ -218,12 +223,14 @@ impl Heuristic {
         self.pre_start.iter_mut().for_each(|x| *x = 0);
         for a in 0..task.actions.len() {
             let mut n = 0u16;
-            for f in relaxed_pre(task, ActionId(a as u16)) {
-                if let Some(c) = self.pre_start.get_mut(usize::from(f.0) + 1) {
+            let pre_start = &mut self.pre_start;
+            for_each_relaxed_read(task, ActionId(a as u16), |f, _| {
+                if let Some(c) = pre_start.get_mut(usize::from(f.0) + 1) {
                     *c += 1;
                 }
                 n += 1;
-            }
+                Ok(())
+            })?;
             if let Some(slot) = self.need.get_mut(a) {
                 *slot = n;
             }
@@ -271,14 +278,16 @@ impl Heuristic {
         // Fill using `time` as a per-fact cursor (it is reset by every evaluation).
         let mut cursor: Vec<u32, MAX_FACTS> = self.pre_start.iter().take(nf).copied().collect();
         for a in 0..task.actions.len() {
-            for (f, at_start) in relaxed_reads(task, ActionId(a as u16)) {
+            let pre_actions = &mut self.pre_actions;
+            for_each_relaxed_read(task, ActionId(a as u16), |f, at_start| {
                 if let Some(c) = cursor.get_mut(usize::from(f.0)) {
-                    if let Some(slot) = self.pre_actions.get_mut(*c as usize) {
+                    if let Some(slot) = pre_actions.get_mut(*c as usize) {
                         *slot = a as u16 | if at_start { READ_AT_START } else { 0 };
                     }
                     *c += 1;
                 }
-            }
+                Ok(())
+            })?;
         }
         Ok(())
     }
@@ -685,13 +694,14 @@ impl Heuristic {
             }
             est.actions += 1;
             let mut applicable = true;
-            for p in relaxed_pre(task, ActionId(sup)) {
-                if self.supporter.get(usize::from(p.0)).is_some_and(|&s| s != NONE) {
+            let (supporter, stack) = (&self.supporter, &mut self.stack);
+            for_each_relaxed_read(task, ActionId(sup), |p, _| {
+                if supporter.get(usize::from(p.0)).is_some_and(|&s| s != NONE) {
                     applicable = false;
-                    self.stack.push(p.0).map_err(|_| Limit::Facts)?;
+                    stack.push(p.0).map_err(|_| Limit::Facts)?;
                 }
-            }
-            let stack = &mut self.stack;
+                Ok(())
+            })?;
             for_each_failing(task, ActionId(sup), state, |c| {
                 applicable = false;
                 if let Some(p) = helper(task, c) {

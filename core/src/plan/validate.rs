@@ -29,7 +29,7 @@
 //!   hard goals must hold; a preference is violated if any of its goal literals is false; the metric is
 //!   evaluated with `total-time` = the time of the last step happening and `is-violated` = 1 or 0.
 
-use crate::hash::{HashIndex, hash_words};
+use crate::hash::{HashIndex, hash_head};
 use crate::limits::{
     Limit, MAX_ARITY, MAX_DEPTH, MAX_EFFECTS, MAX_PLAN_STEPS, MAX_PREFERENCES, MAX_STATE_ATOMS, MAX_STATE_FLUENTS,
     MAX_TIMED_LITERALS,
@@ -145,7 +145,7 @@ impl Key {
     }
 
     fn hash(&self) -> u32 {
-        hash_words(core::iter::once(u16::from(self.symbol)).chain(self.args().iter().copied()))
+        hash_head(u16::from(self.symbol), self.args().iter().copied())
     }
 
     fn objects(&self) -> Vec<ObjectId, MAX_ARITY> {
