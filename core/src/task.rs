@@ -138,6 +138,23 @@ pub struct NumEffect {
     pub var: VarId,
     pub op: NumOp,
     pub value: LinearId,
+    /// Whether it can raise its variable ([`RAISES`]) and lower it ([`LOWERS`]), from its operation and
+    /// its value's signs ([`Task::push_effect`]): what a relaxation by direction asks of every effect
+    /// (in the padding: the effect is 6 bytes either way).
+    moves: u8,
+}
+
+const RAISES: u8 = 1;
+const LOWERS: u8 = 2;
+
+impl NumEffect {
+    pub fn raises(&self) -> bool {
+        self.moves & RAISES != 0
+    }
+
+    pub fn lowers(&self) -> bool {
+        self.moves & LOWERS != 0
+    }
 }
 
 /// The three moments of a durative action where conditions are checked.
@@ -319,6 +336,27 @@ impl Task {
                 self.facts.get(usize::from(id)).is_some_and(|f| f.head == head && f.args.of(&self.args) == args)
             })
             .map(FactId)
+    }
+
+    /// Adds the effect `var op value` and returns its index, with the directions it can move `var` in:
+    /// both for an assignment or a scaling; for an increase, up if a term of `value` (constant, per
+    /// duration or coefficient) is positive, down if one is negative.
+    ///
+    /// # Errors
+    /// [`Limit::NumEffects`] when the effects are full.
+    pub fn push_effect(&mut self, var: VarId, op: NumOp, value: LinearId) -> Result<usize, Limit> {
+        let moves = match (op, self.linear(value)) {
+            (NumOp::Increase, Some(l)) => {
+                let coefs = l.terms.of(&self.terms).iter().map(|&(_, c)| c);
+                let parts = || [l.constant, l.per_duration].into_iter().chain(coefs.clone());
+                let up = if parts().any(|c| c > Fixed::ZERO) { RAISES } else { 0 };
+                up | if parts().any(|c| c < Fixed::ZERO) { LOWERS } else { 0 }
+            }
+            _ => RAISES | LOWERS,
+        };
+        let index = self.effects.len();
+        self.effects.push(NumEffect { var, op, value, moves }).map_err(|_| Limit::NumEffects)?;
+        Ok(index)
     }
 
     /// The variable `(head args...)`, if the task has it.

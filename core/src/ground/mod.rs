@@ -21,7 +21,7 @@ use crate::hash::{HashIndex, hash_head};
 use crate::limits::*;
 use crate::num::Fixed;
 use crate::pddl::ast::*;
-use crate::task::{self, GroundAction, Lit, NumCondition, NumEffect, NumOp, Sign, Task, TimedFact};
+use crate::task::{self, GroundAction, Lit, NumCondition, NumOp, Sign, Task, TimedFact};
 use heapless::Vec;
 use linear::{Lin, NonLinear};
 use relevance::Relevance;
@@ -330,15 +330,19 @@ fn objects<'a>(problem: &'a Problem<'_>, args: Span) -> impl Iterator<Item = Obj
     })
 }
 
-/// Ground arguments of a domain-level atom under `binding`; `None` if a parameter is unbound.
+/// Ground arguments of a domain-level atom under `binding`; `None` if a parameter is unbound (or, which
+/// the parser rules out, the atom has more than `MAX_ARITY` arguments). A loop, not a `collect`: it runs
+/// for every condition of every partial binding, and the flight profile kept the collect as a call.
 fn bind(domain: &Domain<'_>, args: Span, binding: &[ObjectId]) -> Option<Binding> {
-    args.of(&domain.terms)
-        .iter()
-        .map(|t| match t.kind() {
-            TermKind::Object(o) => Some(o),
-            TermKind::Param(i) => binding.get(usize::from(i)).copied(),
-        })
-        .collect()
+    let mut bound = Binding::new();
+    for t in args.of(&domain.terms) {
+        let o = match t.kind() {
+            TermKind::Object(o) => o,
+            TermKind::Param(i) => *binding.get(usize::from(i))?,
+        };
+        bound.push(o).ok()?;
+    }
+    Some(bound)
 }
 
 impl Cx<'_, '_> {
@@ -715,7 +719,7 @@ impl Cx<'_, '_> {
                         }
                     };
                     let value = self.push_linear(&v)?;
-                    self.task.effects.push(NumEffect { var, op, value }).map_err(|_| Limit::NumEffects)?;
+                    self.task.push_effect(var, op, value)?;
                 }
             }
             let nums = task::span(start, self.task.effects.len(), Limit::NumEffects)?;
@@ -1002,6 +1006,33 @@ pub(crate) mod tests {
         let mut names = action_names(&domain, &problem, &task);
         names.sort();
         assert_eq!(names, ["walk b a", "walk c b", "walk d c"]);
+    }
+
+    /// Each numeric effect knows which ways it can move its variable: an increase by a positive amount
+    /// only up, a decrease only down, one whose sign depends on the state both, an assignment both.
+    #[test]
+    fn numeric_effects_know_which_ways_they_move_their_variable() {
+        let domain = "(define (domain tank) (:requirements :fluents)
+            (:functions (level) (rate))
+            (:action fill :parameters () :precondition (>= (level) 0) :effect (increase (level) 2))
+            (:action drain :parameters () :precondition (>= (level) 0) :effect (decrease (level) 3))
+            (:action flow :parameters () :precondition (>= (level) 0) :effect (increase (level) (- (rate) 1)))
+            (:action reset :parameters () :precondition (>= (level) 0) :effect (assign (level) 5))
+            (:action tune :parameters () :precondition (>= (rate) 0) :effect (increase (rate) 1)))";
+        let problem = "(define (problem p) (:domain tank) (:init (= (level) 1) (= (rate) 1))
+            (:goal (>= (level) 10)))";
+        let (domain, _, task) = grounded(domain, problem);
+        let moves: std::vec::Vec<(&str, bool, bool)> = task
+            .actions
+            .iter()
+            .flat_map(|a| {
+                let name = domain.actions.name(usize::from(a.schema)).unwrap_or("?");
+                a.num_eff.iter().flat_map(|s| s.of(&task.effects)).map(move |e| (name, e.raises(), e.lowers()))
+            })
+            .collect();
+        // `flow` adds `rate - 1`, which is negative or positive as `tune` has left `rate`.
+        let expected = [("fill", true, false), ("drain", false, true), ("flow", true, true), ("reset", true, true)];
+        assert_eq!(moves, [&expected[..], &[("tune", true, false)]].concat());
     }
 
     /// A goal that a fact be false makes its deleters relevant, and only them: not its adders, nor the

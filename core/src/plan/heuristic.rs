@@ -261,7 +261,7 @@ impl Heuristic {
             .actions
             .iter()
             .flat_map(|act| act.num_eff.iter().flat_map(|s| s.of(&task.effects)))
-            .all(|e| !directions(task, e).0);
+            .all(|e| !e.raises());
         let preferred = task.preferences.iter().flat_map(|p| p.lits.of(&task.lits));
         for l in task.goal.of(&task.lits).iter().chain(preferred).filter(|l| l.positive()) {
             let (word, bit) = (usize::from(l.fact().0) / 64, 1u64 << (l.fact().0 % 64));
@@ -592,12 +592,11 @@ impl Heuristic {
                 self.reach(usize::from(l.fact().0), when, a)?;
             }
             for e in act.num_eff.get(i).map_or(&[][..], |s| s.of(&task.effects)) {
-                let (up, down) = directions(task, e);
                 let base = nf + 2 * usize::from(e.var.0);
-                if up {
+                if e.raises() {
                     self.reach(base, when, a)?;
                 }
-                if down {
+                if e.lowers() {
                     self.reach(base + 1, when, a)?;
                 }
             }
@@ -803,21 +802,6 @@ fn helper(task: &Task, c: &NumCondition) -> Option<u16> {
     let &(v, coef) = l.terms.of(&task.terms).first()?;
     let base = task.facts.len() + 2 * usize::from(v.0);
     u16::try_from(if coef > Fixed::ZERO { base } else { base + 1 }).ok()
-}
-
-/// Whether effect `e` can increase and whether it can decrease its variable.
-fn directions(task: &Task, e: &crate::task::NumEffect) -> (bool, bool) {
-    match e.op {
-        NumOp::Assign | NumOp::Scale => (true, true),
-        NumOp::Increase => {
-            let Some(l) = task.linear(e.value) else { return (true, true) };
-            let coefs = l.terms.of(&task.terms).iter().map(|&(_, c)| c);
-            let parts = || core::iter::once(l.constant).chain(core::iter::once(l.per_duration)).chain(coefs.clone());
-            let up = parts().any(|c| c > Fixed::ZERO);
-            let down = parts().any(|c| c < Fixed::ZERO);
-            (up, down)
-        }
-    }
 }
 
 #[cfg(test)]
