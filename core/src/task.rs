@@ -338,13 +338,13 @@ impl Task {
             .map(FactId)
     }
 
-    /// Adds the effect `var op value` and returns its index, with the directions it can move `var` in:
+    /// Adds the effect `var op value`, with the directions it can move `var` in:
     /// both for an assignment or a scaling; for an increase, up if a term of `value` (constant, per
     /// duration or coefficient) is positive, down if one is negative.
     ///
     /// # Errors
     /// [`Limit::NumEffects`] when the effects are full.
-    pub fn push_effect(&mut self, var: VarId, op: NumOp, value: LinearId) -> Result<usize, Limit> {
+    pub fn push_effect(&mut self, var: VarId, op: NumOp, value: LinearId) -> Result<(), Limit> {
         let moves = match (op, self.linear(value)) {
             (NumOp::Increase, Some(l)) => {
                 let coefs = l.terms.of(&self.terms).iter().map(|&(_, c)| c);
@@ -354,9 +354,7 @@ impl Task {
             }
             _ => RAISES | LOWERS,
         };
-        let index = self.effects.len();
-        self.effects.push(NumEffect { var, op, value, moves }).map_err(|_| Limit::NumEffects)?;
-        Ok(index)
+        self.effects.push(NumEffect { var, op, value, moves }).map_err(|_| Limit::NumEffects)
     }
 
     /// The variable `(head args...)`, if the task has it.

@@ -5,7 +5,7 @@
 //! arena addressed by [`ExprId`]. Every id is checked when the parser creates it, and every accessor
 //! returns an `Option`, so no lookup can panic.
 
-use super::table::Table;
+use super::table::{Table, copy};
 use crate::limits::*;
 use crate::num::Fixed;
 use crate::time::Time;
@@ -581,13 +581,6 @@ impl<'s> Problem<'s> {
         copy(terms, &mut out.terms);
         copy(exprs, &mut out.exprs);
     }
-}
-
-/// Copies `from` into `to` in place (`clone_from` would build the copy on the stack first).
-pub(crate) fn copy<T: Clone, const N: usize>(from: &Vec<T, N>, to: &mut Vec<T, N>) {
-    to.clear();
-    // Same capacity: it fits.
-    let _ = to.extend_from_slice(from);
 }
 
 impl Default for Problem<'_> {

@@ -98,14 +98,21 @@ impl<'s, T, const N: usize> Table<'s, T, N> {
     where
         T: Clone,
     {
-        super::ast::copy(&self.items, &mut out.items);
-        super::ast::copy(&self.hashes, &mut out.hashes);
+        copy(&self.items, &mut out.items);
+        copy(&self.hashes, &mut out.hashes);
         out.names.clear();
         // As many as `items`, which holds at most N.
         for _ in 0..self.items.len() {
             let _ = out.names.push("");
         }
     }
+}
+
+/// Copies `from` into `to` in place (`clone_from` would build the copy on the stack first).
+pub(super) fn copy<T: Clone, const N: usize>(from: &Vec<T, N>, to: &mut Vec<T, N>) {
+    to.clear();
+    // Same capacity: it fits.
+    let _ = to.extend_from_slice(from);
 }
 
 /// FNV-1a over the lowercased bytes: deterministic on every target.

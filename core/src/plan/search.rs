@@ -22,11 +22,11 @@
 //! avoid) cannot beat it.
 //!
 //! Each new best plan is also improved by local search (`Planner::improve_once`), which gets as
-//! much work as the search while it lasts, the search's turn first: candidates are replays of the best plan with a step
-//! dropped (action elimination, with the steps that no longer apply re-targeted), a goal's achiever
-//! dropped and the goal achieved again greedily where the schedule has room, or a step moved a few
-//! places in the order. Every candidate is a replay of real applications, so it is as valid as the
-//! search's plans.
+//! much work as the search while it lasts, the search's turn first: candidates are replays of the best
+//! plan with a step dropped (action elimination, with the steps that no longer apply re-targeted), a
+//! goal's achiever dropped and the goal achieved again greedily where the schedule has room, or a step
+//! moved a few places in the order. Every candidate is a replay of real applications, so it is as valid
+//! as the search's plans.
 
 use super::heuristic::{Estimate, Heuristic};
 use super::schedule::{Placement, State};
